@@ -1,0 +1,31 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "adaptive_control_ros"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml", "README.md"]),
+        ("share/" + package_name + "/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="adaptive_control_ros maintainers",
+    maintainer_email="maintainers@adaptive-control-ros.invalid",
+    description="Adaptive computed-torque, auto-tuning PID, robust and self-tuning controllers, observer, bag recorder and analysis.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "controller_node = adaptive_control_ros.controller_node:main",
+            "observer_node = adaptive_control_ros.observer_node:main",
+            "bag_recorder = adaptive_control_ros.bag_recorder:main",
+            "analyze = adaptive_control_ros.analysis:main",
+            "param_client = adaptive_control_ros.param_client:main"
+        ],
+    },
+)

@@ -1,0 +1,154 @@
+"""Labelled layouts of every std_msgs/Float64MultiArray the project publishes.
+
+A layout is a sequence of fields. Each ``MultiArrayDimension`` names one field: ``label`` is
+the field name, ``size`` its number of values, ``stride`` equals ``size``; the fields follow one
+another in ``data`` in the order of the dimensions, starting at ``data_offset = 0``. So a bag
+read anywhere explains itself, and a reader pairs a message with the state of its ``stamp``
+(sim time in seconds, the header stamp of the joint state it belongs to).
+
+No node builds a layout by hand: they use ``Layout`` and the constructors below.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+
+class SchemaError(ValueError):
+    """A message does not match the layout it should have."""
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Ordered fields ``(label, size)`` of a Float64MultiArray."""
+
+    fields: tuple[tuple[str, int], ...]
+
+    def __post_init__(self):
+        labels = [label for label, _ in self.fields]
+        if len(set(labels)) != len(labels):
+            raise SchemaError(f"duplicate field labels in {labels}")
+        for label, size in self.fields:
+            if size < 0:
+                raise SchemaError(f"field {label!r} has negative size {size}")
+
+    @property
+    def size(self) -> int:
+        return sum(size for _, size in self.fields)
+
+    def slices(self) -> dict[str, slice]:
+        out, start = {}, 0
+        for label, size in self.fields:
+            out[label] = slice(start, start + size)
+            start += size
+        return out
+
+    def message(self) -> Float64MultiArray:
+        """An empty message carrying this layout, to be filled by ``Encoder``."""
+        msg = Float64MultiArray()
+        msg.layout.dim = [
+            MultiArrayDimension(label=label, size=size, stride=size) for label, size in self.fields
+        ]
+        msg.layout.data_offset = 0
+        return msg
+
+    def encode(self, values: Mapping[str, object]) -> Float64MultiArray:
+        """A message with every field of the layout taken from ``values`` (sizes checked)."""
+        return Encoder(self).encode(values)
+
+    def decode(self, msg: Float64MultiArray) -> dict[str, np.ndarray]:
+        """Fields of ``msg`` as arrays; raises SchemaError when labels, sizes or values are wrong."""
+        dims = msg.layout.dim
+        got = tuple((d.label, int(d.size)) for d in dims)
+        if got != self.fields:
+            raise SchemaError(f"layout {got} differs from the expected {self.fields}")
+        if msg.layout.data_offset != 0:
+            raise SchemaError(f"data_offset {msg.layout.data_offset} is not 0")
+        data = np.asarray(msg.data, dtype=float)
+        if data.size != self.size:
+            raise SchemaError(f"{data.size} values where the layout has {self.size}")
+        if not np.all(np.isfinite(data)):
+            raise SchemaError("non-finite value in message")
+        return {label: data[sl] for label, sl in self.slices().items()}
+
+    @staticmethod
+    def of(msg: Float64MultiArray) -> "Layout":
+        """The layout a message declares (for readers that do not know it in advance)."""
+        return Layout(tuple((d.label, int(d.size)) for d in msg.layout.dim))
+
+
+class Encoder:
+    """Fills one pre-built message of a layout; ``encode`` reuses its buffer."""
+
+    def __init__(self, layout: Layout):
+        self.layout = layout
+        self._slices = layout.slices()
+        self._buffer = np.zeros(layout.size)
+        self._msg = layout.message()
+
+    def encode(self, values: Mapping[str, object]) -> Float64MultiArray:
+        buf = self._buffer
+        for label, sl in self._slices.items():
+            if label not in values:
+                raise SchemaError(f"missing field {label!r}")
+            value = np.asarray(values[label], dtype=float).reshape(-1)
+            if value.size != sl.stop - sl.start:
+                raise SchemaError(
+                    f"field {label!r} has {value.size} values, layout says {sl.stop - sl.start}"
+                )
+            buf[sl] = value
+        self._msg.data = buf.tolist()
+        return self._msg
+
+
+def reference_layout(n_joints: int) -> Layout:
+    """/reference: ``stamp``, ``position``, ``velocity``, ``acceleration`` (q_d, q_d', q_d'')."""
+    return Layout(
+        (("stamp", 1), ("position", n_joints), ("velocity", n_joints), ("acceleration", n_joints))
+    )
+
+
+CONTROLLER_STATE_FIELDS: Sequence[str] = (
+    "stamp",
+    "position_error",
+    "velocity_error",
+    "sliding_variable",
+    "effort",
+    "parameter_estimate",
+    "gain",
+    "gain_matrix_norm",
+    "prediction_error",
+)
+"""Field order of /controller/state; a law without a quantity gives the field size 0."""
+
+
+def controller_state_layout(
+    n_joints: int, n_parameters: int = 0, n_gains: int = 0, with_estimator: bool = False
+) -> Layout:
+    """/controller/state: errors q - q_d and q' - q_d', the law's s, the effort sent, and where
+    the law has them the parameter estimate a^, tuned gains, ||P|| and the prediction error."""
+    sizes = {
+        "stamp": 1,
+        "position_error": n_joints,
+        "velocity_error": n_joints,
+        "sliding_variable": n_joints,
+        "effort": n_joints,
+        "parameter_estimate": n_parameters,
+        "gain": n_gains,
+        "gain_matrix_norm": 1 if with_estimator else 0,
+        "prediction_error": n_joints if with_estimator else 0,
+    }
+    return Layout(tuple((label, sizes[label]) for label in CONTROLLER_STATE_FIELDS))
+
+
+def decode_effort_command(msg: Float64MultiArray, n_actuators: int) -> np.ndarray:
+    """Effort command of JointGroupEffortController: exactly ``n_actuators`` finite values."""
+    data = np.asarray(msg.data, dtype=float)
+    if data.size != n_actuators:
+        raise SchemaError(f"effort command has {data.size} values, expected {n_actuators}")
+    if not np.all(np.isfinite(data)):
+        raise SchemaError("effort command holds NaN or Inf")
+    return data

@@ -1,0 +1,81 @@
+"""Helpers for ROS graph tests: start installed nodes as ``ros2 run`` would, wait on topics.
+
+Graph tests run only inside the loopback-only namespace of ``scripts/ns.sh`` (``scripts/test.sh``
+puts the whole suite there); ``require_isolated_network`` skips them elsewhere, so DDS
+discovery never leaves the machine.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+from typing import Callable, Sequence
+
+from ament_index_python.packages import get_package_prefix
+
+
+def isolated_network() -> bool:
+    """True when loopback is the only network interface (a fresh network namespace)."""
+    return sorted(os.listdir("/sys/class/net")) == ["lo"]
+
+
+def require_isolated_network() -> None:
+    import pytest
+
+    if not isolated_network():
+        pytest.skip("ROS graph test: run it through scripts/test.sh (loopback-only namespace)")
+
+
+def executable(package: str, name: str) -> Path:
+    """``<prefix>/lib/<package>/<name>``: where ``ros2 run`` finds an executable."""
+    path = Path(get_package_prefix(package)) / "lib" / package / name
+    if not path.is_file():
+        raise FileNotFoundError(f"no executable {name} in {package}: {path}")
+    return path
+
+
+class NodeProcess:
+    """An installed node started in its own process; stopped with SIGINT on exit."""
+
+    def __init__(self, package: str, name: str, args: Sequence[str] = (), log: Path | None = None):
+        self.cmd = [str(executable(package, name)), *args]
+        self.log = log
+        self.proc: subprocess.Popen | None = None
+
+    def __enter__(self) -> "NodeProcess":
+        out = open(self.log, "w") if self.log else subprocess.DEVNULL
+        self.proc = subprocess.Popen(self.cmd, stdout=out, stderr=subprocess.STDOUT)
+        return self
+
+    def stop(self, timeout: float = 10.0) -> int:
+        """SIGINT, then SIGKILL after ``timeout`` s; returns the exit code."""
+        if self.proc is None:
+            return 0
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        return self.proc.returncode
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+def spin_until(node, condition: Callable[[], bool], timeout: float, executor=None) -> bool:
+    """Spin ``node`` until ``condition()`` holds or ``timeout`` wall seconds pass."""
+    import rclpy
+
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        if executor is None:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        else:
+            executor.spin_once(timeout_sec=0.05)
+    return condition()

@@ -1,0 +1,17 @@
+"""Default topic and service names (each remappable with ``-r old:=new``)."""
+
+JOINT_STATES = "/joint_states"
+"""sensor_msgs/JointState, as ros2_control's joint_state_broadcaster publishes it."""
+CLOCK = "/clock"
+"""rosgraph_msgs/Clock, published by the plant; every other node runs with use_sim_time."""
+EFFORT_COMMANDS = "/effort_controller/commands"
+"""std_msgs/Float64MultiArray, one effort per actuated joint in joint order, no layout
+(what ros2_control's JointGroupEffortController takes)."""
+REFERENCE = "/reference"
+"""std_msgs/Float64MultiArray with the reference layout (stamp, position, velocity, acceleration)."""
+CONTROLLER_STATE = "/controller/state"
+"""std_msgs/Float64MultiArray with the controller-state layout."""
+OBSERVER_JOINT_STATES = "/observer/joint_states"
+"""sensor_msgs/JointState estimated by the observer node."""
+PLANT_RESET = "~/reset"
+"""std_srvs/Trigger on the plant node."""

@@ -1,0 +1,20 @@
+"""The robot models: one MJCF file per robot, simulated by MuJoCo and read by Pinocchio."""
+from __future__ import annotations
+
+from pathlib import Path
+
+MODEL_DIR = Path(__file__).resolve().parent / "models"
+MODEL_NAMES = ("arm3", "tr_robot", "xy_table", "xy_table_flexible")
+
+
+def model_path(name_or_path: str | Path) -> Path:
+    """Path of a model given by name (``"tr_robot"``) or by a path to any MJCF file."""
+    text = str(name_or_path)
+    if text in MODEL_NAMES:
+        return MODEL_DIR / f"{text}.xml"
+    path = Path(text).expanduser()
+    if path.suffix == ".xml" and path.is_file():
+        return path.resolve()
+    raise FileNotFoundError(
+        f"model {text!r} is neither one of {', '.join(MODEL_NAMES)} nor an existing MJCF file"
+    )

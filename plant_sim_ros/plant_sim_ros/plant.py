@@ -1,0 +1,210 @@
+"""MuJoCo plant: a robot model advanced one control period per effort command.
+
+The plant holds the effort over the control period (zero-order hold, as a digital controller
+does) and integrates ``physics_dt`` steps of MuJoCo inside it. Options that the seeds' experiments
+need are generic model edits:
+- ``joint_damping``: viscous damping per joint, unknown to the controller (report: b = 100 on
+  the TR-robot's phi); MuJoCo's integrators treat joint damping implicitly.
+- ``mass_schedule``: a body whose mass follows ``m(t) = mean + amplitude sin(omega t)`` (report:
+  payload m2(t) = 2 + sin(0.5 t)). The mass is set before each control period; MuJoCo then
+  simulates ``M(q, t) q'' + C(q, q', t) q' = tau`` with the current mass and leaves out the
+  ``dM/dt q'`` term a changing mass would add (no thrust from the mass that comes and goes).
+- ``spring_stiffness``: stiffness of the model's tendon springs (the flexible XY-table's shaft).
+- measurement noise (Gaussian, per joint standard deviation) and encoder quantisation on the
+  published positions, off by default; an external disturbance effort added to the applied one.
+
+No rclpy here: the node in ``plant_node`` maps topics and parameters onto this class.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence
+
+import mujoco
+import numpy as np
+
+from .models import model_path
+
+
+@dataclass(frozen=True)
+class MassSchedule:
+    """``m(t) = mean + amplitude sin(omega t)`` for one body."""
+
+    body: str
+    mean: float
+    amplitude: float
+    omega: float
+
+    def mass(self, t: float) -> float:
+        return self.mean + self.amplitude * np.sin(self.omega * t)
+
+
+class MujocoPlant:
+    """One robot, stepped by control periods with a held effort."""
+
+    def __init__(
+        self,
+        model: str | Path,
+        control_period: float = 1e-3,
+        physics_dt: float = 1e-3,
+        initial_position: Optional[Sequence[float]] = None,
+        initial_velocity: Optional[Sequence[float]] = None,
+        effort_limit: Optional[Sequence[float]] = None,
+        joint_damping: Optional[Sequence[float]] = None,
+        mass_schedule: Optional[MassSchedule] = None,
+        spring_stiffness: Optional[float] = None,
+        position_noise_std: Optional[Sequence[float]] = None,
+        encoder_resolution: Optional[Sequence[float]] = None,
+        disturbance: Optional[Sequence[float]] = None,
+        seed: int = 0,
+    ):
+        self.path = model_path(model)
+        self.model = mujoco.MjModel.from_xml_path(str(self.path))
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        n_sub = control_period / physics_dt
+        if physics_dt <= 0 or control_period <= 0 or abs(n_sub - round(n_sub)) > 1e-9:
+            raise ValueError(
+                f"control_period {control_period} must be a positive multiple of physics_dt {physics_dt}"
+            )
+        self.substeps = int(round(n_sub))
+        self.control_period = control_period
+        m.opt.timestep = physics_dt
+        if m.nq != m.nv or np.any(m.jnt_type == mujoco.mjtJoint.mjJNT_FREE) or np.any(
+            m.jnt_type == mujoco.mjtJoint.mjJNT_BALL
+        ):
+            raise ValueError("the plant takes fixed-base robots of hinge and slide joints only")
+        self.n = m.nv
+        self.joint_names = [m.joint(i).name for i in range(m.njnt)]
+        # Actuated joints, in actuator order (the order of the effort command).
+        if np.any(m.actuator_trntype != mujoco.mjtTrn.mjTRN_JOINT):
+            raise ValueError("every actuator must drive a joint")
+        self.actuated = np.array([m.jnt_dofadr[j] for j in m.actuator_trnid[:, 0]], dtype=int)
+        self.actuated_names = [self.joint_names[m.dof_jntid[i]] for i in self.actuated]
+        self.n_actuators = m.nu
+        self._gear = m.actuator_gear[:, 0].copy()
+
+        self.effort_limit = self._per_actuator(effort_limit, np.inf, "effort_limit")
+        if np.any(self.effort_limit <= 0):
+            raise ValueError("effort_limit must be positive")
+        if joint_damping is not None:
+            m.dof_damping[:] = self._per_joint(joint_damping, 0.0, "joint_damping")
+        if spring_stiffness is not None:
+            if m.ntendon == 0:
+                raise ValueError(f"model {self.path.name} has no tendon spring to set")
+            m.tendon_stiffness[:] = spring_stiffness
+        self.mass_schedule = mass_schedule
+        if mass_schedule is not None:
+            self._mass_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, mass_schedule.body)
+            if self._mass_body < 0:
+                raise ValueError(f"model has no body {mass_schedule.body!r}")
+            if mass_schedule.mean - abs(mass_schedule.amplitude) <= 0:
+                raise ValueError("a scheduled mass must stay positive")
+        self.noise_std = self._per_joint(position_noise_std, 0.0, "position_noise_std")
+        self.resolution = self._per_joint(encoder_resolution, 0.0, "encoder_resolution")
+        self.disturbance = self._per_joint(disturbance, 0.0, "disturbance")
+        self._q0 = self._per_joint(initial_position, 0.0, "initial_position")
+        self._dq0 = self._per_joint(initial_velocity, 0.0, "initial_velocity")
+        self._rng = np.random.default_rng(seed)
+        self._seed = seed
+        self._effort = np.zeros(self.n_actuators)
+        self.applied_effort = np.zeros(self.n)
+        self.clip_count = 0
+        self.steps = 0
+        self.reset()
+
+    def _per_joint(self, values, default, name) -> np.ndarray:
+        return self._vector(values, default, name, self.n)
+
+    def _per_actuator(self, values, default, name) -> np.ndarray:
+        return self._vector(values, default, name, self.model.nu)
+
+    @staticmethod
+    def _vector(values, default, name, n) -> np.ndarray:
+        if values is None or len(values) == 0:
+            return np.full(n, float(default))
+        out = np.array(values, dtype=float).reshape(-1)
+        if out.size == 1:
+            out = np.full(n, out[0])
+        if out.size != n or not np.all(np.isfinite(out) | np.isinf(out) & (out > 0)):
+            raise ValueError(f"{name} needs {n} finite values, got {list(values)}")
+        return out
+
+    # -- state -------------------------------------------------------------------------------
+    @property
+    def time(self) -> float:
+        """Sim time: control periods stepped times the period (exact, no float drift)."""
+        return self.steps * self.control_period
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.data.qpos
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.data.qvel
+
+    def measured_position(self) -> np.ndarray:
+        """Positions as the encoders give them: noise, then quantisation, where switched on."""
+        q = self.data.qpos.copy()
+        if np.any(self.noise_std > 0):
+            q += self.noise_std * self._rng.standard_normal(self.n)
+        mask = self.resolution > 0
+        if np.any(mask):
+            q[mask] = np.round(q[mask] / self.resolution[mask]) * self.resolution[mask]
+        return q
+
+    def reset(self) -> None:
+        """Back to the initial state at t = 0, with the noise generator re-seeded."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = self._q0
+        self.data.qvel[:] = self._dq0
+        self._rng = np.random.default_rng(self._seed)
+        self.steps = 0
+        self.clip_count = 0
+        self._effort[:] = 0.0
+        self.applied_effort[:] = 0.0
+        self._apply_schedule()
+        mujoco.mj_forward(self.model, self.data)
+
+    def _apply_schedule(self) -> None:
+        if self.mass_schedule is not None:
+            self.model.body_mass[self._mass_body] = self.mass_schedule.mass(self.time)
+
+    # -- stepping ----------------------------------------------------------------------------
+    def step(self, effort: Sequence[float]) -> None:
+        """Hold ``effort`` (one value per actuator, clipped to the limits) for one period."""
+        effort = np.asarray(effort, dtype=float)
+        if effort.shape != (self.n_actuators,) or not np.all(np.isfinite(effort)):
+            raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
+        clipped = np.clip(effort, -self.effort_limit, self.effort_limit)
+        if np.any(clipped != effort):
+            self.clip_count += 1
+        self._effort[:] = clipped
+        d = self.data
+        d.ctrl[:] = clipped
+        d.qfrc_applied[:] = self.disturbance
+        self.applied_effort[:] = 0.0
+        self.applied_effort[self.actuated] = clipped * self._gear
+        for _ in range(self.substeps):
+            mujoco.mj_step(self.model, d)
+        self.steps += 1
+        self._apply_schedule()
+
+    def energy(self) -> tuple[float, float]:
+        """(kinetic, potential) energy of the current state, springs and gravity included."""
+        m, d = self.model, self.data
+        enabled = m.opt.enableflags
+        m.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+        mujoco.mj_forward(m, d)
+        mujoco.mj_energyPos(m, d)
+        mujoco.mj_energyVel(m, d)
+        m.opt.enableflags = enabled
+        return float(d.energy[1]), float(d.energy[0])
+
+    def mass_matrix(self) -> np.ndarray:
+        """M(q) at the current state (dense)."""
+        M = np.zeros((self.n, self.n))
+        mujoco.mj_fullM(self.model, self.data, M)
+        return M

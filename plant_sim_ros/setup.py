@@ -1,0 +1,29 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "plant_sim_ros"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    package_data={package_name: ["models/*.xml"]},
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml", "README.md"]),
+        ("share/" + package_name + "/config", glob("config/*.yaml")),
+        ("share/" + package_name + "/models", glob("plant_sim_ros/models/*.xml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="adaptive_control_ros maintainers",
+    maintainer_email="maintainers@adaptive-control-ros.invalid",
+    description="MuJoCo plants of the adaptive-control seeds (3-DOF arm, TR-robot, rigid and flexible XY-table) as a lockstep or real-time ROS 2 node.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "plant_node = plant_sim_ros.plant_node:main"
+        ],
+    },
+)

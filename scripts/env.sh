@@ -1,0 +1,15 @@
+# Source me: the project's environment (venv, colcon install space, safe ROS defaults).
+# Where a real ROS 2 Jazzy is sourced before this, its ros2 CLI stays on PATH.
+_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+export ADAPTIVE_CONTROL_ROOT="$_root"
+# shellcheck disable=SC1091
+source "$_root/.venv/bin/activate"
+if [ -f "$_root/install/local_setup.bash" ]; then
+  # colcon's local setup: AMENT_PREFIX_PATH, PYTHONPATH and PATH of the four packages.
+  # shellcheck disable=SC1091
+  source "$_root/install/local_setup.bash"
+fi
+# Discovery stays on this host unless the user says otherwise.
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export MPLBACKEND="${MPLBACKEND:-Agg}"
+unset _root

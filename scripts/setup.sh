@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# setup.sh: make the project ready on this machine; idempotent, seconds on a ready machine.
+# - .venv/ at the repository root with the pinned versions of requirements.lock
+#   (ROS 2 Jazzy rclpy and common_interfaces wheels, numpy, scipy, pin, mujoco, rosbags, ...);
+# - the four ament_python packages built by colcon (--symlink-install) into install/, so each
+#   executable sits where `ros2 run` looks: install/<pkg>/lib/<pkg>/<exe>.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+python="${PYTHON:-python3.11}"
+command -v "$python" >/dev/null 2>&1 || python=python3
+
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating .venv with $($python --version)"
+  "$python" -m venv .venv
+fi
+lock_hash="$(sha256sum requirements.lock | cut -d' ' -f1)"
+if [ "$(cat .venv/.lock-hash 2>/dev/null)" != "$lock_hash" ]; then
+  echo "setup: installing requirements.lock"
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check -r requirements.lock
+  echo "$lock_hash" > .venv/.lock-hash
+fi
+
+# Rebuild when what colcon installs changes (package manifests, entry points, data files);
+# code is symlinked, so editing a module needs no rebuild.
+build_hash="$( (cat requirements.lock; for p in msgs_schema plant_sim_ros trajectory_ros adaptive_control_ros; do
+  cat "$p/package.xml" "$p/setup.py" "$p/setup.cfg"; ls "$p/config" "$p/$p" "$p/$p/models" 2>/dev/null || true; done) | sha256sum | cut -d' ' -f1)"
+if [ "$(cat install/.build-hash 2>/dev/null)" != "$build_hash" ]; then
+  echo "setup: colcon build"
+  .venv/bin/colcon --log-base build/log build --symlink-install --base-paths . \
+    --build-base build --install-base install --event-handlers console_cohesion- summary+ \
+    > .venv/colcon.log 2>&1 || { cat .venv/colcon.log; exit 1; }
+  echo "$build_hash" > install/.build-hash
+fi
+echo "setup: ready (source scripts/env.sh for a shell with the project's environment)"

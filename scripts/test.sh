@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# test.sh [PYTEST ARGS...]: set up, then run the whole suite (unit tests and ROS graph tests)
+# inside fresh loopback-only network and PID namespaces (scripts/ns.sh). Exits non-zero when a
+# test fails or when no test ran.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+bash scripts/setup.sh
+# shellcheck disable=SC1091
+source scripts/env.sh
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+set +e
+scripts/ns.sh python -m pytest "$@"
+rc=$?
+set -e
+if [ "$rc" -eq 5 ]; then echo "test.sh: no test ran" >&2; exit 1; fi
+exit "$rc"
