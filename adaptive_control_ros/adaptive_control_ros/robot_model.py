@@ -1,0 +1,73 @@
+"""The controller's robot model: the MJCF file the plant simulates, read by Pinocchio.
+
+``pinocchio.buildModelFromMJCF`` ignores ``<option gravity>``, so gravity is copied from the
+file (through MuJoCo, which parses it). ``RobotModel.check_against_mujoco`` compares the mass
+matrix and bias forces of both at random states; a model where they disagree is refused.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+
+from plant_sim_ros.models import model_path
+
+
+class ModelMismatch(ValueError):
+    """Pinocchio and MuJoCo read the same MJCF file differently."""
+
+
+class RobotModel:
+    """Pinocchio model and data of one MJCF robot, with its joint names in joint order."""
+
+    def __init__(self, model: str | Path, check: bool = True):
+        self.path = model_path(model)
+        self.mj_model = mujoco.MjModel.from_xml_path(str(self.path))
+        self.model = pin.buildModelFromMJCF(str(self.path))
+        self.model.gravity.linear[:] = self.mj_model.opt.gravity
+        self.data = self.model.createData()
+        self.n = self.model.nv
+        self.joint_names = [self.model.names[i] for i in range(1, self.model.njoints)]
+        if self.model.nq != self.model.nv or self.n != self.mj_model.nv:
+            raise ModelMismatch(
+                f"{self.path.name}: Pinocchio reads {self.model.nv} joints, MuJoCo {self.mj_model.nv}"
+                " (fixed-base chains of hinge and slide joints in one tree are supported)"
+            )
+        if check:
+            self.check_against_mujoco()
+
+    def check_against_mujoco(self, samples: int = 5, tol: float = 1e-8, seed: int = 0) -> float:
+        """Largest relative difference of M(q) and of the bias forces at random states."""
+        m = self.mj_model
+        d = mujoco.MjData(m)
+        rng = np.random.default_rng(seed)
+        worst = 0.0
+        M_mj = np.zeros((self.n, self.n))
+        for _ in range(samples):
+            q, v = rng.uniform(-1, 1, self.n), rng.uniform(-1, 1, self.n)
+            d.qpos[:], d.qvel[:] = q, v
+            mujoco.mj_forward(m, d)
+            mujoco.mj_fullM(m, d, M_mj)
+            M_pin = pin.crba(self.model, self.data, q)
+            M_pin = np.triu(M_pin) + np.triu(M_pin, 1).T
+            bias_pin = pin.rnea(self.model, self.data, q, v, np.zeros(self.n))
+            scale_M = max(1.0, np.abs(M_mj).max())
+            scale_b = max(1.0, np.abs(d.qfrc_bias).max())
+            err = max(
+                np.abs(M_pin - M_mj).max() / scale_M,
+                np.abs(bias_pin - d.qfrc_bias).max() / scale_b,
+            )
+            worst = max(worst, err)
+        if worst > tol:
+            raise ModelMismatch(
+                f"{self.path.name}: Pinocchio and MuJoCo disagree by {worst:.3g} (relative) in "
+                "the mass matrix or bias forces; the controller refuses this model"
+            )
+        return worst
+
+    def mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """M(q), symmetric, armature included."""
+        M = pin.crba(self.model, self.data, q)
+        return np.triu(M) + np.triu(M, 1).T
