@@ -152,3 +152,16 @@ def decode_effort_command(msg: Float64MultiArray, n_actuators: int) -> np.ndarra
     if not np.all(np.isfinite(data)):
         raise SchemaError("effort command holds NaN or Inf")
     return data
+
+
+PLANT_STATUS_LAYOUT = Layout(
+    (
+        ("stamp", 1),
+        ("steps", 1),
+        ("dropped_commands", 1),
+        ("clipped_commands", 1),
+        ("watchdog_timeouts", 1),
+        ("watchdog_active", 1),
+    )
+)
+"""/plant/status: counters of the plant node since start (published once per wall second)."""

@@ -48,7 +48,14 @@ class ParameterSpec:
     length: Any = None
     choices: Optional[tuple] = None
     check: Optional[Callable[[Any], Optional[str]]] = None
-    allow_empty: bool = True
+    allow_empty: bool = False
+
+    def __post_init__(self):
+        if self.kind not in _TYPES:
+            raise ValueError(f"{self.name}: unknown kind {self.kind!r}")
+        if self.kind.endswith("_array") and len(self.default) == 0:
+            # rclpy infers BYTE_ARRAY from an empty list and then refuses it as the wrong type.
+            raise ValueError(f"{self.name}: an array parameter needs a non-empty default")
 
     def descriptor(self) -> ParameterDescriptor:
         extra = []

@@ -85,15 +85,11 @@ class MujocoPlant:
         self.n_actuators = m.nu
         self._gear = m.actuator_gear[:, 0].copy()
 
-        self.effort_limit = self._per_actuator(effort_limit, np.inf, "effort_limit")
-        if np.any(self.effort_limit <= 0):
-            raise ValueError("effort_limit must be positive")
+        self.set_effort_limit(effort_limit)
         if joint_damping is not None:
-            m.dof_damping[:] = self._per_joint(joint_damping, 0.0, "joint_damping")
+            self.set_joint_damping(joint_damping)
         if spring_stiffness is not None:
-            if m.ntendon == 0:
-                raise ValueError(f"model {self.path.name} has no tendon spring to set")
-            m.tendon_stiffness[:] = spring_stiffness
+            self.set_spring_stiffness(spring_stiffness)
         self.mass_schedule = mass_schedule
         if mass_schedule is not None:
             self._mass_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, mass_schedule.body)
@@ -101,34 +97,33 @@ class MujocoPlant:
                 raise ValueError(f"model has no body {mass_schedule.body!r}")
             if mass_schedule.mean - abs(mass_schedule.amplitude) <= 0:
                 raise ValueError("a scheduled mass must stay positive")
-        self.noise_std = self._per_joint(position_noise_std, 0.0, "position_noise_std")
-        self.resolution = self._per_joint(encoder_resolution, 0.0, "encoder_resolution")
-        self.disturbance = self._per_joint(disturbance, 0.0, "disturbance")
-        self._q0 = self._per_joint(initial_position, 0.0, "initial_position")
-        self._dq0 = self._per_joint(initial_velocity, 0.0, "initial_velocity")
+        self.set_measurement(position_noise_std, encoder_resolution)
+        self.set_disturbance(disturbance)
+        self.set_initial_state(initial_position, initial_velocity)
         self._rng = np.random.default_rng(seed)
         self._seed = seed
-        self._effort = np.zeros(self.n_actuators)
+        self.effort = np.zeros(self.n_actuators)  # held over the last period, per actuator
         self.applied_effort = np.zeros(self.n)
         self.clip_count = 0
         self.steps = 0
         self.reset()
 
     def _per_joint(self, values, default, name) -> np.ndarray:
-        return self._vector(values, default, name, self.n)
+        return self._vector(values, default, name, self.n, allow_inf=False)
 
     def _per_actuator(self, values, default, name) -> np.ndarray:
-        return self._vector(values, default, name, self.model.nu)
+        return self._vector(values, default, name, self.model.nu, allow_inf=True)
 
     @staticmethod
-    def _vector(values, default, name, n) -> np.ndarray:
+    def _vector(values, default, name, n, allow_inf) -> np.ndarray:
         if values is None or len(values) == 0:
             return np.full(n, float(default))
         out = np.array(values, dtype=float).reshape(-1)
         if out.size == 1:
             out = np.full(n, out[0])
-        if out.size != n or not np.all(np.isfinite(out) | np.isinf(out) & (out > 0)):
-            raise ValueError(f"{name} needs {n} finite values, got {list(values)}")
+        bad = np.isnan(out) | (np.isinf(out) & ((out < 0) | (not allow_inf)))
+        if out.size != n or np.any(bad):
+            raise ValueError(f"{name} needs {n} values (or one for all), got {list(values)}")
         return out
 
     # -- state -------------------------------------------------------------------------------
@@ -155,6 +150,41 @@ class MujocoPlant:
             q[mask] = np.round(q[mask] / self.resolution[mask]) * self.resolution[mask]
         return q
 
+    def set_initial_state(self, position=None, velocity=None) -> None:
+        """Initial state used by the next ``reset``."""
+        self._q0 = self._per_joint(position, 0.0, "initial_position")
+        self._dq0 = self._per_joint(velocity, 0.0, "initial_velocity")
+
+    def set_joint_damping(self, damping) -> None:
+        """Viscous damping per joint (N m s/rad or N s/m), from the next step on."""
+        self.model.dof_damping[:] = self._per_joint(damping, 0.0, "joint_damping")
+
+    def set_spring_stiffness(self, stiffness: float) -> None:
+        """Stiffness of every tendon spring of the model, from the next step on."""
+        if self.model.ntendon == 0:
+            raise ValueError(f"model {self.path.name} has no tendon spring to set")
+        if not np.isfinite(stiffness) or stiffness < 0:
+            raise ValueError(f"spring stiffness must be finite and >= 0, got {stiffness}")
+        self.model.tendon_stiffness[:] = stiffness
+
+    def set_effort_limit(self, limit) -> None:
+        limit = self._per_actuator(limit, np.inf, "effort_limit")
+        if np.any(limit <= 0):
+            raise ValueError("effort_limit must be positive")
+        self.effort_limit = limit
+
+    def set_measurement(self, noise_std=None, resolution=None) -> None:
+        """Position noise standard deviation and encoder resolution per joint (0: off)."""
+        noise = self._per_joint(noise_std, 0.0, "position_noise_std")
+        res = self._per_joint(resolution, 0.0, "encoder_resolution")
+        if np.any(noise < 0) or np.any(res < 0):
+            raise ValueError("noise and resolution must be >= 0")
+        self.noise_std, self.resolution = noise, res
+
+    def set_disturbance(self, disturbance) -> None:
+        """External effort per joint added to the actuators' (N m or N)."""
+        self.disturbance = self._per_joint(disturbance, 0.0, "disturbance")
+
     def reset(self) -> None:
         """Back to the initial state at t = 0, with the noise generator re-seeded."""
         mujoco.mj_resetData(self.model, self.data)
@@ -163,7 +193,7 @@ class MujocoPlant:
         self._rng = np.random.default_rng(self._seed)
         self.steps = 0
         self.clip_count = 0
-        self._effort[:] = 0.0
+        self.effort[:] = 0.0
         self.applied_effort[:] = 0.0
         self._apply_schedule()
         mujoco.mj_forward(self.model, self.data)
@@ -181,7 +211,7 @@ class MujocoPlant:
         clipped = np.clip(effort, -self.effort_limit, self.effort_limit)
         if np.any(clipped != effort):
             self.clip_count += 1
-        self._effort[:] = clipped
+        self.effort[:] = clipped
         d = self.data
         d.ctrl[:] = clipped
         d.qfrc_applied[:] = self.disturbance

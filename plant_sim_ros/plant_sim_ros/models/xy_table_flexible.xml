@@ -8,22 +8,25 @@
      Only phi1 and phi3 are actuated. -->
 <mujoco model="xy_table_flexible">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" gravity="0 0 -9.81" integrator="Euler">
+  <option timestep="0.001" gravity="0 0 -9.81" integrator="RK4">
     <flag contact="disable"/>
   </option>
   <worldbody>
     <!-- one frame body: Pinocchio's MJCF reader builds a single kinematic tree -->
     <body name="frame">
       <body name="x_wheel_driven">
-        <joint name="phi1" type="hinge" axis="0 0 1" frictionloss="0.2235"/>
+        <joint name="phi1" type="hinge" axis="0 0 1" frictionloss="0.2235"
+          solreffriction="0.002 1" solimpfriction="0.9999 0.999999 0.001"/>
         <inertial pos="0 0 0" mass="1" diaginertia="1.85e-3 1.85e-3 1.85e-3"/>
       </body>
       <body name="x_wheel_far">
-        <joint name="phi2" type="hinge" axis="0 0 1" frictionloss="0.2235"/>
+        <joint name="phi2" type="hinge" axis="0 0 1" frictionloss="0.2235"
+          solreffriction="0.002 1" solimpfriction="0.9999 0.999999 0.001"/>
         <inertial pos="0 0 0" mass="1" diaginertia="1.85e-3 1.85e-3 1.85e-3"/>
       </body>
       <body name="y_wheel">
-        <joint name="phi3" type="hinge" axis="0 0 1" frictionloss="0.154"/>
+        <joint name="phi3" type="hinge" axis="0 0 1" frictionloss="0.154"
+          solreffriction="0.002 1" solimpfriction="0.9999 0.999999 0.001"/>
         <inertial pos="0 0 0" mass="1" diaginertia="3.88e-4 3.88e-4 3.88e-4"/>
       </body>
     </body>

@@ -1,0 +1,278 @@
+"""plant_node: a MuJoCo plant (``plant.MujocoPlant``) on ROS 2 topics.
+
+Publishes ``/clock`` and ``/joint_states`` (header stamp = sim time; name, position, velocity,
+effort = the effort applied over the period that ended at the stamp) each control period and
+takes ``/effort_controller/commands`` (one effort per actuated joint, JointGroupEffortController
+style).
+
+``mode: lockstep`` (default): after publishing the state of stamp t_k the plant waits for one
+command, holds it over [t_k, t_k + T], publishes t_{k+1}. Until a command comes it re-announces
+the same state every ``resend_period`` wall seconds, so nodes may start in any order. Sim time
+is frozen while it waits, so a missing controller moves nothing.
+``mode: realtime``: a wall-clock timer steps every control period with the latest command held
+(zero-order hold); with no command for ``command_timeout`` s the watchdog applies zero or the
+last effort (``timeout_action``) and warns once per outage.
+
+A malformed command (wrong length, NaN/Inf, empty) is dropped, counted and warned about;
+``/plant/status`` reports the counters.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+from msgs_schema import qos, topics
+from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Encoder, SchemaError, decode_effort_command
+from msgs_schema.parameters import ParameterSet, ParameterSpec
+
+from .models import model_path
+from .plant import MassSchedule, MujocoPlant
+
+
+def _structure_specs() -> list[ParameterSpec]:
+    """Parameters fixed for the node's life (a change needs a restart: read-only)."""
+
+    def check_model(value):
+        try:
+            model_path(value)
+        except FileNotFoundError as err:
+            return str(err)
+        return None
+
+    return [
+        ParameterSpec("model", "string", "tr_robot",
+                      "robot: arm3, tr_robot, xy_table, xy_table_flexible or a path to an MJCF file",
+                      read_only=True, check=check_model),
+        ParameterSpec("mode", "string", "lockstep", "lockstep (one period per command) or realtime",
+                      read_only=True, choices=("lockstep", "realtime")),
+        ParameterSpec("control_period", "double", 0.001, "control period T (s)",
+                      low=1e-5, high=1.0, read_only=True),
+        ParameterSpec("physics_dt", "double", 0.001, "MuJoCo time step (s); divides control_period",
+                      low=1e-6, high=1.0, read_only=True),
+        ParameterSpec("seed", "integer", 0, "seed of the measurement-noise generator",
+                      low=0, high=2**31 - 1, read_only=True),
+        ParameterSpec("mass_schedule_body", "string", "",
+                      "body whose mass varies as mean + amplitude sin(omega t) ('' for none; "
+                      "report: payload)", read_only=True),
+        ParameterSpec("mass_schedule", "double_array", [2.0, 1.0, 0.5],
+                      "[mean (kg), amplitude (kg), omega (rad/s)] of the mass schedule "
+                      "(report: m2(t) = 2 + sin(0.5 t))", length=3, allow_empty=False,
+                      read_only=True),
+    ]
+
+
+def _runtime_specs(plant: MujocoPlant) -> list[ParameterSpec]:
+    """Parameters that may change while the plant runs (applied from the next step)."""
+    n, nu = plant.n, plant.n_actuators
+    zeros = [0.0] * n
+    ctrl_limited = plant.model.actuator_ctrllimited.astype(bool)
+    limits = np.where(ctrl_limited, np.abs(plant.model.actuator_ctrlrange).max(axis=1), 1e9)
+    specs = [
+        ParameterSpec("initial_position", "double_array", zeros, f"q(0), {n} values; used at "
+                      "start and by ~/reset", length=n),
+        ParameterSpec("initial_velocity", "double_array", zeros, f"q'(0), {n} values", length=n),
+        ParameterSpec("effort_limit", "double_array", limits.tolist(), "|effort| limit per "
+                      "actuator (default: the model's ctrlrange, else 1e9 = none); larger "
+                      "commands are clipped and counted", low=1e-12, high=1e12, length=nu),
+        ParameterSpec("command_timeout", "double", 0.1, "watchdog: wall seconds without a command "
+                      "before the safe effort is applied (realtime) or a warning is given "
+                      "(lockstep)", low=1e-4, high=3600.0),
+        ParameterSpec("timeout_action", "string", "zero", "safe effort on timeout: zero or hold "
+                      "(last effort)", choices=("zero", "hold")),
+        ParameterSpec("resend_period", "double", 0.2, "lockstep: wall seconds between "
+                      "re-announcements of the state while no command comes", low=1e-3, high=60.0),
+        ParameterSpec("joint_damping", "double_array", plant.model.dof_damping.tolist(),
+                      "viscous damping per joint, unknown to the controller (report: b = 100 on "
+                      "phi)", low=0.0, high=1e9, length=n),
+        ParameterSpec("disturbance", "double_array", zeros, "external effort per joint",
+                      low=-1e9, high=1e9, length=n),
+        ParameterSpec("position_noise_std", "double_array", zeros, "standard deviation of the "
+                      "position measurement noise per joint (0 = off)", low=0.0, high=1e3,
+                      length=n),
+        ParameterSpec("encoder_resolution", "double_array", zeros, "encoder quantum per joint "
+                      "(0 = off)", low=0.0, high=1e3, length=n),
+        ParameterSpec("publish_velocity", "bool", True, "publish the simulator's exact joint "
+                      "velocity (false: positions only, as an encoder-only drive)"),
+    ]
+    if plant.model.ntendon:
+        specs.append(ParameterSpec("spring_stiffness", "double",
+                                   float(plant.model.tendon_stiffness[0]),
+                                   "stiffness k of the model's tendon spring (N m/rad)",
+                                   low=0.0, high=1e9))
+    return specs
+
+
+class PlantNode(Node):
+    """The plant on the ROS graph; see the module docstring."""
+
+    def __init__(self, **kwargs):
+        super().__init__("plant", **kwargs)
+        self.structure = ParameterSet(self, _structure_specs())
+        s = self.structure
+        schedule = None
+        if s["mass_schedule_body"]:
+            mean, amplitude, omega = s["mass_schedule"]
+            schedule = MassSchedule(s["mass_schedule_body"], mean, amplitude, omega)
+        self.plant = MujocoPlant(s["model"], control_period=s["control_period"],
+                                 physics_dt=s["physics_dt"], mass_schedule=schedule,
+                                 seed=s["seed"])
+        self.params = ParameterSet(self, _runtime_specs(self.plant), on_change=self._apply)
+        self._apply(dict(self.params.values))
+        self.plant.reset()
+
+        self.lockstep = s["mode"] == "lockstep"
+        self.period_ns = int(round(s["control_period"] * 1e9))
+        self.dropped = 0
+        self.watchdog_timeouts = 0
+        self.watchdog_active = False
+        self._last_command_wall = None
+        self._last_publish_wall = time.monotonic()
+        self._command = np.zeros(self.plant.n_actuators)
+
+        self.clock_pub = self.create_publisher(Clock, topics.CLOCK, qos.CLOCK)
+        self.state_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.LOOP)
+        self.status_pub = self.create_publisher(Float64MultiArray, topics.PLANT_STATUS, qos.LOOP)
+        self.status = Encoder(PLANT_STATUS_LAYOUT)
+        self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS, self._on_command,
+                                 qos.LOOP)
+        self.create_service(Trigger, topics.PLANT_RESET, self._on_reset)
+        self._clock_msg = Clock()
+        self._state_msg = JointState()
+        self._state_msg.name = list(self.plant.joint_names)
+        if self.lockstep:
+            self.create_timer(self.params["resend_period"], self._on_resend_timer)
+        else:
+            self.create_timer(s["control_period"], self._on_realtime_tick)
+        self.create_timer(1.0, self._publish_status)
+        self.get_logger().info(
+            f"{self.plant.path.name}: joints {self.plant.joint_names}, actuated "
+            f"{self.plant.actuated_names}, {s['mode']} at T = {s['control_period']} s"
+        )
+        self._publish_state()
+
+    # -- parameters --------------------------------------------------------------------------
+    def _apply(self, changed: dict) -> None:
+        p, values = self.plant, self.params.values
+        if "initial_position" in changed or "initial_velocity" in changed:
+            p.set_initial_state(values["initial_position"], values["initial_velocity"])
+        if "effort_limit" in changed:
+            p.set_effort_limit(values["effort_limit"])
+        if "joint_damping" in changed:
+            p.set_joint_damping(values["joint_damping"])
+        if "disturbance" in changed:
+            p.set_disturbance(values["disturbance"])
+        if "position_noise_std" in changed or "encoder_resolution" in changed:
+            p.set_measurement(values["position_noise_std"], values["encoder_resolution"])
+        if "spring_stiffness" in changed:
+            p.set_spring_stiffness(values["spring_stiffness"])
+
+    # -- loop ----------------------------------------------------------------------------------
+    def _publish_state(self) -> None:
+        stamp_ns = self.plant.steps * self.period_ns
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+        self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = sec, nanosec
+        self.clock_pub.publish(self._clock_msg)
+        msg = self._state_msg
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+        msg.position = self.plant.measured_position().tolist()
+        msg.velocity = self.plant.velocity.tolist() if self.params["publish_velocity"] else []
+        msg.effort = self.plant.applied_effort.tolist()
+        self.state_pub.publish(msg)
+        self._last_publish_wall = time.monotonic()
+
+    def _on_command(self, msg: Float64MultiArray) -> None:
+        try:
+            effort = decode_effort_command(msg, self.plant.n_actuators)
+        except SchemaError as err:
+            self.dropped += 1
+            self.get_logger().warning(f"dropped command #{self.dropped}: {err}",
+                                      throttle_duration_sec=1.0)
+            return
+        self._last_command_wall = time.monotonic()
+        if self.watchdog_active:
+            self.watchdog_active = False
+            self.get_logger().info("commands are back: watchdog released")
+        self._command[:] = effort
+        if self.lockstep:
+            self.plant.step(effort)
+            self._publish_state()
+
+    def _command_age(self) -> float:
+        ref = self._last_command_wall
+        return float("inf") if ref is None else time.monotonic() - ref
+
+    def _on_resend_timer(self) -> None:
+        if time.monotonic() - self._last_publish_wall >= self.params["resend_period"]:
+            self._publish_state()  # same stamp: the plant is still waiting for its command
+        if (not self.watchdog_active and self._last_command_wall is not None
+                and self._command_age() > self.params["command_timeout"]):
+            self.watchdog_active = True
+            self.watchdog_timeouts += 1
+            self.get_logger().warning(
+                f"no command for {self.params['command_timeout']} s: lockstep waits, sim time "
+                f"frozen at {self.plant.time:.6f} s")
+
+    def _on_realtime_tick(self) -> None:
+        if self._command_age() > self.params["command_timeout"]:
+            if not self.watchdog_active:
+                self.watchdog_active = True
+                self.watchdog_timeouts += 1
+                self.get_logger().warning(
+                    f"no command for {self.params['command_timeout']} s: applying "
+                    f"{self.params['timeout_action']} effort")
+            if self.params["timeout_action"] == "zero":
+                self._command[:] = 0.0
+            else:
+                self._command[:] = self.plant.effort
+        self.plant.step(self._command)
+        self._publish_state()
+
+    def _publish_status(self) -> None:
+        self.status_pub.publish(self.status.encode({
+            "stamp": self.plant.time,
+            "steps": self.plant.steps,
+            "dropped_commands": self.dropped,
+            "clipped_commands": self.plant.clip_count,
+            "watchdog_timeouts": self.watchdog_timeouts,
+            "watchdog_active": float(self.watchdog_active),
+        }))
+
+    def _on_reset(self, request, response):
+        self.plant.reset()
+        self._command[:] = 0.0
+        self._publish_state()
+        response.success = True
+        response.message = f"reset to t = 0, q = {self.plant.position.tolist()}"
+        return response
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = PlantNode()
+    except (ValueError, FileNotFoundError, rclpy.exceptions.InvalidParameterValueException,
+            rclpy.exceptions.InvalidParameterTypeException) as err:
+        print(f"plant_node: refused to start: {err}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
