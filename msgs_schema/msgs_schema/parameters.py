@@ -123,6 +123,10 @@ def _coerce(spec: ParameterSpec, param: Parameter) -> Parameter:
     return param
 
 
+def _coerce_all(specs: Mapping[str, ParameterSpec], params: list[Parameter]) -> list[Parameter]:
+    return [_coerce(specs[p.name], p) if p.name in specs else p for p in params]
+
+
 @dataclass
 class ParameterSet:
     """The declared parameters of one node and their current accepted values."""
@@ -142,7 +146,13 @@ class ParameterSet:
             if name in overrides:
                 overrides[name] = _coerce(spec, overrides[name])
         self._declaring = True
-        node.add_pre_set_parameters_callback(self._pre_set)
+        # rclpy concatenates the outputs of all pre-set callbacks, so a node gets exactly one,
+        # which knows the specs of every ParameterSet of the node.
+        shared = getattr(node, "_parameter_set_specs", None)
+        if shared is None:
+            shared = node._parameter_set_specs = {}
+            node.add_pre_set_parameters_callback(lambda params: _coerce_all(shared, params))
+        shared.update(self.specs)
         node.add_on_set_parameters_callback(self._on_set)
         node.add_post_set_parameters_callback(self._post_set)
         for name, spec in self.specs.items():
@@ -156,9 +166,6 @@ class ParameterSet:
 
     def __getitem__(self, name: str) -> Any:
         return self.values[name]
-
-    def _pre_set(self, params: list[Parameter]) -> list[Parameter]:
-        return [_coerce(self.specs[p.name], p) if p.name in self.specs else p for p in params]
 
     def _on_set(self, params: list[Parameter]) -> SetParametersResult:
         candidate = dict(self.values)

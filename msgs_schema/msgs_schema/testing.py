@@ -6,7 +6,6 @@ discovery never leaves the machine.
 """
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import time
@@ -17,8 +16,13 @@ from ament_index_python.packages import get_package_prefix
 
 
 def isolated_network() -> bool:
-    """True when loopback is the only network interface (a fresh network namespace)."""
-    return sorted(os.listdir("/sys/class/net")) == ["lo"]
+    """True when loopback is the only network interface (a fresh network namespace).
+
+    /proc/net/dev lists the interfaces of this process's network namespace (/sys/class/net
+    may still show the host's)."""
+    with open("/proc/net/dev") as f:
+        names = [line.split(":")[0].strip() for line in f.readlines()[2:]]
+    return names == ["lo"]
 
 
 def require_isolated_network() -> None:

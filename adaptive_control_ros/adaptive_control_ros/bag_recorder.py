@@ -1,0 +1,293 @@
+"""bag_recorder: record topics as raw CDR into a rosbag2 directory (MCAP storage, metadata.yaml).
+
+Every message is written as it arrived on the wire (``raw=True`` subscriptions), stamped with its
+receive time on the recorder's clock, as ``ros2 bag record`` does: wall time by default, sim time
+with ``use_sim_time:=true``. In a lockstep run the bag's order is therefore the order of arrival;
+the sim time of a sample is in the message itself (header stamp, or the layout's ``stamp``).
+
+The project's topics have known types and are subscribed at start-up, so a recorder started before
+the plant misses nothing; other topics are subscribed as soon as discovery sees them. Each topic's
+connection (definition from the rosbags ROS 2 Jazzy typestore, RIHS01 hash, the publishers'
+offered QoS) is registered at its first message; a topic that never carried one is listed with
+0 messages. On SIGINT or SIGTERM the recorder takes what has already arrived, then finalises.
+"""
+from __future__ import annotations
+
+import importlib
+import signal
+import sys
+import time
+from pathlib import Path
+from typing import Iterable, Optional
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+from msgs_schema import qos, topics
+from msgs_schema.parameters import ParameterSet, ParameterSpec
+
+PARAMETER_EVENTS = "/parameter_events"
+ROSOUT = "/rosout"
+
+PROJECT_TOPIC_TYPES = {
+    topics.JOINT_STATES: "sensor_msgs/msg/JointState",
+    topics.CLOCK: "rosgraph_msgs/msg/Clock",
+    topics.EFFORT_COMMANDS: "std_msgs/msg/Float64MultiArray",
+    topics.REFERENCE: "std_msgs/msg/Float64MultiArray",
+    topics.CONTROLLER_STATE: "std_msgs/msg/Float64MultiArray",
+    topics.OBSERVER_JOINT_STATES: "sensor_msgs/msg/JointState",
+    PARAMETER_EVENTS: "rcl_interfaces/msg/ParameterEvent",
+    ROSOUT: "rcl_interfaces/msg/Log",
+}
+"""The project's topics (msgs_schema.topics) and the graph's, with their types: the default."""
+
+METADATA_VERSION = 8
+"""rosbag2 metadata version 8 (QoS profiles as a YAML string): read by Iron, Jazzy and later."""
+
+
+class BagWriter:
+    """A new rosbag2 directory with MCAP storage holding serialized messages of named topics.
+
+    ``add_topic`` registers a topic (definition and RIHS01 hash from the typestore); ``write``
+    appends one message; ``close`` writes the MCAP summary and metadata.yaml.
+    """
+
+    def __init__(self, path: Path | str, store: Stores = Stores.ROS2_JAZZY):
+        self.path = Path(path)
+        self.typestore = get_typestore(store)
+        self._writer = Writer(self.path, version=METADATA_VERSION, storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._connections = {}
+        self.counts: dict[str, int] = {}
+
+    def __contains__(self, topic: str) -> bool:
+        return topic in self._connections
+
+    def add_topic(self, topic: str, msgtype: str, offered_qos: Iterable[Qos] = ()) -> str:
+        """Register ``topic``; returns the RIHS01 hash of its type. KeyError: type unknown."""
+        msgdef, _ = self.typestore.generate_msgdef(msgtype, ros_version=2)
+        rihs01 = self.typestore.hash_rihs01(msgtype)
+        self._connections[topic] = self._writer.add_connection(
+            topic, msgtype, msgdef=msgdef, rihs01=rihs01, offered_qos_profiles=list(offered_qos)
+        )
+        self.counts[topic] = 0
+        return rihs01
+
+    def write(self, topic: str, log_time_ns: int, data: bytes) -> None:
+        self._writer.write(self._connections[topic], log_time_ns, data)
+        self.counts[topic] += 1
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        self._writer.set_custom_data(key, value)
+
+    def close(self) -> None:
+        self._writer.close()
+
+
+def _qos_time(duration) -> QosTime:
+    ns = duration.nanoseconds
+    return QosTime(ns // 1_000_000_000, ns % 1_000_000_000)
+
+
+def offered_qos(profile: QoSProfile) -> Qos:
+    """A publisher's QoS as rosbag2 metadata stores it (same enum values as rmw)."""
+    return Qos(
+        QosHistory(profile.history.value),
+        profile.depth,
+        QosReliability(profile.reliability.value),
+        QosDurability(profile.durability.value),
+        _qos_time(profile.deadline),
+        _qos_time(profile.lifespan),
+        QosLiveliness(profile.liveliness.value),
+        _qos_time(profile.liveliness_lease_duration),
+        profile.avoid_ros_namespace_conventions,
+    )
+
+
+def default_output() -> str:
+    """``rosbag2_YYYY_MM_DD-HH_MM_SS``, the name ``ros2 bag record`` gives."""
+    return time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
+
+
+SPECS = (
+    ParameterSpec(
+        "output", "string", "",
+        "bag directory to create (refused if it exists); empty: rosbag2_<date>-<time>",
+        read_only=True,
+    ),
+    ParameterSpec(
+        "topics", "string_array", list(PROJECT_TOPIC_TYPES),
+        "topics to record; the project's have known types, others are discovered",
+        read_only=True, allow_empty=False,
+        check=lambda v: None if len(v) else "topics: at least one topic to record",
+    ),
+    ParameterSpec(
+        "depth", "integer", 1000,
+        "keep-last depth of each (reliable) subscription: messages held while the recorder is busy",
+        low=1, high=100000, read_only=True,
+    ),
+    ParameterSpec(
+        "discovery_period", "double", 0.1,
+        "seconds between graph look-ups for topics not yet subscribed",
+        low=0.01, high=10.0, read_only=True,
+    ),
+)
+
+
+class BagExistsError(RuntimeError):
+    """The output directory exists: a bag is never overwritten."""
+
+
+class BagRecorder(Node):
+    """Subscribes to the ``topics`` parameter's topics and writes what arrives to a BagWriter."""
+
+    def __init__(self):
+        super().__init__("bag_recorder")
+        self.params = ParameterSet(self, SPECS)
+        output = Path(self.params["output"] or default_output())
+        if output.exists():
+            raise BagExistsError(
+                f"output {output} exists already: not overwriting a bag "
+                "(give another output or remove it)"
+            )
+        self.bag = BagWriter(output)
+        self.bag.set_custom_data(
+            "log_time", "receive time on the recorder's clock (ns); sim time is in the messages"
+        )
+        self.received = 0
+        self.unknown_types: set[str] = set()
+        self._types: dict[str, str] = {}
+        self._subscriptions = []
+        self._qos = QoSProfile(
+            history=qos.LOOP.history, depth=self.params["depth"],
+            reliability=qos.LOOP.reliability, durability=qos.LOOP.durability,
+        )
+        self._pending = []
+        for name in self.params["topics"]:
+            msgtype = PROJECT_TOPIC_TYPES.get(self.resolve_topic_name(name, only_expand=True))
+            if msgtype is None:
+                self._pending.append(self.resolve_topic_name(name))
+            else:
+                self._subscribe(self.resolve_topic_name(name), msgtype, self._qos)
+        if self._pending:
+            self._discovery = self.create_timer(self.params["discovery_period"], self._discover)
+        self.get_logger().info(
+            f"recording {sorted(self._types)} into {output}"
+            + (f"; waiting for {self._pending}" if self._pending else "")
+        )
+
+    def _subscribe(self, topic: str, msgtype: str, profile: QoSProfile) -> None:
+        """Subscribe to ``topic`` (resolved, remappings applied) for raw CDR."""
+        package, kind, type_name = msgtype.split("/")
+        msg_class = getattr(importlib.import_module(f"{package}.{kind}"), type_name)
+        self._subscriptions.append(
+            self.create_subscription(msg_class, topic, self._recorder(topic), profile, raw=True)
+        )
+        self._types[topic] = msgtype
+
+    def _recorder(self, topic: str):
+        bag, clock = self.bag, self.get_clock()
+
+        def record(data: bytes) -> None:
+            if topic not in bag and not self._register(topic):
+                return
+            bag.write(topic, clock.now().nanoseconds, data)
+            self.received += 1
+
+        return record
+
+    def _register(self, topic: str) -> bool:
+        msgtype = self._types[topic]
+        offered = self.get_publishers_info_by_topic(topic)
+        try:
+            rihs01 = self.bag.add_topic(topic, msgtype, [offered_qos(p.qos_profile) for p in offered])
+        except KeyError:
+            if msgtype not in self.unknown_types:
+                self.unknown_types.add(msgtype)
+                self.get_logger().error(f"{topic}: type {msgtype} unknown to the typestore, not recorded")
+            return False
+        for p in offered:
+            if p.topic_type_hash != rihs01:
+                self.get_logger().warning(
+                    f"{topic}: publisher {p.node_name} sends type hash {p.topic_type_hash}, "
+                    f"the bag's definition is {rihs01}"
+                )
+        return True
+
+    def _discover(self) -> None:
+        graph = dict(self.get_topic_names_and_types())
+        for topic in [t for t in self._pending if t in graph]:
+            msgtype = graph[topic][0]
+            if len(graph[topic]) > 1:
+                self.get_logger().warning(f"{topic} has several types {graph[topic]}: recording {msgtype}")
+            publishers = self.get_publishers_info_by_topic(topic)
+            reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in publishers)
+            profile = self._qos if reliable else QoSProfile(
+                depth=self._qos.depth, reliability=ReliabilityPolicy.BEST_EFFORT
+            )
+            self._subscribe(topic, msgtype, profile)
+            self._pending.remove(topic)
+            self.get_logger().info(f"recording {topic} ({msgtype})")
+        if not self._pending:
+            self._discovery.cancel()
+
+    def drain(self, executor, max_seconds: float = 2.0) -> None:
+        """Take the messages that have already arrived (until 0.1 s passes without one)."""
+        deadline = time.monotonic() + max_seconds
+        quiet_since = time.monotonic()
+        while time.monotonic() < deadline and time.monotonic() - quiet_since < 0.1:
+            before = self.received
+            executor.spin_once(timeout_sec=0.02)
+            if self.received != before:
+                quiet_since = time.monotonic()
+
+    def finish(self) -> dict[str, int]:
+        """List the topics that carried no message, write the summary and metadata.yaml."""
+        for topic, msgtype in self._types.items():
+            if topic not in self.bag and msgtype not in self.unknown_types:
+                self.bag.add_topic(topic, msgtype)
+        self.bag.close()
+        self.get_logger().info(f"closed {self.bag.path}: {self.bag.counts}")
+        return self.bag.counts
+
+
+def main(args: Optional[list[str]] = None) -> int:
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = []
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.append(True))
+    try:
+        recorder = BagRecorder()
+    except BagExistsError as exc:
+        rclpy.logging.get_logger("bag_recorder").error(str(exc))
+        rclpy.shutdown()
+        return 1
+    executor = SingleThreadedExecutor()
+    executor.add_node(recorder)
+    try:
+        while not stop:
+            executor.spin_once(timeout_sec=0.1)
+        recorder.drain(executor)
+    finally:
+        recorder.finish()
+        executor.shutdown()
+        recorder.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

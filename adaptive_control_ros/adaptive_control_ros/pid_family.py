@@ -1,0 +1,510 @@
+"""Model-free laws of the PID family: the inverse-optimal PID and its auto-tuning (Choi, Oh, Oh,
+Chung, ACC 2003), robust tracking with disturbance attenuation and self-tuning set-point
+regulation (Nicosia & Tomei 1993, Theorems 1 and 2).
+
+Sign convention: every seed's control input is already the effort sent, positive along the
+joint axis of the MJCF (``M q'' + C q' + g = tau``): Choi's ``tau`` (his ``u = -tau`` is only a
+change of name in his eq. (3)) and Nicosia-Tomei's ``u`` (their eq. (1)) enter the plant as
+they are. Choi's error is ``e = q_d - q``, Nicosia-Tomei's is ``q - q_d``; each law keeps its
+seed's sign and the telemetry ``sliding_variable`` is the seed's own s, e2 or q' + K(q - q_d).
+
+Sampled-data limit: each law's effort is ``-d (q~' + lambda q~)`` plus slower integral terms,
+with a velocity gain ``d`` (N m s/rad, per joint, growing with K^, the speed or l1^). Held over
+a control period T on an inertia m, the loop ``m x'' = -d (x' + lambda x)`` is stable exactly
+when ``d T / m < 2`` and ``lambda T < 2`` (Jury test of its discrete characteristic polynomial
+``z^2 - (2 - dT/m - lambda d T^2/2m) z + 1 - dT/m + lambda d T^2/2m``). The worst mode has the
+smallest eigenvalue of M(q) over the workspace, so the laws accept gains up to
+``LIMIT_FRACTION`` of ``d_max = 2 lambda_min(M) / T`` and ``lambda_max = 2 / T``. The integral
+terms (KI, theta^') are left out of the limit: they act on a time scale far slower than T.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import minimize
+
+from .laws import ControlLaw
+
+LIMIT_FRACTION = 0.9
+"""Gains are accepted up to this fraction of the sampled-data stability boundary."""
+LIMIT_ACTIONS = ("refuse", "clamp")
+
+
+def _gain(default, description, low=None, high=None, length=None, choices=None):
+    """A gains field: its default and the metadata the node turns into a parameter."""
+    meta = {"description": description}
+    for key, value in (("low", low), ("high", high), ("length", length), ("choices", choices)):
+        if value is not None:
+            meta[key] = value
+    if isinstance(default, list):
+        return field(default_factory=lambda: list(default), metadata=meta)
+    return field(default=default, metadata=meta)
+
+
+def _per_joint(gains, name: str, n: int) -> np.ndarray:
+    """Field ``name`` as n values: one value for every joint, or one per joint."""
+    values = np.asarray(getattr(gains, name), dtype=float).reshape(-1)
+    if values.size == 1:
+        return np.full(n, values[0])
+    if values.size != n:
+        raise ValueError(f"{name}: {values.size} values given, 1 or {n} (one per joint) expected")
+    return values.copy()
+
+
+def _positive(gains, names) -> None:
+    for name in names:
+        values = np.atleast_1d(np.asarray(getattr(gains, name), dtype=float))
+        if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values <= 0):
+            raise ValueError(f"{name} must be positive and finite, got {getattr(gains, name)}")
+
+
+def _nonnegative(gains, names) -> None:
+    for name in names:
+        values = np.atleast_1d(np.asarray(getattr(gains, name), dtype=float))
+        if values.size == 0 or not np.all(np.isfinite(values)) or np.any(values < 0):
+            raise ValueError(f"{name} must be non-negative and finite, got {getattr(gains, name)}")
+
+
+def _action(gains) -> None:
+    if gains.limit_action not in LIMIT_ACTIONS:
+        raise ValueError(
+            f"limit_action: {gains.limit_action!r} is not one of {', '.join(LIMIT_ACTIONS)}"
+        )
+
+
+@lru_cache(maxsize=16)
+def smallest_inertia(model, samples: int = 256, seed: int = 0) -> float:
+    """Smallest eigenvalue of M(q) over the joint ranges (hinges without range: [-pi, pi]):
+    the minimum over random configurations, refined by Nelder-Mead from the best four."""
+    lo = np.maximum(model.model.lowerPositionLimit, -np.pi)
+    hi = np.minimum(model.model.upperPositionLimit, np.pi)
+    rng = np.random.default_rng(seed)
+    configs = np.vstack([np.zeros(model.n), rng.uniform(lo, hi, (samples, model.n))])
+
+    def lam(q):
+        return np.linalg.eigvalsh(model.mass_matrix(np.clip(q, lo, hi)))[0]
+
+    values = np.array([lam(q) for q in configs])
+    best = min(values.min(), *(minimize(lam, configs[i], method="Nelder-Mead").fun
+                               for i in np.argsort(values)[:4]))
+    return float(best)
+
+
+@dataclass(frozen=True)
+class SampledDataLimit:
+    """The largest velocity gain and error rate a law may use on ``model`` at period ``dt``."""
+
+    inertia: float
+    dt: float
+
+    @classmethod
+    def of(cls, model, dt: float) -> "SampledDataLimit":
+        if not dt > 0:
+            raise ValueError(f"control period must be positive, got {dt}")
+        return cls(smallest_inertia(model), dt)
+
+    @property
+    def damping_max(self) -> float:
+        """``LIMIT_FRACTION * 2 lambda_min(M) / T`` (N m s/rad)."""
+        return LIMIT_FRACTION * 2.0 * self.inertia / self.dt
+
+    @property
+    def rate_max(self) -> float:
+        """``LIMIT_FRACTION * 2 / T`` (1/s): bound on Kp, k or K."""
+        return LIMIT_FRACTION * 2.0 / self.dt
+
+    def _where(self) -> str:
+        return (f"{LIMIT_FRACTION:g} x 2 lambda_min(M) / T with lambda_min(M) = "
+                f"{self.inertia:.4g} kg m^2 over the workspace and T = {self.dt:g} s")
+
+    def check_rate(self, name: str, values: np.ndarray) -> None:
+        if np.max(values) >= self.rate_max:
+            raise ValueError(
+                f"{name} = {np.max(values):g} 1/s is beyond the sampled-data limit "
+                f"{self.rate_max:.4g} 1/s ({LIMIT_FRACTION:g} x 2 / T, T = {self.dt:g} s): "
+                "the held-torque loop would be unstable; lower it or shorten the control period"
+            )
+
+    def check_damping(self, what: str, worst: float, action: str, clamped: str) -> str | None:
+        """Refuse (ValueError) or, with action "clamp", return the warning for a worst-case
+        velocity gain ``worst`` beyond ``damping_max``; None when within the limit."""
+        if worst <= self.damping_max:
+            return None
+        text = (f"{what} = {worst:.4g} N m s/rad exceeds the sampled-data limit "
+                f"{self.damping_max:.4g} N m s/rad ({self._where()})")
+        if action == "refuse":
+            raise ValueError(text + "; lower the gains, shorten the control period or set "
+                             "limit_action to clamp")
+        return text + f"; clamped: {clamped}"
+
+
+# -- inverse-optimal PID and its auto-tuning (Choi et al. 2003) ---------------------------------
+@dataclass
+class PidGains:
+    """Choi 2003 eq. (4): tau = (K + gamma^-2 I) s, s = e' + Kp e + KI int(e), e = q_d - q."""
+
+    K: list = _gain([0.1], "K of tau = (K + gamma^-2) s (Choi eq. 4); the initial K^(0) when "
+                    "auto-tuned (seed 0.1)", low=0.0, high=1e6, length="joints")
+    Kp: list = _gain([20.0], "Kp of s = e' + Kp e + KI int(e) (1/s, seed 20)", low=0.0,
+                     high=1e6, length="joints")
+    KI: list = _gain([100.0], "KI of s (1/s^2, seed 100); Kp^2 > 2 KI (Choi C2)", low=0.0,
+                     high=1e8, length="joints")
+    gamma: float = _gain(0.5, "L2 gain gamma > 0 of tau = (K + gamma^-2) s (seed 0.5)",
+                         low=1e-3, high=1e3)
+    integral_limit: list = _gain([1.0], "anti-windup: |int(e_i) dt| <= this (rad s)", low=0.0,
+                                 high=1e6, length="joints")
+    limit_action: str = _gain("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
+                              "the gain K to it with a warning", choices=LIMIT_ACTIONS)
+
+    def validate(self) -> None:
+        _positive(self, ("K", "Kp", "KI", "gamma", "integral_limit"))
+        _action(self)
+        try:
+            kp, ki = np.broadcast_arrays(np.asarray(self.Kp, float), np.asarray(self.KI, float))
+        except ValueError:
+            raise ValueError(f"Kp ({len(self.Kp)} values) and KI ({len(self.KI)}) differ in length")
+        if np.any(kp ** 2 <= 2 * ki):
+            raise ValueError(f"Kp^2 > 2 KI (Choi C2) fails: Kp = {self.Kp}, KI = {self.KI}")
+
+
+@dataclass
+class AutotuningPidGains(PidGains):
+    """Choi 2003 eq. (12)-(13), (16)-(17): K^_i' = Gamma_i s_i^2 while |s_i| > Kp_i |e_i|_t."""
+
+    Gamma: list = _gain([300.0], "update gain Gamma_i of K^_i' = Gamma_i s_i^2 (Choi eq. 13; "
+                        "not legible in the seed)", low=0.0, high=1e6, length="joints")
+    target_error: list = _gain([0.02], "target |e_i|_t (rad): no tuning while |s_i| <= "
+                               "Kp_i |e_i|_t (Choi eq. 16-17, seed 0.02)", low=0.0, high=10.0,
+                               length="joints")
+    K_max: list = _gain([1000.0], "upper bound on K^_i (safety)", low=0.0, high=1e6,
+                        length="joints")
+
+    def validate(self) -> None:
+        super().validate()
+        _nonnegative(self, ("Gamma",))
+        _positive(self, ("target_error", "K_max"))
+
+
+class PidLaw(ControlLaw):
+    """Inverse-optimal PID, Choi 2003 eq. (4) with s of eq. (3); effort = tau.
+
+    Anti-windup: the integral of e_i is clamped to +-integral_limit_i, and it is frozen while
+    joint i's actuator saturated over the last period (applied effort != command) in the
+    direction e_i would push it further.
+    """
+
+    name = "pid"
+    gains_type = PidGains
+
+    def __init__(self, model, gains: PidGains, dt: float):
+        super().__init__(model.n, dt)
+        self.limit = SampledDataLimit.of(model, dt)
+        n = self.n
+        self.gain = np.zeros(n)
+        self.integral = np.zeros(n)
+        self._e = np.zeros(n)
+        self._frozen = np.zeros(n, dtype=bool)
+        self._scratch = np.zeros(n)
+        self.warning: str | None = None
+        self.set_gains(gains)
+        self.reset()
+
+    @classmethod
+    def _limited(cls, gains: PidGains, n: int, limit: SampledDataLimit):
+        """(bound on the tuned K per joint, warning or None); ValueError when refused."""
+        inv_g2 = gains.gamma ** -2
+        k = _per_joint(gains, "K", n)
+        for name in ("Kp", "KI", "integral_limit"):
+            _per_joint(gains, name, n)
+        limit.check_rate("Kp", _per_joint(gains, "Kp", n))
+        if inv_g2 >= limit.damping_max:
+            raise ValueError(f"gamma^-2 = {inv_g2:.4g} alone exceeds the sampled-data limit "
+                             f"{limit.damping_max:.4g} N m s/rad ({limit._where()})")
+        bound = np.minimum(k, limit.damping_max - inv_g2)
+        warning = limit.check_damping("K + gamma^-2", float(k.max() + inv_g2), gains.limit_action,
+                                      f"K <= {bound.max():.4g}")
+        return bound, warning
+
+    @classmethod
+    def validate_gains(cls, gains, model, dt: float) -> str | None:
+        """Raise ValueError with the reason; return a warning when limit_action clamps."""
+        gains.validate()
+        return cls._limited(gains, model.n, SampledDataLimit.of(model, dt))[1]
+
+    def set_gains(self, gains) -> None:
+        n = self.n
+        self.gains = gains
+        self._K_bound, self.warning = self._limited(gains, n, self.limit)
+        self._inv_g2 = gains.gamma ** -2
+        self._Kp = _per_joint(gains, "Kp", n)
+        self._KI = _per_joint(gains, "KI", n)
+        self._I_max = _per_joint(gains, "integral_limit", n)
+        np.minimum(self.gain, self._K_bound, out=self.gain)
+        self._apply_fixed_gain()
+
+    def _apply_fixed_gain(self) -> None:
+        self.gain[:] = self._K_bound
+
+    def reset(self) -> None:
+        self.integral[:] = 0.0
+        self.effort[:] = 0.0
+        self.sliding_variable[:] = 0.0
+        self.gain[:] = np.minimum(_per_joint(self.gains, "K", self.n), self._K_bound)
+
+    def _tune(self, s: np.ndarray) -> None:
+        """Fixed gains: no tuning."""
+
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+        e, s, tmp = self._e, self.sliding_variable, self._scratch
+        np.subtract(q_d, q, out=e)
+        # Anti-windup: freeze where the last command saturated and e_i pushes further into it.
+        np.subtract(applied_effort, self.effort, out=tmp)
+        np.greater(np.abs(tmp), 1e-9 * (1.0 + np.abs(self.effort)), out=self._frozen)
+        self._frozen &= (e * self.effort) > 0
+        np.multiply(e, self.dt, out=tmp)
+        tmp[self._frozen] = 0.0
+        self.integral += tmp
+        np.clip(self.integral, -self._I_max, self._I_max, out=self.integral)
+        np.subtract(dq_d, dq, out=s)                     # s = e' + Kp e + KI int(e)
+        s += self._Kp * e
+        s += self._KI * self.integral
+        self._tune(s)
+        np.add(self.gain, self._inv_g2, out=tmp)         # tau = (K + gamma^-2) s
+        np.multiply(tmp, s, out=self.effort)
+        return self.effort
+
+
+class AutotuningPidLaw(PidLaw):
+    """Auto-tuning inverse-optimal PID, Choi 2003 eq. (12)-(13) with the decentralised
+    criterion (16) and the target |s_i|_t = Kp_i |e_i|_t of eq. (17): K^_i' = Gamma_i s_i^2
+    while |s_i| > |s_i|_t, 0 inside the non-tuning region; K^_i <= K_max_i (and the limit).
+    ``gain`` is K^(t)."""
+
+    name = "autotuning_pid"
+    gains_type = AutotuningPidGains
+
+    @classmethod
+    def _limited(cls, gains, n, limit):
+        k0 = _per_joint(gains, "K", n)
+        k_max = _per_joint(gains, "K_max", n)
+        _per_joint(gains, "Gamma", n)
+        _per_joint(gains, "target_error", n)
+        if np.any(k0 > k_max):
+            raise ValueError(f"K (the initial K^) = {gains.K} exceeds K_max = {gains.K_max}")
+        inv_g2 = gains.gamma ** -2
+        limit.check_rate("Kp", _per_joint(gains, "Kp", n))
+        if inv_g2 >= limit.damping_max:
+            raise ValueError(f"gamma^-2 = {inv_g2:.4g} alone exceeds the sampled-data limit "
+                             f"{limit.damping_max:.4g} N m s/rad ({limit._where()})")
+        bound = np.minimum(k_max, limit.damping_max - inv_g2)
+        warning = limit.check_damping("K_max + gamma^-2", float(k_max.max() + inv_g2),
+                                      gains.limit_action, f"K^ <= {bound.max():.4g}")
+        return bound, warning
+
+    def set_gains(self, gains) -> None:
+        super().set_gains(gains)
+        self._Gamma_dt = _per_joint(gains, "Gamma", self.n) * self.dt
+        self._s_target = self._Kp * _per_joint(gains, "target_error", self.n)
+        self._rate = np.zeros(self.n)
+
+    def _apply_fixed_gain(self) -> None:
+        """K^ is state: kept across gain changes, only bounded."""
+
+    def reset_gains(self) -> None:
+        """K^ back to K^(0) = K (the node's reset service)."""
+        self.gain[:] = np.minimum(_per_joint(self.gains, "K", self.n), self._K_bound)
+
+    def _tune(self, s):
+        r = self._rate
+        np.multiply(s, s, out=r)
+        r *= self._Gamma_dt
+        r[np.abs(s) <= self._s_target] = 0.0
+        self.gain += r
+        np.minimum(self.gain, self._K_bound, out=self.gain)
+
+
+# -- Nicosia & Tomei 1993 -------------------------------------------------------------------
+@dataclass
+class RobustGains:
+    """Nicosia-Tomei Theorem 1, eq. (29): u = -[k0 + k1 (q'^T q' + q_d'^T q_d')] e2."""
+
+    k0: float = _gain(10.0, "k0 of u = -[k0 + k1 (|q'|^2 + |q_d'|^2)] e2 (N m s/rad, seed 10)",
+                      low=0.0, high=1e7)
+    k1: float = _gain(0.0, "k1 (N m s^3/rad^3; seed runs 0, 100, 1000)", low=0.0, high=1e7)
+    k: float = _gain(1000.0, "k of e2 = (q' - q_d') + k (q - q_d) (1/s; seed 'lo00' read as "
+                     "1000)", low=0.0, high=1e6)
+    speed_bound: float = _gain(3.0, "largest |q'| and |q_d'| (rad/s) the sampled-data check "
+                               "assumes", low=0.0, high=1e3)
+    limit_action: str = _gain("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
+                              "the velocity gain to it at run time with a warning",
+                              choices=LIMIT_ACTIONS)
+
+    def validate(self) -> None:
+        _positive(self, ("k0", "k"))
+        _nonnegative(self, ("k1", "speed_bound"))
+        _action(self)
+
+
+class RobustLaw(ControlLaw):
+    """Robust tracking with disturbance attenuation, Nicosia-Tomei 1993 Theorem 1 / eq. (29);
+    effort = u. ``gain`` is the velocity gain d = k0 + k1 (|q'|^2 + |q_d'|^2), bounded by the
+    sampled-data limit; ``sliding_variable`` is e2."""
+
+    name = "robust"
+    gains_type = RobustGains
+
+    def __init__(self, model, gains: RobustGains, dt: float):
+        super().__init__(model.n, dt)
+        self.limit = SampledDataLimit.of(model, dt)
+        self.gain = np.zeros(1)
+        self.warning: str | None = None
+        self.set_gains(gains)
+
+    @classmethod
+    def _check(cls, gains, limit):
+        limit.check_rate("k", np.array([gains.k]))
+        if gains.k0 >= limit.damping_max:
+            raise ValueError(f"k0 = {gains.k0:g} alone exceeds the sampled-data limit "
+                             f"{limit.damping_max:.4g} N m s/rad ({limit._where()})")
+        worst = gains.k0 + 2.0 * gains.k1 * gains.speed_bound ** 2
+        return limit.check_damping(
+            f"k0 + 2 k1 speed_bound^2 (speed_bound = {gains.speed_bound:g} rad/s)", worst,
+            gains.limit_action, f"k0 + k1 (|q'|^2 + |q_d'|^2) <= {limit.damping_max:.4g}")
+
+    @classmethod
+    def validate_gains(cls, gains, model, dt: float) -> str | None:
+        """Raise ValueError with the reason; return a warning when limit_action clamps."""
+        gains.validate()
+        return cls._check(gains, SampledDataLimit.of(model, dt))
+
+    def set_gains(self, gains) -> None:
+        self.warning = self._check(gains, self.limit)
+        self.gains = gains
+
+    def reset(self) -> None:
+        self.effort[:] = 0.0
+        self.sliding_variable[:] = 0.0
+
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+        g, e2 = self.gains, self.sliding_variable
+        np.subtract(q, q_d, out=e2)                       # e2 = (q' - q_d') + k (q - q_d)
+        e2 *= g.k
+        e2 += dq
+        e2 -= dq_d
+        d = min(g.k0 + g.k1 * (dq @ dq + dq_d @ dq_d), self.limit.damping_max)
+        self.gain[0] = d
+        np.multiply(e2, -d, out=self.effort)
+        return self.effort
+
+
+@dataclass
+class SelfTuningGains:
+    """Nicosia-Tomei Theorem 2: u = -l1^ [q' + K(q - q_d)](1 + q'^T q') + theta^."""
+
+    K: list = _gain([5.0], "K of q' + K (q - q_d) (1/s, diagonal; seed k = 5)", low=0.0,
+                    high=1e6, length="joints")
+    l1_initial: float = _gain(200.0, "l1^(0) (N m s/rad, seed 200)", low=0.0, high=1e7)
+    l1_max: float = _gain(1000.0, "upper bound on l1^ (safety)", low=0.0, high=1e7)
+    theta_initial: list = _gain([0.0], "theta^(0) (N m; seed [0, -250, -50])", low=-1e6,
+                                high=1e6, length="joints")
+    estimate_rate: list = _gain([1.0], "rate Gamma_i of theta^_i' = -Gamma_i [q' + K(q - q_d)]_i"
+                                " (Theorem 2: 1; 0 holds theta^_i, as the seed does for joint 1)",
+                                low=0.0, high=1e6, length="joints")
+    speed_bound: float = _gain(2.0, "largest |q'| (rad/s) the sampled-data check assumes",
+                               low=0.0, high=1e3)
+    limit_action: str = _gain("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
+                              "l1^ and the velocity gain to it with a warning",
+                              choices=LIMIT_ACTIONS)
+
+    def validate(self) -> None:
+        _positive(self, ("K", "l1_initial", "l1_max"))
+        _nonnegative(self, ("estimate_rate", "speed_bound"))
+        _action(self)
+        if not np.all(np.isfinite(np.asarray(self.theta_initial, float))):
+            raise ValueError(f"theta_initial must be finite, got {self.theta_initial}")
+        if self.l1_initial > self.l1_max:
+            raise ValueError(f"l1_initial = {self.l1_initial:g} exceeds l1_max = {self.l1_max:g}")
+
+
+class SelfTuningLaw(ControlLaw):
+    """Self-tuning set-point regulator, Nicosia-Tomei 1993 Theorem 2 (the seed's simulation
+    form): u = -l1^ z (1 + q'^T q') + theta^, z = q' + K (q - q_d), theta^' = -Gamma z,
+    l1^' = (1 + q'^T q') ||z||^2; effort = u. Gamma = diag(estimate_rate), 1 in the theorem, 0
+    holds theta^_i. ``gain`` = [l1^], ``parameter_estimate`` = theta^, ``sliding_variable`` = z.
+    The velocity gain l1^ (1 + q'^T q') and l1^ are bounded by the sampled-data limit."""
+
+    name = "self_tuning"
+    gains_type = SelfTuningGains
+
+    def __init__(self, model, gains: SelfTuningGains, dt: float):
+        super().__init__(model.n, dt)
+        self.limit = SampledDataLimit.of(model, dt)
+        self.gain = np.zeros(1)
+        self.parameter_estimate = np.zeros(self.n)
+        self._z_dt = np.zeros(self.n)
+        self.warning: str | None = None
+        self.set_gains(gains)
+        self.reset()
+
+    @classmethod
+    def _limited(cls, gains, n, limit):
+        """(bound on l1^, warning or None); ValueError when refused."""
+        for name in ("theta_initial", "estimate_rate"):
+            _per_joint(gains, name, n)
+        limit.check_rate("K", _per_joint(gains, "K", n))
+        w = 1.0 + gains.speed_bound ** 2
+        bound = min(gains.l1_max, limit.damping_max / w)
+        warning = limit.check_damping(
+            f"l1_max (1 + speed_bound^2) (speed_bound = {gains.speed_bound:g} rad/s)",
+            gains.l1_max * w, gains.limit_action,
+            f"l1^ <= {bound:.4g} and l1^ (1 + |q'|^2) <= {limit.damping_max:.4g}")
+        return bound, warning
+
+    @classmethod
+    def validate_gains(cls, gains, model, dt: float) -> str | None:
+        """Raise ValueError with the reason; return a warning when limit_action clamps."""
+        gains.validate()
+        return cls._limited(gains, model.n, SampledDataLimit.of(model, dt))[1]
+
+    def set_gains(self, gains) -> None:
+        n = self.n
+        self._l1_bound, self.warning = self._limited(gains, n, self.limit)
+        self.gains = gains
+        self._K = _per_joint(gains, "K", n)
+        self._Gamma = _per_joint(gains, "estimate_rate", n)
+        self.gain[0] = min(self.gain[0], self._l1_bound)
+
+    def reset(self) -> None:
+        self.effort[:] = 0.0
+        self.sliding_variable[:] = 0.0
+        self.parameter_estimate[:] = _per_joint(self.gains, "theta_initial", self.n)
+        self.reset_gains()
+
+    def reset_gains(self) -> None:
+        """l1^ back to l1^(0) (the node's reset service)."""
+        self.gain[0] = min(self.gains.l1_initial, self._l1_bound)
+
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+        z, theta, l1 = self.sliding_variable, self.parameter_estimate, self.gain
+        np.subtract(q, q_d, out=z)                        # z = q' + K (q - q_d)
+        z *= self._K
+        z += dq
+        w = 1.0 + dq @ dq
+        d = min(l1[0] * w, self.limit.damping_max)
+        np.multiply(z, -d, out=self.effort)               # u = -l1^ z (1 + q'^T q') + theta^
+        self.effort += theta
+        np.multiply(z, self._Gamma * self.dt, out=self._z_dt)
+        theta -= self._z_dt                               # theta^' = -Gamma z
+        l1[0] = min(l1[0] + self.dt * w * (z @ z), self._l1_bound)   # l1^' = (1 + |q'|^2) |z|^2
+        return self.effort
+
+
+PID_LAWS = {
+    "pid": (PidLaw, PidGains),
+    "autotuning_pid": (AutotuningPidLaw, AutotuningPidGains),
+    "robust": (RobustLaw, RobustGains),
+    "self_tuning": (SelfTuningLaw, SelfTuningGains),
+}
+"""Law name (the node's ``controller`` parameter) -> (law class, gains dataclass)."""

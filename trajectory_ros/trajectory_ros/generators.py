@@ -1,0 +1,594 @@
+"""Reference trajectories of the seeds with analytic derivatives (plain Python, no rclpy).
+
+A generator is called with a time t (s) and returns new arrays (q_d, q_d', q_d''), one entry per
+joint of its model in the model's joint order (``joint_names``). ``duration`` is the time after
+which the reference stays constant (``inf`` for periodic or endless ones); before t = 0 and after
+``duration`` a finite generator holds its end point at rest. Generators whose motion depends on
+time only through ``rate * t`` (the rest of their data fixed) give that ``rate``: ``Schedule``
+uses it to re-phase a change of speed without a jump.
+
+``make_trajectory(name, model, **data)`` builds one by name from plain keyword data; invalid data
+raise ValueError with the reason.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from .kinematics import ToolKinematics, joint_names, link_length
+
+Reference = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def _vector(name: str, value: Any, size: Optional[int] = None) -> np.ndarray:
+    array = np.array(value, dtype=float).reshape(-1)
+    if size is not None and array.size != size:
+        raise ValueError(f"{name}: {array.size} values given, {size} expected")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name}: {array.tolist()} holds NaN or Inf")
+    return array
+
+
+def _nonnegative(name: str, value: Any) -> float:
+    value = float(value)
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"{name} must be finite and >= 0, got {value}")
+    return value
+
+
+def _positive(name: str, value: Any) -> float:
+    value = float(value)
+    if not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} must be finite and > 0, got {value}")
+    return value
+
+
+def quintic(tau: float) -> tuple[float, float, float]:
+    """Rest-to-rest quintic s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 on [0, 1] and its derivatives."""
+    t2 = tau * tau
+    return (
+        t2 * tau * (10.0 + tau * (-15.0 + 6.0 * tau)),
+        30.0 * t2 * (1.0 + tau * (-2.0 + tau)),
+        60.0 * tau * (1.0 + tau * (-3.0 + 2.0 * tau)),
+    )
+
+
+class Trajectory:
+    """Common attributes; subclasses implement ``__call__`` and ``from_model``."""
+
+    PARAMETERS: dict[str, str] = {}
+    """Data keys with their meaning, units and admissible range (the node's parameters)."""
+    joint_names: list[str]
+    duration: float = math.inf
+    rate: Optional[float] = None
+
+    @classmethod
+    def default_data(cls, model: str | Path) -> dict:
+        raise NotImplementedError
+
+    @classmethod
+    def from_model(cls, model: str | Path, **data) -> "Trajectory":
+        raise NotImplementedError
+
+    def __call__(self, t: float) -> Reference:
+        raise NotImplementedError
+
+
+class TRCircle(Trajectory):
+    """TR-robot payload on a circle (report eq. 3.5-3.10): payload at (x + l cos phi, l sin phi),
+    phi_d = asin((yM + r sin wt) / l), x_d = xM + r cos wt - l cos phi_d. Joints [x, phi]."""
+
+    PARAMETERS = {
+        "radius": "circle radius r (m), >= 0, |yM| + r < l",
+        "center": "circle centre [xM, yM] (m)",
+        "omega": "angular speed w of the payload on the circle (rad/s), >= 0",
+    }
+
+    def __init__(self, joint_names: list[str], length: float, radius: float = 0.3,
+                 center=(0.0, 0.375), omega: float = 1.0):
+        self.joint_names = list(joint_names)
+        if self.joint_names != ["x", "phi"]:
+            raise ValueError(f"tr_circle needs the joints [x, phi], the model has {self.joint_names}")
+        self.length = _positive("pendulum length l", length)
+        self.radius = _nonnegative("radius", radius)
+        self.center = _vector("center", center, 2)
+        self.omega = _nonnegative("omega", omega)
+        reach = abs(self.center[1]) + self.radius
+        if reach >= self.length:
+            raise ValueError(
+                f"circle out of the pendulum's reach: |yM| + r = {reach:g} m must stay below "
+                f"l = {self.length:g} m"
+            )
+        self.rate = self.omega
+
+    @classmethod
+    def default_data(cls, model):
+        return {"radius": 0.3, "center": [0.0, 0.375], "omega": 1.0}
+
+    @classmethod
+    def from_model(cls, model, **data):
+        return cls(joint_names(model), link_length(model, "phi", "payload"), **data)
+
+    def __call__(self, t: float) -> Reference:
+        r, w, l = self.radius, self.omega, self.length
+        xm, ym = self.center
+        c, s = math.cos(w * t), math.sin(w * t)
+        # l sin(phi) = yM + r sin(wt) and its time derivatives
+        h, dh, ddh = ym + r * s, r * w * c, -r * w * w * s
+        sin_p = h / l
+        cos_p = math.sqrt(1.0 - sin_p * sin_p)
+        phi = math.asin(sin_p)
+        dphi = dh / (l * cos_p)
+        ddphi = (ddh + l * sin_p * dphi * dphi) / (l * cos_p)
+        x = xm + r * c - l * cos_p
+        dx = -r * w * s + l * sin_p * dphi
+        ddx = -r * w * w * c + l * cos_p * dphi * dphi + l * sin_p * ddphi
+        return np.array([x, phi]), np.array([dx, dphi]), np.array([ddx, ddphi])
+
+
+class XYCircle(Trajectory):
+    """XY-table circle (report eq. 4.10-4.11): x_d = xc - r cos wt, y_d = yc + r sin wt, as
+    belt-wheel angles phi1 = x / rx, phi3 = y / ry; on the flexible table phi2 follows phi1."""
+
+    PARAMETERS = {
+        "radius": "circle radius r (m), >= 0",
+        "center": "circle centre [xc, yc] (m)",
+        "omega": "angular speed w on the circle (rad/s), >= 0",
+        "wheel_radius": "belt-wheel radii [rx, ry] (m), > 0",
+    }
+    _AXIS = {"phi1": 0, "phi2": 0, "phi3": 1}
+
+    def __init__(self, joint_names: list[str], radius: float = 0.25, center=(0.5, 0.5),
+                 omega: float = 2 * math.pi, wheel_radius=(0.01, 0.01)):
+        self.joint_names = list(joint_names)
+        if not {"phi1", "phi3"} <= set(self.joint_names) <= set(self._AXIS):
+            raise ValueError(
+                f"xy_circle needs the joints phi1, phi3 (and optionally phi2), the model has "
+                f"{self.joint_names}"
+            )
+        self.radius = _nonnegative("radius", radius)
+        self.center = _vector("center", center, 2)
+        self.omega = _nonnegative("omega", omega)
+        self.wheel_radius = _vector("wheel_radius", wheel_radius, 2)
+        if np.any(self.wheel_radius <= 0):
+            raise ValueError(f"wheel_radius must be > 0, got {self.wheel_radius.tolist()}")
+        self._axis = np.array([self._AXIS[name] for name in self.joint_names])
+        self._scale = 1.0 / self.wheel_radius[self._axis]
+        self.rate = self.omega
+
+    @classmethod
+    def default_data(cls, model):
+        return {"radius": 0.25, "center": [0.5, 0.5], "omega": 2 * math.pi,
+                "wheel_radius": [0.01, 0.01]}
+
+    @classmethod
+    def from_model(cls, model, **data):
+        return cls(joint_names(model), **data)
+
+    def __call__(self, t: float) -> Reference:
+        r, w = self.radius, self.omega
+        c, s = math.cos(w * t), math.sin(w * t)
+        a, sc = self._axis, self._scale
+        position = np.array([self.center[0] - r * c, self.center[1] + r * s])
+        velocity = np.array([r * w * s, r * w * c])
+        acceleration = np.array([r * w * w * c, -r * w * w * s])
+        return position[a] * sc, velocity[a] * sc, acceleration[a] * sc
+
+
+class Setpoint(Trajectory):
+    """Constant q_d (Nicosia-Tomei 1993, Theorem 2: q_d = [pi/10, pi/10, pi/10])."""
+
+    PARAMETERS = {"setpoint": "q_d, one value per joint (rad or m)"}
+    duration = 0.0
+
+    def __init__(self, joint_names: list[str], setpoint):
+        self.joint_names = list(joint_names)
+        self.setpoint = _vector("setpoint", setpoint, len(self.joint_names))
+        self._zero = np.zeros(len(self.joint_names))
+
+    @classmethod
+    def default_data(cls, model):
+        return {"setpoint": [math.pi / 10] * len(joint_names(model))}
+
+    @classmethod
+    def from_model(cls, model, **data):
+        return cls(joint_names(model), **data)
+
+    def __call__(self, t: float) -> Reference:
+        return self.setpoint.copy(), self._zero.copy(), self._zero.copy()
+
+
+class MinJerk(Trajectory):
+    """Point-to-point minimum-jerk motion q = q0 + (q1 - q0) s(t / T), s the quintic."""
+
+    PARAMETERS = {
+        "start": "q at t = 0, one value per joint",
+        "goal": "q at t = duration, one value per joint",
+        "duration": "motion time T (s), > 0",
+    }
+
+    def __init__(self, joint_names: list[str], start, goal, duration: float = 2.0):
+        self.joint_names = list(joint_names)
+        n = len(self.joint_names)
+        self.start = _vector("start", start, n)
+        self.goal = _vector("goal", goal, n)
+        self.duration = _positive("duration", duration)
+        self.rate = 1.0 / self.duration
+        self._delta = self.goal - self.start
+
+    @classmethod
+    def default_data(cls, model):
+        n = len(joint_names(model))
+        return {"start": [0.0] * n, "goal": [math.pi / 10] * n, "duration": 2.0}
+
+    @classmethod
+    def from_model(cls, model, **data):
+        return cls(joint_names(model), **data)
+
+    def __call__(self, t: float) -> Reference:
+        T = self.duration
+        s, ds, dds = quintic(min(max(t / T, 0.0), 1.0))
+        if not 0.0 < t < T:
+            ds = dds = 0.0
+        d = self._delta
+        return self.start + d * s, d * (ds / T), d * (dds / (T * T))
+
+
+class Sines(Trajectory):
+    """Sum of sines per joint, persistently exciting: q_j = o_j + sum_k A_jk sin(2 pi f_jk t)."""
+
+    PARAMETERS = {
+        "offset": "o, one value per joint",
+        "amplitudes": "A, K values per joint, joint after joint (n K values)",
+        "frequencies": "f (Hz), >= 0, laid out as amplitudes",
+    }
+
+    def __init__(self, joint_names: list[str], offset, amplitudes, frequencies):
+        self.joint_names = list(joint_names)
+        n = len(self.joint_names)
+        self.offset = _vector("offset", offset, n)
+        amplitudes = _vector("amplitudes", amplitudes)
+        if amplitudes.size == 0 or amplitudes.size % n:
+            raise ValueError(f"amplitudes: {amplitudes.size} values, need K > 0 per joint ({n} joints)")
+        frequencies = _vector("frequencies", frequencies, amplitudes.size)
+        if np.any(frequencies < 0):
+            raise ValueError(f"frequencies must be >= 0, got {frequencies.tolist()}")
+        self.amplitudes = amplitudes.reshape(n, -1)
+        self.angular = 2 * math.pi * frequencies.reshape(n, -1)
+        self._a_w = self.amplitudes * self.angular
+        self._a_w2 = self._a_w * self.angular
+
+    @classmethod
+    def default_data(cls, model):
+        n = len(joint_names(model))
+        base = np.array([0.3, 0.7, 1.9])
+        return {
+            "offset": [0.0] * n,
+            "amplitudes": [0.1] * (3 * n),
+            "frequencies": np.concatenate([base * (1 + 0.1 * j) for j in range(n)]).tolist(),
+        }
+
+    @classmethod
+    def from_model(cls, model, **data):
+        return cls(joint_names(model), **data)
+
+    def __call__(self, t: float) -> Reference:
+        phase = self.angular * t
+        s, c = np.sin(phase), np.cos(phase)
+        return (
+            self.offset + (self.amplitudes * s).sum(axis=1),
+            (self._a_w * c).sum(axis=1),
+            -(self._a_w2 * s).sum(axis=1),
+        )
+
+
+class CartesianPath(Trajectory):
+    """Joint motion of a Cartesian tool path by inverse kinematics from the MJCF (Pinocchio):
+    Newton on the tool position, q' = J^-1 x', q'' = J^-1 (x'' - J' q').
+
+    At construction the path is solved on a grid of ``grid_step`` by continuation from
+    ``initial_guess`` (which picks the arm's branch, e.g. elbow up) and checked: every way-point
+    reachable, the Jacobian's smallest singular value at least ``min_singular_value`` all along.
+    A call starts Newton from the grid's second-order Taylor guess, so it converges in one step.
+    Subclasses give ``tool_path(t) -> (x, x', x'')`` and the way-point ``segment`` of a time.
+    """
+
+    grid_step = 1e-3
+
+    def _solve_path(self, kinematics: ToolKinematics, waypoints: np.ndarray, initial_guess,
+                    min_singular_value: float, horizon: float) -> None:
+        self.kinematics = kinematics
+        self.joint_names = kinematics.joint_names
+        self.waypoints = waypoints
+        guess = _vector("initial_guess", initial_guess, 3)
+        self.min_singular_value = _nonnegative("min_singular_value", min_singular_value)
+        q = guess
+        for i, point in enumerate(waypoints):
+            q_point, _, residual = kinematics.solve_position(point, q)
+            if residual > 1e-9:
+                raise ValueError(
+                    f"way-point {i} {point.tolist()} is out of reach of the tool: inverse "
+                    f"kinematics leaves {residual:.3g} m"
+                )
+            q = q_point if i == 0 else q
+            if i == 0:
+                guess = q_point
+        steps = max(int(math.ceil(horizon / self.grid_step)), 1)
+        times = np.linspace(0.0, horizon, steps + 1)
+        self._grid_dt = horizon / steps
+        self._grid = np.zeros((steps + 1, 3, 3))
+        q = guess
+        for k, t in enumerate(times):
+            try:
+                q, dq, ddq = kinematics.joint_motion(*self.tool_path(t), q)
+            except ValueError as error:
+                raise ValueError(
+                    f"segment {self.segment(t)} leaves the workspace near t = {t:.4f} s: {error}"
+                ) from None
+            sigma = kinematics.smallest_singular_value(q)
+            if sigma < self.min_singular_value:
+                x = self.tool_path(t)[0]
+                raise ValueError(
+                    f"segment {self.segment(t)} passes near a singularity at "
+                    f"{np.round(x, 4).tolist()} (t = {t:.4f} s): smallest singular value of the "
+                    f"tool Jacobian {sigma:.3g} m/rad < min_singular_value {self.min_singular_value:g}"
+                )
+            self._grid[k] = (q, dq, ddq)
+        self._horizon = horizon
+
+    def tool_path(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        raise NotImplementedError
+
+    def segment(self, t: float) -> str:
+        raise NotImplementedError
+
+    def _path_time(self, t: float) -> float:
+        return min(max(t, 0.0), self._horizon)
+
+    def __call__(self, t: float) -> Reference:
+        t = self._path_time(t)
+        k = int(round(t / self._grid_dt))
+        q, dq, ddq = self._grid[k]
+        delta = t - k * self._grid_dt
+        guess = q + delta * (dq + 0.5 * delta * ddq)
+        return self.kinematics.joint_motion(*self.tool_path(t), guess)
+
+
+def _waypoints(value, count: Optional[int] = None) -> np.ndarray:
+    flat = _vector("waypoints", value)
+    if flat.size % 3:
+        raise ValueError(f"waypoints: {flat.size} values given, need 3 (x, y, z) per way-point")
+    points = flat.reshape(-1, 3)
+    if count is not None and len(points) != count:
+        raise ValueError(f"waypoints: {len(points)} way-points given, {count} expected")
+    if len(points) < 2:
+        raise ValueError(f"waypoints: {len(points)} way-point given, at least 2 needed")
+    return points
+
+
+_ARM_PARAMETERS = {
+    "initial_guess": "joint positions where the inverse kinematics of the first way-point starts "
+                     "(picks the branch, e.g. elbow up)",
+    "min_singular_value": "smallest admissible singular value of the tool Jacobian along the path "
+                          "(m/rad), >= 0",
+    "tool_frame": "MJCF site (or body) that follows the path",
+}
+_ARM_DEFAULTS = {"initial_guess": [0.0, -0.5, 1.2], "min_singular_value": 0.1, "tool_frame": "tool"}
+
+
+class ArmLines(CartesianPath):
+    """Straight tool segments between way-points, each with the rest-to-rest quintic time law
+    (Choi 2003: six line segments, joint speeds about 3 rad/s). ``closed``: the last way-point
+    joins the first and the path repeats (period N T)."""
+
+    PARAMETERS = {
+        "waypoints": "tool way-points [x0, y0, z0, x1, ...] (m), at least 2",
+        "segment_time": "time T of each segment (s), > 0",
+        "closed": "join the last way-point to the first and repeat",
+        **_ARM_PARAMETERS,
+    }
+
+    def __init__(self, kinematics: ToolKinematics, waypoints, segment_time: float = 0.5,
+                 closed: bool = True, initial_guess=(0.0, -0.5, 1.2), min_singular_value: float = 0.1):
+        points = _waypoints(waypoints)
+        self.segment_time = _positive("segment_time", segment_time)
+        self.closed = bool(closed)
+        ends = np.roll(points, -1, axis=0) if self.closed else points[1:]
+        self._starts, self._deltas = points[: len(ends)], ends - points[: len(ends)]
+        self.segments = len(ends)
+        period = self.segments * self.segment_time
+        self.duration = math.inf if self.closed else period
+        self.period = period
+        self.rate = 1.0 / self.segment_time
+        self._solve_path(kinematics, points, initial_guess, min_singular_value, period)
+        if self.closed:
+            q_start, q_end = self._grid[0, 0], self._grid[-1, 0]
+            if np.abs(q_end - q_start).max() > 1e-6:
+                raise ValueError(
+                    f"the closed path comes back in another joint configuration "
+                    f"({q_end.round(4).tolist()} instead of {q_start.round(4).tolist()})"
+                )
+
+    @classmethod
+    def default_data(cls, model):
+        return {
+            "waypoints": [0.75, 0.0, 0.05, 0.63, 0.31, 0.17, 0.37, 0.31, 0.43,
+                          0.25, 0.0, 0.55, 0.37, -0.31, 0.43, 0.63, -0.31, 0.17],
+            "segment_time": 0.5,
+            "closed": True,
+            **_ARM_DEFAULTS,
+        }
+
+    @classmethod
+    def from_model(cls, model, tool_frame: str = "tool", **data):
+        return cls(ToolKinematics(model, tool_frame), **data)
+
+    def _path_time(self, t: float) -> float:
+        if self.closed:
+            return t % self.period
+        return min(max(t, 0.0), self.period)
+
+    def _index(self, t: float) -> tuple[int, float]:
+        i = min(int(t / self.segment_time), self.segments - 1)
+        return i, t / self.segment_time - i
+
+    def segment(self, t: float) -> str:
+        i = self._index(t)[0]
+        return f"{i} (way-point {i} -> {(i + 1) % len(self.waypoints)})"
+
+    def tool_path(self, t: float):
+        i, tau = self._index(t)
+        s, ds, dds = quintic(tau)
+        T, d = self.segment_time, self._deltas[i]
+        return self._starts[i] + d * s, d * (ds / T), d * (dds / (T * T))
+
+
+class ArmTrapezoidLine(CartesianPath):
+    """One straight tool line with a trapezoidal speed law (Nicosia-Tomei 1993, section 5):
+    constant acceleration a up to the peak speed v, cruise, constant deceleration; then at rest."""
+
+    PARAMETERS = {
+        "waypoints": "start and end of the line [x0, y0, z0, x1, y1, z1] (m)",
+        "peak_speed": "cruise tool speed v (m/s), > 0",
+        "acceleration": "tool acceleration and deceleration a (m/s^2), > 0; the line must be at "
+                        "least v^2 / a long",
+        **_ARM_PARAMETERS,
+    }
+
+    def __init__(self, kinematics: ToolKinematics, waypoints, peak_speed: float = 1.5,
+                 acceleration: float = 5.0, initial_guess=(0.0, -0.5, 1.2),
+                 min_singular_value: float = 0.1):
+        points = _waypoints(waypoints, 2)
+        self.peak_speed = _positive("peak_speed", peak_speed)
+        self.acceleration = _positive("acceleration", acceleration)
+        delta = points[1] - points[0]
+        self.length = float(np.linalg.norm(delta))
+        v, a = self.peak_speed, self.acceleration
+        if self.length < v * v / a:
+            raise ValueError(
+                f"line of {self.length:.4g} m too short to reach peak_speed {v:g} m/s with "
+                f"acceleration {a:g} m/s^2: it needs at least v^2 / a = {v * v / a:.4g} m"
+            )
+        self._start, self._unit = points[0], delta / self.length
+        self.ramp_time = v / a
+        self.duration = 2 * self.ramp_time + (self.length - v * v / a) / v
+        self._solve_path(kinematics, points, initial_guess, min_singular_value, self.duration)
+
+    @classmethod
+    def default_data(cls, model):
+        return {"waypoints": [0.6, -0.4, 0.3, 0.6, 0.4, 0.3], "peak_speed": 1.5,
+                "acceleration": 5.0, **_ARM_DEFAULTS}
+
+    @classmethod
+    def from_model(cls, model, tool_frame: str = "tool", **data):
+        return cls(ToolKinematics(model, tool_frame), **data)
+
+    def arc_length(self, t: float) -> tuple[float, float, float]:
+        """(sigma, sigma', sigma''): distance travelled along the line and its derivatives."""
+        v, a, ta, T = self.peak_speed, self.acceleration, self.ramp_time, self.duration
+        if t <= 0.0:
+            return 0.0, 0.0, 0.0
+        if t < ta:
+            return 0.5 * a * t * t, a * t, a
+        if t <= T - ta:
+            return 0.5 * v * ta + v * (t - ta), v, 0.0
+        if t < T:
+            r = T - t
+            return self.length - 0.5 * a * r * r, a * r, -a
+        return self.length, 0.0, 0.0
+
+    def segment(self, t: float) -> str:
+        return "0 (way-point 0 -> 1)"
+
+    def tool_path(self, t: float):
+        s, ds, dds = self.arc_length(t)
+        u = self._unit
+        return self._start + u * s, u * ds, u * dds
+
+
+TRAJECTORIES: dict[str, type[Trajectory]] = {
+    "tr_circle": TRCircle,
+    "xy_circle": XYCircle,
+    "arm_lines": ArmLines,
+    "arm_trapezoid_line": ArmTrapezoidLine,
+    "setpoint": Setpoint,
+    "min_jerk": MinJerk,
+    "sines": Sines,
+}
+
+
+def default_data(name: str, model: str | Path) -> dict:
+    """The data ``make_trajectory(name, model)`` uses where none is given."""
+    return _class(name).default_data(model)
+
+
+def _class(name: str) -> type[Trajectory]:
+    if name not in TRAJECTORIES:
+        raise ValueError(f"unknown trajectory {name!r}: one of {', '.join(TRAJECTORIES)}")
+    return TRAJECTORIES[name]
+
+
+def make_trajectory(name: str, model: str | Path, **data) -> Trajectory:
+    """The generator ``name`` for ``model`` (name or MJCF path) with ``data`` over its defaults."""
+    cls = _class(name)
+    unknown = sorted(set(data) - set(cls.PARAMETERS))
+    if unknown:
+        raise ValueError(
+            f"{name} takes no {', '.join(unknown)}; its data are {', '.join(cls.PARAMETERS)}"
+        )
+    return cls.from_model(model, **{**cls.default_data(model), **data})
+
+
+class Schedule:
+    """Maps a state stamp to generator time, tau = offset + time_scale * (stamp - start_time),
+    and evaluates the generator there with the chain rule (q', q'' scaled by time_scale, its
+    square). Before ``start_time`` the reference holds the start point, at rest."""
+
+    def __init__(self, trajectory: Trajectory, start_time: float = 0.0, time_scale: float = 1.0,
+                 offset: float = 0.0):
+        self.trajectory = trajectory
+        self.start_time = float(start_time)
+        if not math.isfinite(self.start_time):
+            raise ValueError(f"start_time must be finite, got {start_time}")
+        self.time_scale = _nonnegative("time_scale", time_scale)
+        self.offset = float(offset)
+
+    def time(self, stamp: float) -> float:
+        return self.offset + self.time_scale * max(stamp - self.start_time, 0.0)
+
+    def __call__(self, stamp: float) -> Reference:
+        q, dq, ddq = self.trajectory(self.time(stamp))
+        if stamp < self.start_time:
+            dq[:] = 0.0
+            ddq[:] = 0.0
+        else:
+            dq *= self.time_scale
+            ddq *= self.time_scale * self.time_scale
+        return q, dq, ddq
+
+    def replaced(self, trajectory: Trajectory, start_time: float, time_scale: float,
+                 stamp: Optional[float], tolerance: float = 1e-9) -> "Schedule":
+        """The schedule that takes over at ``stamp`` without a position jump.
+
+        The generator time is re-phased: kept where it is, or where ``rate * t`` is kept when
+        only the generator's rate changes. Raises ValueError when q_d would still jump by more
+        than ``tolerance``. With no stamp yet (nothing published), any change goes.
+        """
+        if stamp is None:
+            return Schedule(trajectory, start_time, time_scale)
+        tau = self.time(stamp)
+        old = self.trajectory
+        if type(old) is type(trajectory) and old.rate and trajectory.rate:
+            tau *= old.rate / trajectory.rate
+        candidate = Schedule(trajectory, start_time, time_scale)
+        candidate.offset = tau - candidate.time(stamp)
+        jump = float(np.abs(candidate(stamp)[0] - self(stamp)[0]).max())
+        if jump > tolerance:
+            raise ValueError(
+                f"the change would make the reference position jump by {jump:.3g} at t = "
+                f"{stamp:.6f} s; refused (change it before the first joint state)"
+            )
+        return candidate
