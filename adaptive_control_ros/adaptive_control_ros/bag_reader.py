@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 from rosbags.rosbag2 import Reader
@@ -211,7 +211,3 @@ def pair_by_stamp(t_a: np.ndarray, t_b: np.ndarray) -> tuple[np.ndarray, np.ndar
     _, ja, jb = np.intersect1d(ua, ub, assume_unique=True, return_indices=True)
     return ia[ja], ib[jb]
 
-
-def optional(bag: Bag, topic: str, reader: str) -> Optional[Any]:
-    """``bag.<reader>(topic)`` or None when the bag does not hold ``topic``."""
-    return getattr(bag, reader)(topic) if topic in bag.types else None

@@ -173,10 +173,7 @@ class ParameterSet:
             spec = self.specs.get(p.name)
             if spec is None:
                 continue
-            if p.type_ != _TYPES[spec.kind]:
-                return self._refuse(
-                    f"{p.name}: type {p.type_.name} given, {_TYPES[spec.kind].name} expected"
-                )
+            # rclpy has already refused a wrong type and a scalar outside the descriptor range
             value = _as_python(spec, p.value)
             reason = spec.validate(value)
             if reason:

@@ -13,6 +13,7 @@ raise ValueError with the reason.
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any, Optional
 
@@ -56,8 +57,8 @@ def quintic(tau: float) -> tuple[float, float, float]:
     )
 
 
-class Trajectory:
-    """Common attributes; subclasses implement ``__call__`` and ``from_model``."""
+class Trajectory(ABC):
+    """The generator interface: ``__call__``, ``joint_names``, ``duration``, ``rate``."""
 
     PARAMETERS: dict[str, str] = {}
     """Data keys with their meaning, units and admissible range (the node's parameters)."""
@@ -66,15 +67,18 @@ class Trajectory:
     rate: Optional[float] = None
 
     @classmethod
+    @abstractmethod
     def default_data(cls, model: str | Path) -> dict:
-        raise NotImplementedError
+        """The data a generator for ``model`` takes where none is given."""
 
     @classmethod
+    @abstractmethod
     def from_model(cls, model: str | Path, **data) -> "Trajectory":
-        raise NotImplementedError
+        """The generator for ``model`` (name or MJCF path) with ``data``."""
 
+    @abstractmethod
     def __call__(self, t: float) -> Reference:
-        raise NotImplementedError
+        """(q_d, q_d', q_d'') at time ``t`` (s), new arrays."""
 
 
 class TRCircle(Trajectory):
@@ -305,22 +309,20 @@ class CartesianPath(Trajectory):
         self.waypoints = waypoints
         guess = _vector("initial_guess", initial_guess, 3)
         self.min_singular_value = _nonnegative("min_singular_value", min_singular_value)
-        q = guess
+        q, first = guess, None
         for i, point in enumerate(waypoints):
-            q_point, _, residual = kinematics.solve_position(point, q)
-            if residual > 1e-9:
+            q, _, residual = kinematics.solve_position(point, q)
+            if residual > kinematics.tolerance:
                 raise ValueError(
                     f"way-point {i} {point.tolist()} is out of reach of the tool: inverse "
                     f"kinematics leaves {residual:.3g} m"
                 )
-            q = q_point if i == 0 else q
-            if i == 0:
-                guess = q_point
+            first = q if first is None else first
         steps = max(int(math.ceil(horizon / self.grid_step)), 1)
         times = np.linspace(0.0, horizon, steps + 1)
         self._grid_dt = horizon / steps
         self._grid = np.zeros((steps + 1, 3, 3))
-        q = guess
+        q = first
         for k, t in enumerate(times):
             try:
                 q, dq, ddq = kinematics.joint_motion(*self.tool_path(t), q)
@@ -339,11 +341,13 @@ class CartesianPath(Trajectory):
             self._grid[k] = (q, dq, ddq)
         self._horizon = horizon
 
+    @abstractmethod
     def tool_path(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        raise NotImplementedError
+        """(x, x', x'') of the tool at path time ``t``."""
 
+    @abstractmethod
     def segment(self, t: float) -> str:
-        raise NotImplementedError
+        """Which segment of the path time ``t`` is on (for error messages)."""
 
     def _path_time(self, t: float) -> float:
         return min(max(t, 0.0), self._horizon)
@@ -581,7 +585,7 @@ class Schedule:
             return Schedule(trajectory, start_time, time_scale)
         tau = self.time(stamp)
         old = self.trajectory
-        if type(old) is type(trajectory) and old.rate and trajectory.rate:
+        if type(old) is type(trajectory) and old.rate is not None and trajectory.rate:
             tau *= old.rate / trajectory.rate
         candidate = Schedule(trajectory, start_time, time_scale)
         candidate.offset = tau - candidate.time(stamp)

@@ -43,6 +43,9 @@ def link_length(model: str | Path, joint: str, body: str) -> float:
 class ToolKinematics:
     """Tool position, Jacobian and inverse kinematics of a 3-joint arm, from its MJCF file."""
 
+    tolerance = 1e-13
+    """Newton stops when the tool is this close to the target (m)."""
+
     def __init__(self, model: str | Path = "arm3", frame: str = "tool"):
         self.model = load_model(model)
         self.data = self.model.createData()
@@ -79,19 +82,19 @@ class ToolKinematics:
         return float(np.linalg.svd(self.position_jacobian(q)[1], compute_uv=False)[-1])
 
     def solve_position(
-        self, x: np.ndarray, q_guess: np.ndarray, tol: float = 1e-13, max_iterations: int = 100,
-        max_step: float = 0.5,
+        self, x: np.ndarray, q_guess: np.ndarray, max_iterations: int = 100, max_step: float = 0.5,
     ) -> tuple[np.ndarray, np.ndarray, float]:
         """Newton on x(q) = x from ``q_guess`` (steps clipped to ``max_step`` rad).
 
-        Returns (q, J(q), residual ||x(q) - x||); a residual above ``tol`` means no convergence.
+        Returns (q, J(q), residual ||x(q) - x||); a residual above ``tolerance`` means no
+        convergence (a target out of reach, or a guess on the far side of a singularity).
         """
         q = np.array(q_guess, dtype=float)
         for _ in range(max_iterations):
             pos, J = self.position_jacobian(q)
             error = x - pos
             residual = float(np.linalg.norm(error))
-            if residual <= tol:
+            if residual <= self.tolerance:
                 return q, J, residual
             try:
                 step = np.linalg.solve(J, error)
@@ -106,14 +109,13 @@ class ToolKinematics:
 
     def joint_motion(
         self, x: np.ndarray, dx: np.ndarray, ddx: np.ndarray, q_guess: np.ndarray,
-        tol: float = 1e-13,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, q', q'') of a tool motion (x, x', x''): q' = J^-1 x', q'' = J^-1 (x'' - J' q').
 
-        Raises ValueError when Newton does not reach ``tol`` from ``q_guess``.
+        Raises ValueError when Newton does not reach ``tolerance`` from ``q_guess``.
         """
-        q, J, residual = self.solve_position(x, q_guess, tol)
-        if residual > tol:
+        q, J, residual = self.solve_position(x, q_guess)
+        if residual > self.tolerance:
             raise ValueError(f"inverse kinematics of {np.round(x, 6).tolist()} leaves {residual:.3g} m")
         J_inv = np.linalg.inv(J)
         dq = J_inv @ dx
