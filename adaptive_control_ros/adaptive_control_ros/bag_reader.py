@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 from rosbags.rosbag2 import Reader
+from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_typestore
 
 from msgs_schema import topics
@@ -102,13 +103,21 @@ class Bag:
 
     def __post_init__(self):
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.undecodable: dict[str, int] = {}
 
     def decoded(self, topic: str) -> list[tuple[int, object]]:
-        """(log_time, message) of ``topic``, in log-time order; KeyError if not in the bag."""
+        """(log_time, message) of ``topic`` in log-time order, without the messages that are not
+        valid CDR of the topic's type (counted in ``undecodable``); KeyError if not in the bag."""
         if topic not in self.types:
             raise KeyError(f"{self.path}: no topic {topic} (topics: {sorted(self.types)})")
-        msgtype = self.types[topic]
-        return [(t, self.typestore.deserialize_cdr(data, msgtype)) for t, data in self.raw[topic]]
+        msgtype, out, bad = self.types[topic], [], 0
+        for t, data in self.raw[topic]:
+            try:
+                out.append((t, self.typestore.deserialize_cdr(data, msgtype)))
+            except SerdeError:
+                bad += 1
+        self.undecodable[topic] = bad
+        return out
 
     def joint_states(self, topic: str = topics.JOINT_STATES) -> JointStateSeries:
         msgs = self.decoded(topic)
@@ -125,9 +134,9 @@ class Bag:
         log_time, t, q, dq, effort = (list(c) for c in zip(*rows)) if rows else ([],) * 5
         return JointStateSeries(
             log_time=np.array(log_time, dtype=np.int64), t=np.array(t, dtype=float), names=names,
-            position=np.array(q, dtype=float).reshape(-1, n),
-            velocity=np.array(dq, dtype=float).reshape(-1, n),
-            effort=np.array(effort, dtype=float).reshape(-1, n), dropped=dropped,
+            position=np.array(q, dtype=float).reshape(len(rows), n),
+            velocity=np.array(dq, dtype=float).reshape(len(rows), n),
+            effort=np.array(effort, dtype=float).reshape(len(rows), n), dropped=dropped,
         )
 
     def arrays(self, topic: str) -> ArraySeries:
@@ -152,7 +161,7 @@ class Bag:
             except SchemaError:
                 dropped += 1
         fields = {
-            label: np.array([r[label] for r in rows], dtype=float).reshape(-1, size)
+            label: np.array([r[label] for r in rows], dtype=float).reshape(len(rows), size)
             for label, size in layout.fields
         }
         return ArraySeries(np.array(log_times, dtype=np.int64), layout, fields, dropped)

@@ -192,11 +192,10 @@ class PidLaw(ControlLaw):
 
     Anti-windup: the integral of e_i is clamped to +-integral_limit_i, and it is frozen while
     joint i's actuator saturated over the last period (applied effort != command) in the
-    direction e_i would push it further.
+    direction e_i would push it further. ``gain`` is the K in use.
     """
 
     name = "pid"
-    gains_type = PidGains
 
     def __init__(self, model, gains: PidGains, dt: float):
         super().__init__(model.n, dt)
@@ -205,26 +204,33 @@ class PidLaw(ControlLaw):
         self.gain = np.zeros(n)
         self.integral = np.zeros(n)
         self._e = np.zeros(n)
+        self._tmp = np.zeros(n)
+        self._tol = np.zeros(n)
         self._frozen = np.zeros(n, dtype=bool)
-        self._scratch = np.zeros(n)
+        self._pushing = np.zeros(n, dtype=bool)
         self.warning: str | None = None
         self.set_gains(gains)
         self.reset()
 
     @classmethod
-    def _limited(cls, gains: PidGains, n: int, limit: SampledDataLimit):
-        """(bound on the tuned K per joint, warning or None); ValueError when refused."""
-        inv_g2 = gains.gamma ** -2
-        k = _per_joint(gains, "K", n)
+    def _largest_gain(cls, gains, n: int) -> tuple[np.ndarray, str]:
+        """The largest K the loop may reach, per joint, and its name."""
+        return _per_joint(gains, "K", n), "K"
+
+    @classmethod
+    def _limited(cls, gains, n: int, limit: SampledDataLimit):
+        """(bound on K per joint, warning or None); ValueError when refused."""
         for name in ("Kp", "KI", "integral_limit"):
             _per_joint(gains, name, n)
+        top, label = cls._largest_gain(gains, n)
         limit.check_rate("Kp", _per_joint(gains, "Kp", n))
+        inv_g2 = gains.gamma ** -2
         if inv_g2 >= limit.damping_max:
             raise ValueError(f"gamma^-2 = {inv_g2:.4g} alone exceeds the sampled-data limit "
                              f"{limit.damping_max:.4g} N m s/rad ({limit._where()})")
-        bound = np.minimum(k, limit.damping_max - inv_g2)
-        warning = limit.check_damping("K + gamma^-2", float(k.max() + inv_g2), gains.limit_action,
-                                      f"K <= {bound.max():.4g}")
+        bound = np.minimum(top, limit.damping_max - inv_g2)
+        warning = limit.check_damping(f"{label} + gamma^-2", float(top.max() + inv_g2),
+                                      gains.limit_action, f"{label} <= {bound.min():.4g}")
         return bound, warning
 
     @classmethod
@@ -235,92 +241,88 @@ class PidLaw(ControlLaw):
 
     def set_gains(self, gains) -> None:
         n = self.n
-        self.gains = gains
         self._K_bound, self.warning = self._limited(gains, n, self.limit)
+        self.gains = gains
         self._inv_g2 = gains.gamma ** -2
         self._Kp = _per_joint(gains, "Kp", n)
         self._KI = _per_joint(gains, "KI", n)
         self._I_max = _per_joint(gains, "integral_limit", n)
-        np.minimum(self.gain, self._K_bound, out=self.gain)
-        self._apply_fixed_gain()
+        self.reset_gains()
 
-    def _apply_fixed_gain(self) -> None:
-        self.gain[:] = self._K_bound
+    def reset_gains(self) -> None:
+        """K^ back to K (within the limit); the node's reset service."""
+        np.minimum(_per_joint(self.gains, "K", self.n), self._K_bound, out=self.gain)
 
     def reset(self) -> None:
         self.integral[:] = 0.0
         self.effort[:] = 0.0
         self.sliding_variable[:] = 0.0
-        self.gain[:] = np.minimum(_per_joint(self.gains, "K", self.n), self._K_bound)
+        self.reset_gains()
 
     def _tune(self, s: np.ndarray) -> None:
         """Fixed gains: no tuning."""
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
-        e, s, tmp = self._e, self.sliding_variable, self._scratch
+        e, s, tmp, u = self._e, self.sliding_variable, self._tmp, self.effort
         np.subtract(q_d, q, out=e)
         # Anti-windup: freeze where the last command saturated and e_i pushes further into it.
-        np.subtract(applied_effort, self.effort, out=tmp)
-        np.greater(np.abs(tmp), 1e-9 * (1.0 + np.abs(self.effort)), out=self._frozen)
-        self._frozen &= (e * self.effort) > 0
+        np.abs(u, out=self._tol)
+        self._tol += 1.0
+        self._tol *= 1e-9
+        np.subtract(applied_effort, u, out=tmp)
+        np.abs(tmp, out=tmp)
+        np.greater(tmp, self._tol, out=self._frozen)
+        np.multiply(e, u, out=tmp)
+        np.greater(tmp, 0.0, out=self._pushing)
+        self._frozen &= self._pushing
         np.multiply(e, self.dt, out=tmp)
-        tmp[self._frozen] = 0.0
+        np.copyto(tmp, 0.0, where=self._frozen)
         self.integral += tmp
         np.clip(self.integral, -self._I_max, self._I_max, out=self.integral)
         np.subtract(dq_d, dq, out=s)                     # s = e' + Kp e + KI int(e)
-        s += self._Kp * e
-        s += self._KI * self.integral
+        np.multiply(self._Kp, e, out=tmp)
+        s += tmp
+        np.multiply(self._KI, self.integral, out=tmp)
+        s += tmp
         self._tune(s)
         np.add(self.gain, self._inv_g2, out=tmp)         # tau = (K + gamma^-2) s
-        np.multiply(tmp, s, out=self.effort)
-        return self.effort
+        np.multiply(tmp, s, out=u)
+        return u
 
 
 class AutotuningPidLaw(PidLaw):
     """Auto-tuning inverse-optimal PID, Choi 2003 eq. (12)-(13) with the decentralised
     criterion (16) and the target |s_i|_t = Kp_i |e_i|_t of eq. (17): K^_i' = Gamma_i s_i^2
     while |s_i| > |s_i|_t, 0 inside the non-tuning region; K^_i <= K_max_i (and the limit).
-    ``gain`` is K^(t)."""
+    ``gain`` is K^(t), kept across gain changes."""
 
     name = "autotuning_pid"
-    gains_type = AutotuningPidGains
 
     @classmethod
-    def _limited(cls, gains, n, limit):
-        k0 = _per_joint(gains, "K", n)
+    def _largest_gain(cls, gains, n):
         k_max = _per_joint(gains, "K_max", n)
         _per_joint(gains, "Gamma", n)
         _per_joint(gains, "target_error", n)
-        if np.any(k0 > k_max):
+        if np.any(_per_joint(gains, "K", n) > k_max):
             raise ValueError(f"K (the initial K^) = {gains.K} exceeds K_max = {gains.K_max}")
-        inv_g2 = gains.gamma ** -2
-        limit.check_rate("Kp", _per_joint(gains, "Kp", n))
-        if inv_g2 >= limit.damping_max:
-            raise ValueError(f"gamma^-2 = {inv_g2:.4g} alone exceeds the sampled-data limit "
-                             f"{limit.damping_max:.4g} N m s/rad ({limit._where()})")
-        bound = np.minimum(k_max, limit.damping_max - inv_g2)
-        warning = limit.check_damping("K_max + gamma^-2", float(k_max.max() + inv_g2),
-                                      gains.limit_action, f"K^ <= {bound.max():.4g}")
-        return bound, warning
+        return k_max, "K_max"
 
     def set_gains(self, gains) -> None:
+        tuned = self.gain.copy()
         super().set_gains(gains)
+        np.minimum(tuned, self._K_bound, out=self.gain)
         self._Gamma_dt = _per_joint(gains, "Gamma", self.n) * self.dt
         self._s_target = self._Kp * _per_joint(gains, "target_error", self.n)
-        self._rate = np.zeros(self.n)
-
-    def _apply_fixed_gain(self) -> None:
-        """K^ is state: kept across gain changes, only bounded."""
-
-    def reset_gains(self) -> None:
-        """K^ back to K^(0) = K (the node's reset service)."""
-        self.gain[:] = np.minimum(_per_joint(self.gains, "K", self.n), self._K_bound)
+        self._abs_s = np.zeros(self.n)
+        self._inside = np.zeros(self.n, dtype=bool)
 
     def _tune(self, s):
-        r = self._rate
-        np.multiply(s, s, out=r)
+        r = self._tmp
+        np.multiply(s, s, out=r)                          # K^_i' = Gamma_i s_i^2 ...
         r *= self._Gamma_dt
-        r[np.abs(s) <= self._s_target] = 0.0
+        np.abs(s, out=self._abs_s)
+        np.less_equal(self._abs_s, self._s_target, out=self._inside)
+        np.copyto(r, 0.0, where=self._inside)             # ... outside the non-tuning region
         self.gain += r
         np.minimum(self.gain, self._K_bound, out=self.gain)
 
@@ -353,7 +355,6 @@ class RobustLaw(ControlLaw):
     sampled-data limit; ``sliding_variable`` is e2."""
 
     name = "robust"
-    gains_type = RobustGains
 
     def __init__(self, model, gains: RobustGains, dt: float):
         super().__init__(model.n, dt)
@@ -436,7 +437,6 @@ class SelfTuningLaw(ControlLaw):
     The velocity gain l1^ (1 + q'^T q') and l1^ are bounded by the sampled-data limit."""
 
     name = "self_tuning"
-    gains_type = SelfTuningGains
 
     def __init__(self, model, gains: SelfTuningGains, dt: float):
         super().__init__(model.n, dt)
@@ -473,7 +473,7 @@ class SelfTuningLaw(ControlLaw):
         self._l1_bound, self.warning = self._limited(gains, n, self.limit)
         self.gains = gains
         self._K = _per_joint(gains, "K", n)
-        self._Gamma = _per_joint(gains, "estimate_rate", n)
+        self._Gamma_dt = _per_joint(gains, "estimate_rate", n) * self.dt
         self.gain[0] = min(self.gain[0], self._l1_bound)
 
     def reset(self) -> None:
@@ -495,7 +495,7 @@ class SelfTuningLaw(ControlLaw):
         d = min(l1[0] * w, self.limit.damping_max)
         np.multiply(z, -d, out=self.effort)               # u = -l1^ z (1 + q'^T q') + theta^
         self.effort += theta
-        np.multiply(z, self._Gamma * self.dt, out=self._z_dt)
+        np.multiply(z, self._Gamma_dt, out=self._z_dt)
         theta -= self._z_dt                               # theta^' = -Gamma z
         l1[0] = min(l1[0] + self.dt * w * (z @ z), self._l1_bound)   # l1^' = (1 + |q'|^2) |z|^2
         return self.effort

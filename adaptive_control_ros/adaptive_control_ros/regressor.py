@@ -89,277 +89,245 @@ SEED_MAPS: dict[str, Callable[[RobotModel], SeedMap]] = {
 
 
 @dataclass(frozen=True)
-class Structure:
-    """Columns of the standard regressor and the maps to base and seed parameters."""
+class Columns:
+    """The standard columns of a model: names and the joints of the non-inertial ones."""
 
-    standard_names: tuple[str, ...]
+    names: tuple[str, ...]
     n_inertial: int
-    armature: np.ndarray  # joint index per armature column
+    armature: np.ndarray  # joint per armature column
     viscous: np.ndarray
     coulomb: np.ndarray
-    joint_springs: np.ndarray  # joint index per joint-spring column
-    tendon_springs: tuple  # (joint indices, coefficients, rest length) per tendon column
-    independent: np.ndarray  # standard columns kept as the base columns
-    base_matrix: np.ndarray  # beta = B pi  (pb x P)
+    joint_springs: np.ndarray  # joint per joint-spring column
+    spring_rest: np.ndarray  # q0 of each joint spring
+    tendon_springs: tuple  # (joints, coefficients, rest length) per tendon-spring column
+
+
+@dataclass(frozen=True)
+class Structure:
+    """Maps from the standard parameters pi to the base ones (beta = B pi) and to the law's."""
+
+    independent: np.ndarray  # standard columns kept as base columns
+    base_matrix: np.ndarray  # B (pb x P)
     base_names: tuple[str, ...]
-    seed_to_base: Optional[np.ndarray]  # beta = E a (pb x ps), None for base parameters
+    seed_to_base: Optional[np.ndarray]  # beta = E a (pb x ps); None: a = beta
     seed_from_base: Optional[np.ndarray]  # a = T beta (ps x pb)
     names: tuple[str, ...]
     reference: str
 
-    @property
-    def size(self) -> int:
-        return len(self.names)
 
-
-def _columns(robot: RobotModel, friction: str):
-    """Names and joint indices of the standard columns of ``robot``."""
+@lru_cache(maxsize=32)
+def _columns(path: str, friction: str) -> Columns:
     if friction not in FRICTION_CHOICES:
         raise ValueError(f"friction {friction!r} is not one of {', '.join(FRICTION_CHOICES)}")
-    mj = robot.mj_model
-    n = robot.n
-    joints = robot.joint_names
-    names = [f"{p}_{joints[j]}" for j in range(n) for p in INERTIAL_NAMES]
-    armature = np.flatnonzero(robot.model.armature > 0)
-    everywhere = np.arange(n)
-    viscous = {
-        "model": np.flatnonzero(mj.dof_damping > 0), "viscous": everywhere,
-        "viscous+coulomb": everywhere,
-    }.get(friction, np.zeros(0, int))
-    coulomb = {
-        "model": np.flatnonzero(mj.dof_frictionloss > 0), "coulomb": everywhere,
-        "viscous+coulomb": everywhere,
-    }.get(friction, np.zeros(0, int))
-    joint_springs = np.flatnonzero(mj.jnt_stiffness > 0)
+    robot = RobotModel(path, check=False)
+    mj, n, joints = robot.mj_model, robot.n, robot.joint_names
     if np.any(mj.jnt_dofadr != np.arange(n)):
         raise ValueError("one degree of freedom per joint expected")
-    tendons = []
+    none, every = np.zeros(0, int), np.arange(n)
+    viscous = {"model": np.flatnonzero(mj.dof_damping > 0), "viscous": every,
+               "viscous+coulomb": every}.get(friction, none)
+    coulomb = {"model": np.flatnonzero(mj.dof_frictionloss > 0), "coulomb": every,
+               "viscous+coulomb": every}.get(friction, none)
+    armature = np.flatnonzero(robot.model.armature > 0)
+    joint_springs = np.flatnonzero(mj.jnt_stiffness > 0)
+    tendons, tendon_names = [], []
     for t in range(mj.ntendon):
         if mj.tendon_stiffness[t] <= 0:
             continue
-        adr, num = mj.tendon_adr[t], mj.tendon_num[t]
+        name, adr, num = mj.tendon(t).name, mj.tendon_adr[t], mj.tendon_num[t]
         if np.any(mj.wrap_type[adr:adr + num] != mujoco.mjtWrap.mjWRAP_JOINT):
-            raise ValueError(f"tendon {mj.tendon(t).name!r}: only fixed (joint) tendon springs are modelled")
+            raise ValueError(f"tendon {name!r}: only fixed (joint) tendon springs are modelled")
         lo, hi = mj.tendon_lengthspring[t]
         if lo != hi:
-            raise ValueError(f"tendon {mj.tendon(t).name!r}: a spring dead band is not modelled")
-        tendons.append((mj.wrap_objid[adr:adr + num].copy(), mj.wrap_prm[adr:adr + num].copy(), lo,
-                        mj.tendon(t).name))
-    names += [f"armature_{joints[j]}" for j in armature]
-    names += [f"viscous_{joints[j]}" for j in viscous]
-    names += [f"coulomb_{joints[j]}" for j in coulomb]
-    names += [f"stiffness_{joints[j]}" for j in joint_springs]
-    names += [f"stiffness_{t[3]}" for t in tendons]
-    return names, armature, viscous, coulomb, joint_springs, tuple(t[:3] for t in tendons)
-
-
-def _term_name(coef: float, name: str, first: bool) -> str:
-    sign = "-" if coef < 0 else "+"
-    mag = abs(coef)
-    text = name if abs(mag - 1) < 1e-9 else f"{mag:.6g} {name}"
-    if first:
-        return text if coef > 0 else f"-{text}"
-    return f" {sign} {text}"
-
-
-def _base_reduction(Y: np.ndarray, names: list[str], tol: float = 1e-9):
-    """Independent columns of the stacked regressor ``Y`` (QR with column pivoting on unit-norm
-    columns) and ``B`` with ``Y pi = Y[:, independent] B pi``."""
-    norms = np.linalg.norm(Y, axis=0)
-    present = np.flatnonzero(norms > tol * norms.max())
-    Yn = Y[:, present] / norms[present]
-    _, R, piv = scipy.linalg.qr(Yn, mode="economic", pivoting=True)
-    diag = np.abs(np.diag(R))
-    rank = int(np.sum(diag > tol * diag[0]))
-    independent = np.sort(present[piv[:rank]])
-    K, *_ = np.linalg.lstsq(Y[:, independent], Y, rcond=None)
-    K[np.abs(K) < 1e-10] = 0.0
-    residual = np.abs(Y[:, independent] @ K - Y).max() / np.abs(Y).max()
-    if residual > 1e-8:
-        raise ValueError(f"base parameter reduction failed (residual {residual:.3g})")
-    base_names = []
-    for i in range(rank):
-        terms = [j for j in np.flatnonzero(K[i]) if True]
-        lead = independent[i]
-        ordered = [lead] + [j for j in terms if j != lead]
-        text = "".join(_term_name(K[i, j], names[j], k == 0) for k, j in enumerate(ordered))
-        base_names.append(text)
-    return independent, K, tuple(base_names)
-
-
-@lru_cache(maxsize=32)
-def _structure(path: str, friction: str, parameterisation: str, samples: int, seed: int) -> Structure:
-    robot = RobotModel(path, check=False)
-    names, armature, viscous, coulomb, joint_springs, tendons = _columns(robot, friction)
-    probe = Regressor.__new__(Regressor)
-    probe._bind(robot, _PartialStructure(names, 10 * robot.n, armature, viscous, coulomb,
-                                          joint_springs, tendons), coulomb_band=0.0)
-    rng = np.random.default_rng(seed)
-    rows = []
-    for _ in range(samples):
-        q, v, a = (rng.uniform(-np.pi, np.pi, robot.n) for _ in range(3))
-        rows.append(probe.standard(q, v, v, a).copy())
-    independent, B, base_names = _base_reduction(np.vstack(rows), names)
-    E = T = None
-    out_names, reference = base_names, "base parameters of " + robot.path.name
-    if parameterisation == "seed":
-        stem = robot.path.stem
-        if stem not in SEED_MAPS:
-            raise ValueError(
-                f"no seed parameterisation for model {stem!r} (seeds: {', '.join(SEED_MAPS)}); "
-                "use the base parameters"
-            )
-        smap = SEED_MAPS[stem](robot)
-        T_std = np.zeros((len(smap.names), len(names)))
-        for i, functional in enumerate(smap.functionals):
-            for pname, coef in functional.items():
-                T_std[i, names.index(pname)] = coef
-        T, *_ = np.linalg.lstsq(B.T, T_std.T, rcond=None)
-        T = T.T
-        if np.abs(T @ B - T_std).max() > 1e-9 * max(1.0, np.abs(T_std).max()):
-            raise ValueError(f"{smap.reference}: not a function of the base parameters of {stem}")
-        E = np.linalg.pinv(T)
-        E[np.abs(E) < 1e-12] = 0.0
-        out_names, reference = smap.names, smap.reference
-    elif parameterisation != "base":
-        raise ValueError(f"parameterisation {parameterisation!r} is not one of {', '.join(PARAMETERISATIONS)}")
-    return Structure(
-        standard_names=tuple(names), n_inertial=10 * robot.n, armature=armature, viscous=viscous,
-        coulomb=coulomb, joint_springs=joint_springs, tendon_springs=tendons,
-        independent=independent, base_matrix=B, base_names=base_names, seed_to_base=E,
-        seed_from_base=T, names=tuple(out_names), reference=reference,
+            raise ValueError(f"tendon {name!r}: a spring dead band is not modelled")
+        tendons.append((mj.wrap_objid[adr:adr + num].copy(), mj.wrap_prm[adr:adr + num].copy(), lo))
+        tendon_names.append(name)
+    names = [f"{p}_{joints[j]}" for j in range(n) for p in INERTIAL_NAMES]
+    for kind, idx in (("armature", armature), ("viscous", viscous), ("coulomb", coulomb),
+                      ("stiffness", joint_springs)):
+        names += [f"{kind}_{joints[j]}" for j in idx]
+    names += [f"stiffness_{t}" for t in tendon_names]
+    return Columns(
+        names=tuple(names), n_inertial=10 * n, armature=armature, viscous=viscous, coulomb=coulomb,
+        joint_springs=joint_springs, spring_rest=mj.qpos_spring[mj.jnt_qposadr[joint_springs]].copy(),
+        tendon_springs=tuple(tendons),
     )
 
 
-@dataclass(frozen=True)
-class _PartialStructure:
-    """The column layout alone (used while the base reduction is being computed)."""
-
-    standard_names: list
-    n_inertial: int
-    armature: np.ndarray
-    viscous: np.ndarray
-    coulomb: np.ndarray
-    joint_springs: np.ndarray
-    tendon_springs: tuple
+def _term(coef: float, name: str, first: bool) -> str:
+    text = name if abs(abs(coef) - 1) < 1e-9 else f"{abs(coef):.6g} {name}"
+    if first:
+        return text if coef > 0 else "-" + text
+    return (" - " if coef < 0 else " + ") + text
 
 
-def structure(robot: RobotModel, friction: str = "model", parameterisation: str = "base") -> Structure:
-    """The (cached) regressor structure of ``robot`` with these options."""
-    return _structure(str(robot.path), friction, parameterisation, 40, 0)
+def base_reduction(Y: np.ndarray, names, tol: float = 1e-9):
+    """Base columns of the stacked regressor ``Y``: QR with column pivoting of its unit-norm
+    columns gives the rank and the independent columns; ``B`` solves
+    ``Y = Y[:, independent] B``, so the base parameters are ``beta = B pi``. Returns
+    (independent, B, names of the base parameters)."""
+    norms = np.linalg.norm(Y, axis=0)
+    present = np.flatnonzero(norms > tol * norms.max())
+    _, R, piv = scipy.linalg.qr(Y[:, present] / norms[present], mode="economic", pivoting=True)
+    diag = np.abs(np.diag(R))
+    rank = int(np.sum(diag > tol * diag[0]))
+    independent = np.sort(present[piv[:rank]])
+    B, *_ = np.linalg.lstsq(Y[:, independent], Y, rcond=None)
+    B[np.abs(B) < 1e-10] = 0.0
+    residual = np.abs(Y[:, independent] @ B - Y).max() / np.abs(Y).max()
+    if residual > 1e-8:
+        raise ValueError(f"base parameter reduction failed (residual {residual:.3g})")
+    base_names = []
+    for i, lead in enumerate(independent):
+        order = [lead] + [j for j in np.flatnonzero(B[i]) if j != lead]
+        base_names.append("".join(_term(B[i, j], names[j], k == 0) for k, j in enumerate(order)))
+    return independent, B, tuple(base_names)
+
+
+@lru_cache(maxsize=32)
+def _structure(path: str, friction: str, parameterisation: str, samples: int = 40, seed: int = 0) -> Structure:
+    if parameterisation not in PARAMETERISATIONS:
+        raise ValueError(f"parameterisation {parameterisation!r} is not one of {', '.join(PARAMETERISATIONS)}")
+    robot = RobotModel(path, check=False)
+    cols = _columns(path, friction)
+    standard = StandardRegressor(robot, cols)
+    rng = np.random.default_rng(seed)
+    rows = [standard.slotine_li(*rng.uniform(-np.pi, np.pi, (4, robot.n))).copy() for _ in range(samples)]
+    independent, B, base_names = base_reduction(np.vstack(rows), cols.names)
+    if parameterisation == "base":
+        return Structure(independent, B, base_names, None, None, base_names,
+                         f"base parameters of {robot.path.name}")
+    stem = robot.path.stem
+    if stem not in SEED_MAPS:
+        raise ValueError(f"no seed parameterisation for model {stem!r} (seeds have one for "
+                         f"{', '.join(SEED_MAPS)}); use the base parameters")
+    smap = SEED_MAPS[stem](robot)
+    T_std = np.zeros((len(smap.names), len(cols.names)))
+    for i, functional in enumerate(smap.functionals):
+        for pname, coef in functional.items():
+            T_std[i, cols.names.index(pname)] = coef
+    T = np.linalg.lstsq(B.T, T_std.T, rcond=None)[0].T
+    if np.abs(T @ B - T_std).max() > 1e-9 * np.abs(T_std).max():
+        raise ValueError(f"{smap.reference}: not a function of the base parameters of {stem}")
+    E = np.linalg.pinv(T)
+    E[np.abs(E) < 1e-12] = 0.0
+    return Structure(independent, B, base_names, E, T, smap.names, smap.reference)
 
 
 # --------------------------------------------------------------------------------------------
 # Evaluation
 # --------------------------------------------------------------------------------------------
-class Regressor:
-    """Regressors of one robot in its chosen parameters ``a`` (base or seed): ``Y a`` is the
-    torque of report eq. 2.7. Returned arrays are internal buffers, overwritten by the next call."""
+class StandardRegressor:
+    """Regressors of one robot in the standard parameters (n x P). Returned arrays are internal
+    buffers, overwritten by the next call."""
 
-    def __init__(
-        self,
-        robot: RobotModel,
-        friction: str = "model",
-        parameterisation: str = "base",
-        coulomb_band: float = 0.0,
-    ):
-        self._bind(robot, structure(robot, friction, parameterisation), coulomb_band)
-
-    def _bind(self, robot: RobotModel, st, coulomb_band: float) -> None:
-        self.robot = robot
-        self.structure = st
-        self.coulomb_band = coulomb_band
+    def __init__(self, robot: RobotModel, columns: Columns, coulomb_band: float = 0.0):
+        self.robot, self.columns, self.coulomb_band = robot, columns, coulomb_band
         self._model, self._data = robot.model, robot.model.createData()
-        n = self.n = robot.n
-        P = self._P = len(st.standard_names)
-        ni = st.n_inertial
-        self._zero = np.zeros(n)
-        self._vp, self._vm = np.zeros(n), np.zeros(n)
-        self._full = np.zeros((n, P))
-        self._full_p = np.zeros((n, P))
-        self._full_g = np.zeros((n, P))
+        n, P, ni = robot.n, len(columns.names), columns.n_inertial
+        self.n = n
+        self._zero, self._vp, self._vm, self._sign = (np.zeros(n) for _ in range(4))
+        self._Y, self._Yp, self._Yg = (np.zeros((n, P)) for _ in range(3))
         self._tmp = np.zeros((n, ni))
         self._G = np.zeros((n, n, ni))
-        self._sign = np.zeros(n)
-        if isinstance(st, Structure):
-            pb = len(st.independent)
-            self.p = st.size
-            self.names = st.names
-            self._base = np.zeros((n, pb))
-            self._Y, self._Yp, self._Yg = (np.zeros((n, self.p)) for _ in range(3))
+        # column blocks after the inertial ones, in the order of Columns.names
+        sizes = [len(columns.armature), len(columns.viscous), len(columns.coulomb),
+                             len(columns.joint_springs), len(columns.tendon_springs)]
+        starts = ni + np.concatenate([[0], np.cumsum(sizes)])
+        (self._arm_cols, self._visc_cols, self._coul_cols, self._spring_cols,
+         self._tendon_cols) = (np.arange(a, b) for a, b in zip(starts[:-1], starts[1:]))
 
-    # -- standard regressors -----------------------------------------------------------------
-    def _torque_regressor(self, q, v, a) -> np.ndarray:
+    def _rnea_regressor(self, q, v, a) -> np.ndarray:
+        """Regressor of M(q) a + C(q, v) v + g(q) (Pinocchio; no armature)."""
         return pin.computeJointTorqueRegressor(self._model, self._data, q, v, a)
 
-    def _friction_and_springs(self, out: np.ndarray, q: np.ndarray, dq: np.ndarray) -> None:
-        """Viscous, Coulomb and spring columns of ``out`` at (q, q')."""
-        st = self.structure
-        col = st.n_inertial + len(st.armature)
-        for joints, values in ((st.viscous, dq), (st.coulomb, self._coulomb(dq))):
-            out[joints, col + np.arange(len(joints))] = values[joints]
-            col += len(joints)
-        js = st.joint_springs
-        if len(js):
-            q0 = self.robot.mj_model.qpos_spring[self.robot.mj_model.jnt_qposadr[js]]
-            out[js, col + np.arange(len(js))] = q[js] - q0
-            col += len(js)
-        for joints, coefs, rest in st.tendon_springs:
-            out[joints, col] = coefs * (coefs @ q[joints] - rest)
-            col += 1
-
     def _coulomb(self, dq: np.ndarray) -> np.ndarray:
-        """sign(q'), or its linear saturation over the band |q'| < coulomb_band."""
+        """sign(q'), or its linear saturation over |q'| < coulomb_band."""
         if self.coulomb_band > 0:
-            np.clip(dq / self.coulomb_band, -1.0, 1.0, out=self._sign)
+            np.divide(dq, self.coulomb_band, out=self._sign)
+            np.clip(self._sign, -1.0, 1.0, out=self._sign)
         else:
             np.sign(dq, out=self._sign)
         return self._sign
 
-    def standard(self, q, dq, dq_r, ddq_r) -> np.ndarray:
-        """Slotine-Li regressor in the standard parameters (n x P)."""
-        st, Y, ni = self.structure, self._full, self.structure.n_inertial
-        vp, vm = self._vp, self._vm
-        np.add(dq, dq_r, out=vp)
-        np.subtract(dq, dq_r, out=vm)
-        np.subtract(self._torque_regressor(q, vp, self._zero), self._torque_regressor(q, vm, self._zero),
-                    out=self._tmp)
+    def _passive(self, out: np.ndarray, q: np.ndarray, dq: np.ndarray) -> None:
+        """Viscous, Coulomb and spring columns at (q, q')."""
+        c = self.columns
+        out[c.viscous, self._visc_cols] = dq[c.viscous]
+        out[c.coulomb, self._coul_cols] = self._coulomb(dq)[c.coulomb]
+        out[c.joint_springs, self._spring_cols] = q[c.joint_springs] - c.spring_rest
+        for col, (joints, coefs, rest) in zip(self._tendon_cols, c.tendon_springs):
+            out[joints, col] = coefs * (coefs @ q[joints] - rest)
+
+    def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
+        """Y_SL = Y(q, 0, q_r'') + [Y(q, q' + q_r', 0) - Y(q, q' - q_r', 0)] / 4 + armature,
+        friction and spring columns (3 Pinocchio evaluations)."""
+        c, Y, ni = self.columns, self._Y, self.columns.n_inertial
+        np.add(dq, dq_r, out=self._vp)
+        np.subtract(dq, dq_r, out=self._vm)
+        np.subtract(self._rnea_regressor(q, self._vp, self._zero),
+                    self._rnea_regressor(q, self._vm, self._zero), out=self._tmp)
         self._tmp *= 0.25
-        np.add(self._torque_regressor(q, self._zero, ddq_r), self._tmp, out=Y[:, :ni])
-        arm = st.armature
-        Y[arm, ni + np.arange(len(arm))] = ddq_r[arm]
-        self._friction_and_springs(Y, q, dq)
+        np.add(self._rnea_regressor(q, self._zero, ddq_r), self._tmp, out=Y[:, :ni])
+        Y[c.armature, self._arm_cols] = ddq_r[c.armature]
+        self._passive(Y, q, dq)
         return Y
 
-    def _standard_all(self, q, dq, dq_r, ddq_r):
-        """Slotine-Li, momentum and acceleration-free regressors in the standard parameters,
-        sharing the 2n + 3 Pinocchio evaluations."""
-        st, n, ni = self.structure, self.n, self.structure.n_inertial
-        Y, Yp, Yg, G = self._full, self._full_p, self._full_g, self._G
-        vp, vm = self._vp, self._vm
+    def all(self, q, dq, dq_r, ddq_r):
+        """(Y_SL, Yp, Yg) sharing 2n + 3 Pinocchio evaluations: with G_i = Gamma(q', e_i),
+        C(q, q') q_r' = sum_i q_r'_i G_i and (C^T q')_i = q' . G_i."""
+        c, n, ni = self.columns, self.n, self.columns.n_inertial
+        Y, Yp, Yg, G, vp, vm = self._Y, self._Yp, self._Yg, self._G, self._vp, self._vm
         for i in range(n):
             vp[:] = dq
             vm[:] = dq
             vp[i] += 1.0
             vm[i] -= 1.0
-            np.subtract(self._torque_regressor(q, vp, self._zero),
-                        self._torque_regressor(q, vm, self._zero), out=G[i])
-        G *= 0.25  # G[i] = Gamma(q', e_i): the Christoffel form's regressor
-        gravity = self._torque_regressor(q, self._zero, self._zero)
-        # Y_SL: M q_r'' + g + sum_i q_r'_i Gamma(q', e_i)
-        np.subtract(self._torque_regressor(q, self._zero, ddq_r), 0.0, out=Y[:, :ni])
-        Y[:, :ni] += np.tensordot(dq_r, G, axes=1)
-        # Yp: M q'
-        np.subtract(self._torque_regressor(q, self._zero, dq), gravity, out=Yp[:, :ni])
-        # Yg: g - C^T q', (C^T q')_i = q' . Gamma(q', e_i)
-        np.subtract(gravity, np.einsum("j,ijk->ik", dq, G), out=Yg[:, :ni])
-        arm = st.armature
-        cols = ni + np.arange(len(arm))
-        Y[arm, cols] = ddq_r[arm]
-        Yp[arm, cols] = dq[arm]
-        self._friction_and_springs(Y, q, dq)
-        self._friction_and_springs(Yg, q, dq)
+            np.subtract(self._rnea_regressor(q, vp, self._zero), self._rnea_regressor(q, vm, self._zero),
+                        out=G[i])
+        G *= 0.25
+        gravity = self._rnea_regressor(q, self._zero, self._zero)
+        np.add(self._rnea_regressor(q, self._zero, ddq_r), np.tensordot(dq_r, G, axes=1), out=Y[:, :ni])
+        np.subtract(self._rnea_regressor(q, self._zero, dq), gravity, out=Yp[:, :ni])
+        np.subtract(gravity, np.tensordot(dq, G, axes=(0, 1)), out=Yg[:, :ni])
+        Y[c.armature, self._arm_cols] = ddq_r[c.armature]
+        Yp[c.armature, self._arm_cols] = dq[c.armature]
+        self._passive(Y, q, dq)
+        self._passive(Yg, q, dq)
         return Y, Yp, Yg
+
+    def parameters(self) -> np.ndarray:
+        """pi of the MJCF: inertias, armature, damping, frictionloss, stiffnesses."""
+        c, mj, m = self.columns, self.robot.mj_model, self._model
+        tendon_k = [mj.tendon_stiffness[t] for t in range(mj.ntendon) if mj.tendon_stiffness[t] > 0]
+        return np.concatenate(
+            [m.inertias[j].toDynamicParameters() for j in range(1, m.njoints)]
+            + [m.armature[c.armature], mj.dof_damping[c.viscous], mj.dof_frictionloss[c.coulomb],
+               mj.jnt_stiffness[c.joint_springs], tendon_k]
+        )
+
+
+class Regressor:
+    """Regressors in the law's parameters ``a`` (base or a seed's): ``Y a`` is the torque of
+    report eq. 2.7 for the MJCF robot. Returned arrays are buffers overwritten by the next call."""
+
+    def __init__(self, robot: RobotModel, friction: str = "model", parameterisation: str = "base",
+                 coulomb_band: float = 0.0):
+        path = str(robot.path)
+        self.standard = StandardRegressor(robot, _columns(path, friction), coulomb_band)
+        self.structure = _structure(path, friction, parameterisation)
+        st = self.structure
+        self.n, self.p, self.names = robot.n, len(st.names), st.names
+        self._base = np.zeros((robot.n, len(st.independent)))
+        self._Y, self._Yp, self._Yg = (np.zeros((robot.n, self.p)) for _ in range(3))
+
+    @property
+    def coulomb_band(self) -> float:
+        return self.standard.coulomb_band
+
+    @coulomb_band.setter
+    def coulomb_band(self, value: float) -> None:
+        self.standard.coulomb_band = value
 
     def _reduce(self, full: np.ndarray, out: np.ndarray) -> np.ndarray:
         st = self.structure
@@ -368,32 +336,25 @@ class Regressor:
         np.take(full, st.independent, axis=1, out=self._base)
         return np.matmul(self._base, st.seed_to_base, out=out)
 
-    # -- in the law's parameters -------------------------------------------------------------
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """Y(q, q', q_r', q_r'') (n x p), report eq. 2.7."""
-        return self._reduce(self.standard(q, dq, dq_r, ddq_r), self._Y)
+        return self._reduce(self.standard.slotine_li(q, dq, dq_r, ddq_r), self._Y)
 
-    def all(self, q, dq, dq_r, ddq_r) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def all(self, q, dq, dq_r, ddq_r):
         """(Y, Yp, Yg): Slotine-Li, momentum ``Yp a = M q'`` and ``Yg a = tau - d/dt(M q')``."""
-        Y, Yp, Yg = self._standard_all(q, dq, dq_r, ddq_r)
+        Y, Yp, Yg = self.standard.all(q, dq, dq_r, ddq_r)
         return self._reduce(Y, self._Y), self._reduce(Yp, self._Yp), self._reduce(Yg, self._Yg)
 
-    # -- parameters of the model file (tests, documentation: never the controller's estimate) --
-    def standard_parameters(self) -> np.ndarray:
-        """pi of the MJCF: inertias, armature, damping, frictionloss, stiffnesses."""
-        st, mj = self.structure, self.robot.mj_model
-        inertial = [self._model.inertias[j].toDynamicParameters() for j in range(1, self._model.njoints)]
-        stiff_t = [mj.tendon_stiffness[t] for t in range(mj.ntendon) if mj.tendon_stiffness[t] > 0]
-        return np.concatenate(
-            inertial + [self._model.armature[st.armature], mj.dof_damping[st.viscous],
-                        mj.dof_frictionloss[st.coulomb], mj.jnt_stiffness[st.joint_springs], stiff_t]
-        )
-
     def model_parameters(self) -> np.ndarray:
-        """The law's parameters ``a`` of the MJCF (base or seed)."""
-        beta = self.structure.base_matrix @ self.standard_parameters()
+        """The parameters ``a`` of the MJCF file (tests and docs; never the controller's estimate)."""
+        beta = self.structure.base_matrix @ self.standard.parameters()
         T = self.structure.seed_from_base
         return beta if T is None else T @ beta
+
+
+def parameter_names(robot: RobotModel, friction: str = "model", parameterisation: str = "base") -> tuple[str, ...]:
+    """Names of the law's parameters (their count is the length of a^, P0, Gamma, bounds)."""
+    return _structure(str(robot.path), friction, parameterisation).names
 
 
 # --------------------------------------------------------------------------------------------

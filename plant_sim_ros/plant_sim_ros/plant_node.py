@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -60,6 +60,13 @@ def _structure_specs() -> list[ParameterSpec]:
                       low=1e-6, high=1.0, read_only=True),
         ParameterSpec("seed", "integer", 0, "seed of the measurement-noise generator",
                       low=0, high=2**31 - 1, read_only=True),
+        ParameterSpec("stop_after", "double", 0.0, "sim seconds after which the plant publishes "
+                      "its last state and exits (0 = run until stopped)", low=0.0, high=1e9,
+                      read_only=True),
+        ParameterSpec("wait_for_subscribers", "integer", 0, "lockstep: publish the first state "
+                      "only once /joint_states has this many subscriptions and "
+                      "/effort_controller/commands a publisher (so a recorder misses nothing)",
+                      low=0, high=100, read_only=True),
         ParameterSpec("mass_schedule_body", "string", "",
                       "body whose mass varies as mean + amplitude sin(omega t) ('' for none; "
                       "report: payload)", read_only=True),
@@ -157,7 +164,21 @@ class PlantNode(Node):
             f"{self.plant.path.name}: joints {self.plant.joint_names}, actuated "
             f"{self.plant.actuated_names}, {s['mode']} at T = {s['control_period']} s"
         )
-        self._publish_state()
+        self.finished = False
+        self._started = False
+        self._maybe_start()
+
+    def _maybe_start(self) -> None:
+        """Lockstep start gate: wait for the expected subscribers, then announce state 0."""
+        if self._started:
+            return
+        ready = (not self.lockstep or (
+            self.state_pub.get_subscription_count() >= self.structure["wait_for_subscribers"]
+            and (self.structure["wait_for_subscribers"] == 0
+                 or self.count_publishers(topics.EFFORT_COMMANDS) > 0)))
+        if ready:
+            self._started = True
+            self._publish_state()
 
     # -- parameters --------------------------------------------------------------------------
     def _apply(self, changed: dict) -> None:
@@ -190,6 +211,8 @@ class PlantNode(Node):
         self._last_publish_wall = time.monotonic()
 
     def _on_command(self, msg: Float64MultiArray) -> None:
+        if not self._started or self.finished:
+            return
         try:
             effort = decode_effort_command(msg, self.plant.n_actuators)
         except SchemaError as err:
@@ -205,12 +228,25 @@ class PlantNode(Node):
         if self.lockstep:
             self.plant.step(effort)
             self._publish_state()
+            self._check_finished()
+
+    def _check_finished(self) -> None:
+        stop = self.structure["stop_after"]
+        if stop > 0 and self.plant.time >= stop - 1e-12 and not self.finished:
+            self.finished = True
+            self.get_logger().info(f"stop_after reached: {self.plant.steps} steps, "
+                                   f"t = {self.plant.time:.6f} s; exiting")
 
     def _command_age(self) -> float:
         ref = self._last_command_wall
         return float("inf") if ref is None else time.monotonic() - ref
 
     def _on_resend_timer(self) -> None:
+        if not self._started:
+            self._maybe_start()
+            return
+        if self.finished:
+            return
         if time.monotonic() - self._last_publish_wall >= self.params["resend_period"]:
             self._publish_state()  # same stamp: the plant is still waiting for its command
         if (not self.watchdog_active and self._last_command_wall is not None
@@ -222,6 +258,8 @@ class PlantNode(Node):
                 f"frozen at {self.plant.time:.6f} s")
 
     def _on_realtime_tick(self) -> None:
+        if self.finished:
+            return
         if self._command_age() > self.params["command_timeout"]:
             if not self.watchdog_active:
                 self.watchdog_active = True
@@ -235,6 +273,7 @@ class PlantNode(Node):
                 self._command[:] = self.plant.effort
         self.plant.step(self._command)
         self._publish_state()
+        self._check_finished()
 
     def _publish_status(self) -> None:
         self.status_pub.publish(self.status.encode({
@@ -264,8 +303,17 @@ def main(args=None) -> int:
         print(f"plant_node: refused to start: {err}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
-        rclpy.spin(node)
+        while rclpy.ok() and not node.finished:
+            executor.spin_once(timeout_sec=0.1)
+        if node.finished:
+            node._publish_status()
+            # let the last messages leave before the process ends
+            deadline = time.monotonic() + 0.5
+            while time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

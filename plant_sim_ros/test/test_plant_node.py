@@ -177,3 +177,18 @@ def test_bad_start_up_value_refused_with_reason(ros):
     out = subprocess.run([str(exe), "--ros-args", "-p", "model:=nowhere"], capture_output=True,
                          text=True, timeout=30)
     assert out.returncode == 2 and "neither one of" in out.stderr
+
+
+def test_start_gate_and_stop_after(ros):
+    """With wait_for_subscribers the first state goes out only once the subscriber is there;
+    with stop_after the plant publishes exactly the states up to that sim time, then exits 0."""
+    node = Commander(10**6, pd_policy, "gated")
+    args = ["--ros-args", "-p", "model:=tr_robot", "-p", "stop_after:=0.25",
+            "-p", "wait_for_subscribers:=1"]
+    with NodeProcess("plant_sim_ros", "plant_node", args) as plant:
+        assert spin_until(node, lambda: plant.proc.poll() is not None, 60)
+        spin_until(node, lambda: False, 0.3)
+    assert plant.proc.returncode == 0
+    stamps = sorted({s[0] for s in node.states})
+    assert stamps == [k * 1_000_000 for k in range(251)]
+    node.destroy_node()

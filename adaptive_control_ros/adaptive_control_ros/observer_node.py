@@ -1,0 +1,213 @@
+"""observer_node: the per-joint Kalman observer (``observer.JointObserver``, report appendix F)
+between the plant's encoder positions and the controller.
+
+Subscribes ``/joint_states``: positions (trusted) and the effort field, the effort applied over
+the period that ended at the stamp, which is the observer's input (atomic with the
+measurement, after the plant's clipping; the same input runner.py gives the core). The
+command topic is not read: in lockstep a command and the next state travel on different topics,
+so their order is not guaranteed. The message's velocity is ignored unless
+``use_measured_velocity``.
+
+Publishes ``/observer/joint_states`` (JointState of the model's actuated joints): exactly one
+estimate per accepted measurement, carrying the measurement's header (stamp t_k), holding the
+estimate (q, q') at t_k and the effort read. The controller remapped onto it pairs it with the
+reference of stamp t_k as it would the plant's state.
+
+Malformed joint states (a joint missing, wrong lengths, NaN/Inf, a repeated stamp) are dropped
+and counted with a warning. A stamp earlier than the last one means the plant was reset: the
+observer restarts from that measurement.
+"""
+from __future__ import annotations
+
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from msgs_schema import qos, topics
+from msgs_schema.parameters import ParameterSet, ParameterSpec
+from plant_sim_ros.plant import MujocoPlant
+
+from .observer import JointObserver, pole_placement_gain, riccati_gain
+
+REPORT_POLE = (-37.27, 37.27)
+"""Report appendix F: continuous filter poles -37.27 +- 37.27 i (per axis)."""
+REPORT_MEASUREMENT_VARIANCE = 3.5e-11 / 0.01**2
+"""Report appendix F: R_x = 3.5e-11 m^2 on x = rx phi1, rx = 0.01 m, in rad^2."""
+REPORT_PROCESS_VARIANCE = REPORT_MEASUREMENT_VARIANCE * (REPORT_POLE[0] ** 2 + REPORT_POLE[1] ** 2) ** 2
+"""q = r w0^4 (w0 = |pole|): the Kalman filter whose poles are the report's (docs/observer.md)."""
+
+
+def _positive(name):
+    return lambda values: next((f"{name}: {v} must be > 0" for v in values if not v > 0), None)
+
+
+def _negative(name):
+    return lambda values: next(
+        (f"{name}: {v} must be < 0 (a stable continuous pole)" for v in values if not v < 0), None
+    )
+
+
+def observer_gain(period: float, values) -> np.ndarray:
+    """The gain the parameters ask for (``gain_method``: poles or riccati)."""
+    if values["gain_method"] == "poles":
+        return pole_placement_gain(period, values["filter_pole_real"], values["filter_pole_imag"])
+    return riccati_gain(period, values["measurement_variance"], values["process_variance"])
+
+
+class ObserverNode(Node):
+    def __init__(self):
+        super().__init__("observer")
+        fixed = ParameterSet(self, [
+            ParameterSpec("model", "string", "xy_table", "MJCF model name or path: the joints"
+                          " (actuated, actuator order) and the default inertia and friction",
+                          read_only=True),
+            ParameterSpec("control_period", "double", 1e-3, "sample time T of the measurements"
+                          " [s]", low=1e-6, high=10.0, read_only=True),
+        ])
+        self.period = fixed["control_period"]
+        plant = MujocoPlant(fixed["model"])
+        self.joints = list(plant.actuated_names)
+        n = self.n = len(self.joints)
+        self.model_inertia = np.diag(plant.mass_matrix())[plant.actuated]
+        self.model_friction = plant.model.dof_frictionloss[plant.actuated].copy()
+        joints = lambda: n  # noqa: E731 (array length of every per-joint parameter)
+        self.params = ParameterSet(self, [
+            ParameterSpec("gain_method", "string", "poles", "observer gain from filter poles"
+                          " or from the variances through the discrete Riccati equation",
+                          choices=("poles", "riccati")),
+            ParameterSpec("filter_pole_real", "double_array", [REPORT_POLE[0]] * n,
+                          "real part of each joint's continuous pole pair, mapped by exp(sT)"
+                          " [1/s]", length=joints, allow_empty=False,
+                          check=_negative("filter_pole_real")),
+            ParameterSpec("filter_pole_imag", "double_array", [REPORT_POLE[1]] * n,
+                          "imaginary part of the pole pair, [0, pi/T) [rad/s]", low=0.0,
+                          length=joints, allow_empty=False),
+            ParameterSpec("measurement_variance", "double_array", [REPORT_MEASUREMENT_VARIANCE] * n,
+                          "position measurement variance per joint [rad^2 or m^2]",
+                          length=joints, allow_empty=False,
+                          check=_positive("measurement_variance")),
+            ParameterSpec("process_variance", "double_array", [REPORT_PROCESS_VARIANCE] * n,
+                          "variance of the acceleration error held over a period"
+                          " [(rad/s^2)^2]", length=joints, allow_empty=False,
+                          check=_positive("process_variance")),
+            ParameterSpec("inertia", "double_array", [], "model inertia a_i per joint, input"
+                          " gain 1/a_i (empty: the MJCF's M(q0) diagonal)", length=joints,
+                          check=_positive("inertia")),
+            ParameterSpec("friction", "double_array", [], "model Coulomb friction f_i per"
+                          " joint (empty: the MJCF's frictionloss)", low=0.0, length=joints),
+            ParameterSpec("use_measured_velocity", "bool", False, "take the joint state's"
+                          " velocity as the velocity instead of estimating it"),
+        ], check_all=self._check, on_change=self._apply)
+        values = self.params.values
+        self.observer = JointObserver(
+            self.period, observer_gain(self.period, values), self._inertia(values), self._friction(values)
+        )
+        self._y, self._u, self._dq = np.zeros(n), np.zeros(n), np.zeros(n)
+        self._names: list[str] = []
+        self._index = np.zeros(n, dtype=int)
+        self._last_stamp: int | None = None
+        self._period_warned = False
+        self.dropped = 0
+        self.published = 0
+        self.pub = self.create_publisher(JointState, topics.OBSERVER_JOINT_STATES, qos.LOOP)
+        self.sub = self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos.LOOP)
+        self.get_logger().info(
+            f"observing {self.joints} at T = {self.period} s, gain {values['gain_method']}:"
+            f" {self.observer.gain.tolist()}"
+        )
+
+    # -- parameters ------------------------------------------------------------------------------
+    def _inertia(self, values) -> np.ndarray:
+        return np.asarray(values["inertia"] or self.model_inertia, dtype=float)
+
+    def _friction(self, values) -> np.ndarray:
+        return np.asarray(values["friction"] or self.model_friction, dtype=float)
+
+    def _check(self, values):
+        try:
+            observer_gain(self.period, values)
+        except ValueError as exc:
+            return str(exc)
+        return None
+
+    def _apply(self, changed: dict) -> None:
+        values = self.params.values
+        self.observer.set_gain(observer_gain(self.period, values))
+        self.observer.set_model(self._inertia(values), self._friction(values))
+
+    # -- measurements ----------------------------------------------------------------------------
+    def _drop(self, reason: str) -> None:
+        self.dropped += 1
+        self.get_logger().warning(f"dropped joint state ({reason}); {self.dropped} dropped so far")
+
+    def _read(self, msg: JointState) -> str | None:
+        """Fill the position, effort (and velocity) buffers; the reason if malformed."""
+        names = list(msg.name)
+        if names != self._names:
+            missing = [j for j in self.joints if j not in names]
+            if missing:
+                return f"joints {missing} missing"
+            self._index[:] = [names.index(j) for j in self.joints]
+            self._names = names
+        fields = [("position", self._y), ("effort", self._u)]
+        if self.params["use_measured_velocity"]:
+            fields.append(("velocity", self._dq))
+        for field, buffer in fields:
+            values = getattr(msg, field)
+            if len(values) != len(names):
+                return f"{field} has {len(values)} values for {len(names)} names"
+            np.take(np.asarray(values, dtype=float), self._index, out=buffer)
+            if not np.all(np.isfinite(buffer)):
+                return f"non-finite {field}"
+        return None
+
+    def _on_state(self, msg: JointState) -> None:
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if self._last_stamp is not None and stamp == self._last_stamp:
+            return self._drop(f"stamp {stamp * 1e-9:.9f} s repeated")
+        reason = self._read(msg)
+        if reason:
+            return self._drop(reason)
+        if self._last_stamp is not None and stamp < self._last_stamp:
+            self.get_logger().info("stamp went back: plant reset, observer restarted")
+            self.observer.reset()
+        elif self._last_stamp is not None and not self._period_warned:
+            step = (stamp - self._last_stamp) * 1e-9
+            if abs(step - self.period) > 1e-6 * self.period + 1e-9:
+                self._period_warned = True
+                self.get_logger().warning(
+                    f"stamps {step:.9g} s apart, control_period is {self.period} s: the model"
+                    " assumes control_period"
+                )
+        self._last_stamp = stamp
+        dq = self._dq if self.params["use_measured_velocity"] else None
+        q_hat, dq_hat = self.observer.update(self._y, self._u, dq)
+        out = JointState()
+        out.header = msg.header
+        out.name = self.joints
+        out.position = q_hat.tolist()
+        out.velocity = dq_hat.tolist()
+        out.effort = self._u.tolist()
+        self.pub.publish(out)
+        self.published += 1
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ObserverNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# param.sh get|set|list|describe NODE [NAME [VALUE]]: read or change a running node's parameters.
+# `ros2 param` where the ros2 CLI exists, else the project's client of the standard
+# rcl_interfaces parameter services (adaptive_control_ros param_client). VALUE is YAML: 50 is an
+# integer (the nodes accept it for a double), 50.0 a double, [1.0, 2.0] an array, true a bool.
+# param_client exits 0 on success, 1 when the node refuses (its reason is printed), 2 when the node
+# does not answer.
+set -euo pipefail
+if [ $# -lt 2 ]; then echo "usage: $0 get|set|list|describe NODE [NAME [VALUE]]" >&2; exit 2; fi
+here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+# shellcheck disable=SC1091
+source "$here/env.sh"
+if command -v ros2 >/dev/null 2>&1; then
+  exec ros2 param "$@"
+fi
+exec "$here/ros2run.sh" adaptive_control_ros param_client "$@"
