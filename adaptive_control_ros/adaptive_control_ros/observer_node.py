@@ -70,8 +70,8 @@ class ObserverNode(Node):
         plant = MujocoPlant(fixed["model"])
         self.joints = list(plant.actuated_names)
         n = self.n = len(self.joints)
-        self.model_inertia = np.diag(plant.mass_matrix())[plant.actuated]
-        self.model_friction = plant.model.dof_frictionloss[plant.actuated].copy()
+        model_inertia = np.diag(plant.mass_matrix())[plant.actuated]
+        model_friction = plant.model.dof_frictionloss[plant.actuated]
         joints = lambda: n  # noqa: E731 (array length of every per-joint parameter)
         self.params = ParameterSet(self, [
             ParameterSpec("gain_method", "string", "poles", "observer gain from filter poles"
@@ -92,17 +92,18 @@ class ObserverNode(Node):
                           "variance of the acceleration error held over a period"
                           " [(rad/s^2)^2]", length=joints, allow_empty=False,
                           check=_positive("process_variance")),
-            ParameterSpec("inertia", "double_array", [], "model inertia a_i per joint, input"
-                          " gain 1/a_i (empty: the MJCF's M(q0) diagonal)", length=joints,
-                          check=_positive("inertia")),
-            ParameterSpec("friction", "double_array", [], "model Coulomb friction f_i per"
-                          " joint (empty: the MJCF's frictionloss)", low=0.0, length=joints),
+            ParameterSpec("inertia", "double_array", model_inertia.tolist(), "model inertia"
+                          " a_i per joint, input gain 1/a_i (default: the MJCF's M(q0)"
+                          " diagonal) [kg m^2 or kg]", length=joints, check=_positive("inertia")),
+            ParameterSpec("friction", "double_array", model_friction.tolist(), "model Coulomb"
+                          " friction f_i per joint (default: the MJCF's frictionloss)"
+                          " [N m or N]", low=0.0, length=joints),
             ParameterSpec("use_measured_velocity", "bool", False, "take the joint state's"
                           " velocity as the velocity instead of estimating it"),
         ], check_all=self._check, on_change=self._apply)
         values = self.params.values
         self.observer = JointObserver(
-            self.period, observer_gain(self.period, values), self._inertia(values), self._friction(values)
+            self.period, observer_gain(self.period, values), values["inertia"], values["friction"]
         )
         self._y, self._u, self._dq = np.zeros(n), np.zeros(n), np.zeros(n)
         self._names: list[str] = []
@@ -119,12 +120,6 @@ class ObserverNode(Node):
         )
 
     # -- parameters ------------------------------------------------------------------------------
-    def _inertia(self, values) -> np.ndarray:
-        return np.asarray(values["inertia"] or self.model_inertia, dtype=float)
-
-    def _friction(self, values) -> np.ndarray:
-        return np.asarray(values["friction"] or self.model_friction, dtype=float)
-
     def _check(self, values):
         try:
             observer_gain(self.period, values)
@@ -135,7 +130,7 @@ class ObserverNode(Node):
     def _apply(self, changed: dict) -> None:
         values = self.params.values
         self.observer.set_gain(observer_gain(self.period, values))
-        self.observer.set_model(self._inertia(values), self._friction(values))
+        self.observer.set_model(values["inertia"], values["friction"])
 
     # -- measurements ----------------------------------------------------------------------------
     def _drop(self, reason: str) -> None:

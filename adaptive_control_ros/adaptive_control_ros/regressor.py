@@ -226,74 +226,97 @@ class StandardRegressor:
         self._model, self._data = robot.model, robot.model.createData()
         n, P, ni = robot.n, len(columns.names), columns.n_inertial
         self.n = n
-        self._zero, self._vp, self._vm, self._sign = (np.zeros(n) for _ in range(4))
+        self._zero, self._vp, self._vm = np.zeros(n), np.zeros(n), np.zeros(n)
         self._Y, self._Yp, self._Yg = (np.zeros((n, P)) for _ in range(3))
         self._tmp = np.zeros((n, ni))
         self._G = np.zeros((n, n, ni))
-        # column blocks after the inertial ones, in the order of Columns.names
-        sizes = [len(columns.armature), len(columns.viscous), len(columns.coulomb),
-                             len(columns.joint_springs), len(columns.tendon_springs)]
-        starts = ni + np.concatenate([[0], np.cumsum(sizes)])
-        (self._arm_cols, self._visc_cols, self._coul_cols, self._spring_cols,
-         self._tendon_cols) = (np.arange(a, b) for a, b in zip(starts[:-1], starts[1:]))
+        self._Gw = np.zeros(n * ni)
+        self._eye = np.eye(n)
+        self._Vp, self._Vm = np.zeros((n, n)), np.zeros((n, n))
+        # Armature, friction and spring columns (after the inertial ones, in the order of
+        # Columns.names) hold one value per joint: Y[rows, cols] = source[picks] with
+        # source = [q_r'' | q' | sign(q') | q - q0] filled per call.
+        c = columns
+        blocks = (c.armature, c.viscous, c.coulomb, c.joint_springs)
+        self._rows = np.concatenate(blocks).astype(int)
+        self._cols = ni + np.arange(len(self._rows))
+        self._picks = np.concatenate([k * n + b for k, b in enumerate(blocks)]).astype(int)
+        self._source = np.zeros(4 * n)
+        self._q0 = np.zeros(n)
+        self._q0[c.joint_springs] = c.spring_rest
+        self._passive_rows = self._rows[len(c.armature):]
+        self._passive_cols = self._cols[len(c.armature):]
+        self._passive_picks = self._picks[len(c.armature):]
+        self._tendon_cols = ni + len(self._rows) + np.arange(len(c.tendon_springs))
+        self._has = dict(armature=len(c.armature) > 0, viscous=len(c.viscous) > 0,
+                         coulomb=len(c.coulomb) > 0, springs=len(c.joint_springs) > 0)
 
     def _rnea_regressor(self, q, v, a) -> np.ndarray:
-        """Regressor of M(q) a + C(q, v) v + g(q) (Pinocchio; no armature)."""
+        """Regressor of M(q) a + C(q, v) v + g(q) (Pinocchio; armature not included)."""
         return pin.computeJointTorqueRegressor(self._model, self._data, q, v, a)
 
-    def _coulomb(self, dq: np.ndarray) -> np.ndarray:
-        """sign(q'), or its linear saturation over |q'| < coulomb_band."""
-        if self.coulomb_band > 0:
-            np.divide(dq, self.coulomb_band, out=self._sign)
-            np.clip(self._sign, -1.0, 1.0, out=self._sign)
-        else:
-            np.sign(dq, out=self._sign)
-        return self._sign
+    def _fill_source(self, q, dq, ddq) -> None:
+        n, src, has = self.n, self._source, self._has
+        if has["armature"]:
+            src[:n] = ddq
+        if has["viscous"]:
+            src[n:2 * n] = dq
+        if has["coulomb"]:
+            if self.coulomb_band > 0:  # linear saturation over |q'| < band instead of sign(q')
+                np.divide(dq, self.coulomb_band, out=src[2 * n:3 * n])
+                np.clip(src[2 * n:3 * n], -1.0, 1.0, out=src[2 * n:3 * n])
+            else:
+                np.sign(dq, out=src[2 * n:3 * n])
+        if has["springs"]:
+            np.subtract(q, self._q0, out=src[3 * n:])
 
-    def _passive(self, out: np.ndarray, q: np.ndarray, dq: np.ndarray) -> None:
-        """Viscous, Coulomb and spring columns at (q, q')."""
-        c = self.columns
-        out[c.viscous, self._visc_cols] = dq[c.viscous]
-        out[c.coulomb, self._coul_cols] = self._coulomb(dq)[c.coulomb]
-        out[c.joint_springs, self._spring_cols] = q[c.joint_springs] - c.spring_rest
-        for col, (joints, coefs, rest) in zip(self._tendon_cols, c.tendon_springs):
+    def _tendons(self, out: np.ndarray, q: np.ndarray) -> None:
+        for col, (joints, coefs, rest) in zip(self._tendon_cols, self.columns.tendon_springs):
             out[joints, col] = coefs * (coefs @ q[joints] - rest)
 
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
-        """Y_SL = Y(q, 0, q_r'') + [Y(q, q' + q_r', 0) - Y(q, q' - q_r', 0)] / 4 + armature,
+        """Y_SL = Y(q, 0, q_r'') + [Y(q, q' + q_r', 0) - Y(q, q' - q_r', 0)] / 4 plus armature,
         friction and spring columns (3 Pinocchio evaluations)."""
-        c, Y, ni = self.columns, self._Y, self.columns.n_inertial
+        Y, ni = self._Y, self.columns.n_inertial
         np.add(dq, dq_r, out=self._vp)
         np.subtract(dq, dq_r, out=self._vm)
         np.subtract(self._rnea_regressor(q, self._vp, self._zero),
                     self._rnea_regressor(q, self._vm, self._zero), out=self._tmp)
         self._tmp *= 0.25
         np.add(self._rnea_regressor(q, self._zero, ddq_r), self._tmp, out=Y[:, :ni])
-        Y[c.armature, self._arm_cols] = ddq_r[c.armature]
-        self._passive(Y, q, dq)
+        if len(self._rows):
+            self._fill_source(q, dq, ddq_r)
+            Y[self._rows, self._cols] = self._source[self._picks]
+        self._tendons(Y, q)
         return Y
 
     def all(self, q, dq, dq_r, ddq_r):
         """(Y_SL, Yp, Yg) sharing 2n + 3 Pinocchio evaluations: with G_i = Gamma(q', e_i),
         C(q, q') q_r' = sum_i q_r'_i G_i and (C^T q')_i = q' . G_i."""
-        c, n, ni = self.columns, self.n, self.columns.n_inertial
-        Y, Yp, Yg, G, vp, vm = self._Y, self._Yp, self._Yg, self._G, self._vp, self._vm
+        n, ni = self.n, self.columns.n_inertial
+        Y, Yp, Yg, G, zero = self._Y, self._Yp, self._Yg, self._G, self._zero
+        np.add(dq, self._eye, out=self._Vp)
+        np.subtract(dq, self._eye, out=self._Vm)
         for i in range(n):
-            vp[:] = dq
-            vm[:] = dq
-            vp[i] += 1.0
-            vm[i] -= 1.0
-            np.subtract(self._rnea_regressor(q, vp, self._zero), self._rnea_regressor(q, vm, self._zero),
-                        out=G[i])
+            np.subtract(self._rnea_regressor(q, self._Vp[i], zero),
+                        self._rnea_regressor(q, self._Vm[i], zero), out=G[i])
         G *= 0.25
-        gravity = self._rnea_regressor(q, self._zero, self._zero)
-        np.add(self._rnea_regressor(q, self._zero, ddq_r), np.tensordot(dq_r, G, axes=1), out=Y[:, :ni])
-        np.subtract(self._rnea_regressor(q, self._zero, dq), gravity, out=Yp[:, :ni])
-        np.subtract(gravity, np.tensordot(dq, G, axes=(0, 1)), out=Yg[:, :ni])
-        Y[c.armature, self._arm_cols] = ddq_r[c.armature]
-        Yp[c.armature, self._arm_cols] = dq[c.armature]
-        self._passive(Y, q, dq)
-        self._passive(Yg, q, dq)
+        gravity = self._rnea_regressor(q, zero, zero)
+        np.matmul(dq_r, G.reshape(n, n * ni), out=self._Gw)
+        np.add(self._rnea_regressor(q, zero, ddq_r), self._Gw.reshape(n, ni), out=Y[:, :ni])
+        np.subtract(self._rnea_regressor(q, zero, dq), gravity, out=Yp[:, :ni])
+        np.matmul(dq, G, out=self._tmp)
+        np.subtract(gravity, self._tmp, out=Yg[:, :ni])
+        if len(self._rows):
+            self._fill_source(q, dq, ddq_r)
+            Y[self._rows, self._cols] = self._source[self._picks]
+            Yg[self._passive_rows, self._passive_cols] = self._source[self._passive_picks]
+            if self._has["armature"]:
+                self._source[:n] = dq
+                Yp[self._rows[:len(self.columns.armature)], self._cols[:len(self.columns.armature)]] = \
+                    self._source[self._picks[:len(self.columns.armature)]]
+        self._tendons(Y, q)
+        self._tendons(Yg, q)
         return Y, Yp, Yg
 
     def parameters(self) -> np.ndarray:
@@ -315,10 +338,12 @@ class Regressor:
                  coulomb_band: float = 0.0):
         path = str(robot.path)
         self.standard = StandardRegressor(robot, _columns(path, friction), coulomb_band)
-        self.structure = _structure(path, friction, parameterisation)
-        st = self.structure
+        self.structure = st = _structure(path, friction, parameterisation)
         self.n, self.p, self.names = robot.n, len(st.names), st.names
-        self._base = np.zeros((robot.n, len(st.independent)))
+        # Y = Y_standard S: column selection of the base columns, then the seed map
+        S = np.zeros((len(self.standard.columns.names), len(st.independent)))
+        S[st.independent, np.arange(len(st.independent))] = 1.0
+        self._S = S if st.seed_to_base is None else S @ st.seed_to_base
         self._Y, self._Yp, self._Yg = (np.zeros((robot.n, self.p)) for _ in range(3))
 
     @property
@@ -329,21 +354,16 @@ class Regressor:
     def coulomb_band(self, value: float) -> None:
         self.standard.coulomb_band = value
 
-    def _reduce(self, full: np.ndarray, out: np.ndarray) -> np.ndarray:
-        st = self.structure
-        if st.seed_to_base is None:
-            return np.take(full, st.independent, axis=1, out=out)
-        np.take(full, st.independent, axis=1, out=self._base)
-        return np.matmul(self._base, st.seed_to_base, out=out)
-
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """Y(q, q', q_r', q_r'') (n x p), report eq. 2.7."""
-        return self._reduce(self.standard.slotine_li(q, dq, dq_r, ddq_r), self._Y)
+        return np.matmul(self.standard.slotine_li(q, dq, dq_r, ddq_r), self._S, out=self._Y)
 
     def all(self, q, dq, dq_r, ddq_r):
         """(Y, Yp, Yg): Slotine-Li, momentum ``Yp a = M q'`` and ``Yg a = tau - d/dt(M q')``."""
         Y, Yp, Yg = self.standard.all(q, dq, dq_r, ddq_r)
-        return self._reduce(Y, self._Y), self._reduce(Yp, self._Yp), self._reduce(Yg, self._Yg)
+        S = self._S
+        return (np.matmul(Y, S, out=self._Y), np.matmul(Yp, S, out=self._Yp),
+                np.matmul(Yg, S, out=self._Yg))
 
     def model_parameters(self) -> np.ndarray:
         """The parameters ``a`` of the MJCF file (tests and docs; never the controller's estimate)."""

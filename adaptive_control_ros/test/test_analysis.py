@@ -161,10 +161,12 @@ def test_convergence_times_and_final_estimates(summary):
     assert s["thresholds"] == {"position_error": [1e-3], "estimate_relative_tolerance": 0.02}
     for label, scale in (("composite", 1.0), ("direct", 2.0)):
         run = s["runs"][label]
-        # x error 0.02 scale exp(-t/0.2) < 1e-3 from t > 0.2 ln(20 scale); phi never settles
-        expected = math.ceil(0.2 * math.log(20 * scale) / T) * T
-        assert run["position_error_convergence_time"][0] == pytest.approx(expected, abs=1e-12)
-        assert run["position_error_convergence_time"][1] is None
+        # x error 0.02 scale exp(-t/0.2) < 1e-3 from t > 0.2 ln(20 scale); the phi error
+        # 0.005 sin(10 pi t) is last >= 1e-3 at 2 - asin(0.2) / (10 pi) before the run ends at 2 s
+        x_settle = 0.2 * math.log(20 * scale)
+        phi_settle = 2 - math.asin(0.2) / (10 * math.pi)
+        assert run["position_error_convergence_time"] == pytest.approx(
+            [math.ceil(x_settle / T) * T, math.ceil(phi_settle / T) * T], abs=1e-12)
         est = run["parameter_estimate"]
         t_end = (STEPS - 1) * T
         final = A_TRUE + (A_0 - A_TRUE) * math.exp(-t_end / TAU)
