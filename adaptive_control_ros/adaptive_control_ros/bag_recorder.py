@@ -1,9 +1,11 @@
 """bag_recorder: record topics as raw CDR into a rosbag2 directory (MCAP storage, metadata.yaml).
 
 Every message is written as it arrived on the wire (``raw=True`` subscriptions), stamped with its
-receive time on the recorder's clock, as ``ros2 bag record`` does: wall time by default, sim time
-with ``use_sim_time:=true``. In a lockstep run the bag's order is therefore the order of arrival;
-the sim time of a sample is in the message itself (header stamp, or the layout's ``stamp``).
+receive time (wall clock, ns), as ``ros2 bag record`` does; the time is the middleware's
+``received_timestamp``, when the message reached the recorder, not when the recorder got to it, so
+the bag keeps the order of arrival across topics even while the recorder lags (a replayed lockstep
+run keeps its order). The sim time of a sample is in the message itself (header stamp, or the
+layout's ``stamp``).
 
 The project's topics have known types and are subscribed at start-up, so a recorder started before
 the plant misses nothing; other topics are subscribed as soon as discovery sees them. Each topic's
@@ -165,7 +167,7 @@ class BagRecorder(Node):
             )
         self.bag = BagWriter(output)
         self.bag.set_custom_data(
-            "log_time", "receive time on the recorder's clock (ns); sim time is in the messages"
+            "log_time", "wall time (ns) each message reached the recorder; sim time is in the messages"
         )
         self.received = 0
         self.unknown_types: set[str] = set()
@@ -199,12 +201,12 @@ class BagRecorder(Node):
         self._types[topic] = msgtype
 
     def _recorder(self, topic: str):
-        bag, clock = self.bag, self.get_clock()
+        bag = self.bag
 
-        def record(data: bytes) -> None:
+        def record(data: bytes, info: dict) -> None:
             if topic not in bag and not self._register(topic):
                 return
-            bag.write(topic, clock.now().nanoseconds, data)
+            bag.write(topic, info.get("received_timestamp") or time.time_ns(), data)
             self.received += 1
 
         return record

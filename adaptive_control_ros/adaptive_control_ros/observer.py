@@ -14,8 +14,9 @@ sampled with the effort held over the period T (zero-order hold, the plant's)::
 At sample k the observer takes y_k and the effort u_{k-1} applied over [t_{k-1}, t_k] (the
 plant's ``applied_effort``, the effort field of its joint state) and
 
-    x_{k|k-1} = A x_{k-1|k-1} + B (u_{k-1} - f sign(v_{k-1|k-1}))   one sample ahead
-    x_{k|k}   = x_{k|k-1} + M (y_k - q_{k|k-1})                      corrected
+    x_{k|k-1} = the model integrated over the period from x_{k-1|k-1} with u_{k-1} held
+                (A x + B u without friction; with it, stick-slip within the period)  one sample ahead
+    x_{k|k}   = x_{k|k-1} + M (y_k - q_{k|k-1})                                      corrected
 
 It returns x_{k|k}, the estimate at t_k, since in lockstep the command computed from it is
 applied at t_k. The prediction x_{k|k-1} is the report's one-sample-ahead estimate, made from

@@ -13,9 +13,10 @@ estimate per accepted measurement, carrying the measurement's header (stamp t_k)
 estimate (q, q') at t_k and the effort read. The controller remapped onto it pairs it with the
 reference of stamp t_k as it would the plant's state.
 
-Malformed joint states (a joint missing, wrong lengths, NaN/Inf, a repeated stamp) are dropped
-and counted with a warning. A stamp earlier than the last one means the plant was reset: the
-observer restarts from that measurement.
+A state re-announced with the stamp already estimated (a lockstep plant waiting for its
+command) gets the same estimate again, without a second update. Malformed joint states (a joint
+missing, wrong lengths, NaN/Inf) are dropped and counted with a warning. A stamp earlier than
+the last one means the plant was reset: the observer restarts from that measurement.
 """
 from __future__ import annotations
 
@@ -110,6 +111,7 @@ class ObserverNode(Node):
         self._index = np.zeros(n, dtype=int)
         self._last_stamp: int | None = None
         self._period_warned = False
+        self._out: JointState | None = None
         self.dropped = 0
         self.published = 0
         self.pub = self.create_publisher(JointState, topics.OBSERVER_JOINT_STATES, qos.LOOP)
@@ -160,8 +162,9 @@ class ObserverNode(Node):
 
     def _on_state(self, msg: JointState) -> None:
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        if self._last_stamp is not None and stamp == self._last_stamp:
-            return self._drop(f"stamp {stamp * 1e-9:.9f} s repeated")
+        if stamp == self._last_stamp and self._out is not None:
+            self.pub.publish(self._out)  # re-announced: the estimate of that stamp again
+            return None
         reason = self._read(msg)
         if reason:
             return self._drop(reason)
@@ -179,7 +182,7 @@ class ObserverNode(Node):
         self._last_stamp = stamp
         dq = self._dq if self.params["use_measured_velocity"] else None
         q_hat, dq_hat = self.observer.update(self._y, self._u, dq)
-        out = JointState()
+        out = self._out = JointState()
         out.header = msg.header
         out.name = self.joints
         out.position = q_hat.tolist()

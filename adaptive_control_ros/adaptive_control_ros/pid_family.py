@@ -115,7 +115,7 @@ class SampledDataLimit:
         """``LIMIT_FRACTION * 2 / T`` (1/s): bound on Kp, k or K."""
         return LIMIT_FRACTION * 2.0 / self.dt
 
-    def _where(self) -> str:
+    def explain(self) -> str:
         return (f"{LIMIT_FRACTION:g} x 2 lambda_min(M) / T with lambda_min(M) = "
                 f"{self.inertia:.4g} kg m^2 over the workspace and T = {self.dt:g} s")
 
@@ -133,7 +133,7 @@ class SampledDataLimit:
         if worst <= self.damping_max:
             return None
         text = (f"{what} = {worst:.4g} N m s/rad exceeds the sampled-data limit "
-                f"{self.damping_max:.4g} N m s/rad ({self._where()})")
+                f"{self.damping_max:.4g} N m s/rad ({self.explain()})")
         if action == "refuse":
             raise ValueError(text + "; lower the gains, shorten the control period or set "
                              "limit_action to clamp")
@@ -173,7 +173,7 @@ class PidGains:
 class AutotuningPidGains(PidGains):
     """Choi 2003 eq. (12)-(13), (16)-(17): K^_i' = Gamma_i s_i^2 while |s_i| > Kp_i |e_i|_t."""
 
-    Gamma: list = _gain([300.0], "update gain Gamma_i of K^_i' = Gamma_i s_i^2 (Choi eq. 13; "
+    Gamma: list = _gain([3000.0], "update gain Gamma_i of K^_i' = Gamma_i s_i^2 (Choi eq. 13; "
                         "not legible in the seed)", low=0.0, high=1e6, length="joints")
     target_error: list = _gain([0.02], "target |e_i|_t (rad): no tuning while |s_i| <= "
                                "Kp_i |e_i|_t (Choi eq. 16-17, seed 0.02)", low=0.0, high=10.0,
@@ -205,9 +205,7 @@ class PidLaw(ControlLaw):
         self.integral = np.zeros(n)
         self._e = np.zeros(n)
         self._tmp = np.zeros(n)
-        self._tol = np.zeros(n)
         self._frozen = np.zeros(n, dtype=bool)
-        self._pushing = np.zeros(n, dtype=bool)
         self.warning: str | None = None
         self.set_gains(gains)
         self.reset()
@@ -220,6 +218,7 @@ class PidLaw(ControlLaw):
     @classmethod
     def _limited(cls, gains, n: int, limit: SampledDataLimit):
         """(bound on K per joint, warning or None); ValueError when refused."""
+        gains.validate()
         for name in ("Kp", "KI", "integral_limit"):
             _per_joint(gains, name, n)
         top, label = cls._largest_gain(gains, n)
@@ -227,7 +226,7 @@ class PidLaw(ControlLaw):
         inv_g2 = gains.gamma ** -2
         if inv_g2 >= limit.damping_max:
             raise ValueError(f"gamma^-2 = {inv_g2:.4g} alone exceeds the sampled-data limit "
-                             f"{limit.damping_max:.4g} N m s/rad ({limit._where()})")
+                             f"{limit.damping_max:.4g} N m s/rad ({limit.explain()})")
         bound = np.minimum(top, limit.damping_max - inv_g2)
         warning = limit.check_damping(f"{label} + gamma^-2", float(top.max() + inv_g2),
                                       gains.limit_action, f"{label} <= {bound.min():.4g}")
@@ -236,7 +235,6 @@ class PidLaw(ControlLaw):
     @classmethod
     def validate_gains(cls, gains, model, dt: float) -> str | None:
         """Raise ValueError with the reason; return a warning when limit_action clamps."""
-        gains.validate()
         return cls._limited(gains, model.n, SampledDataLimit.of(model, dt))[1]
 
     def set_gains(self, gains) -> None:
@@ -247,6 +245,7 @@ class PidLaw(ControlLaw):
         self._Kp = _per_joint(gains, "Kp", n)
         self._KI = _per_joint(gains, "KI", n)
         self._I_max = _per_joint(gains, "integral_limit", n)
+        self._I_min = -self._I_max
         self.reset_gains()
 
     def reset_gains(self) -> None:
@@ -265,20 +264,16 @@ class PidLaw(ControlLaw):
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
         e, s, tmp, u = self._e, self.sliding_variable, self._tmp, self.effort
         np.subtract(q_d, q, out=e)
-        # Anti-windup: freeze where the last command saturated and e_i pushes further into it.
-        np.abs(u, out=self._tol)
-        self._tol += 1.0
-        self._tol *= 1e-9
-        np.subtract(applied_effort, u, out=tmp)
-        np.abs(tmp, out=tmp)
-        np.greater(tmp, self._tol, out=self._frozen)
-        np.multiply(e, u, out=tmp)
-        np.greater(tmp, 0.0, out=self._pushing)
-        self._frozen &= self._pushing
+        # Anti-windup: (u_i - applied_i) e_i > 0 where the last command was clipped and e_i
+        # pushes further into the limit (the plant applies the command exactly otherwise).
+        np.subtract(u, applied_effort, out=tmp)
+        tmp *= e
+        np.greater(tmp, 0.0, out=self._frozen)
         np.multiply(e, self.dt, out=tmp)
         np.copyto(tmp, 0.0, where=self._frozen)
         self.integral += tmp
-        np.clip(self.integral, -self._I_max, self._I_max, out=self.integral)
+        np.minimum(self.integral, self._I_max, out=self.integral)
+        np.maximum(self.integral, self._I_min, out=self.integral)
         np.subtract(dq_d, dq, out=s)                     # s = e' + Kp e + KI int(e)
         np.multiply(self._Kp, e, out=tmp)
         s += tmp
@@ -365,10 +360,12 @@ class RobustLaw(ControlLaw):
 
     @classmethod
     def _check(cls, gains, limit):
+        """Warning or None; ValueError when refused."""
+        gains.validate()
         limit.check_rate("k", np.array([gains.k]))
         if gains.k0 >= limit.damping_max:
             raise ValueError(f"k0 = {gains.k0:g} alone exceeds the sampled-data limit "
-                             f"{limit.damping_max:.4g} N m s/rad ({limit._where()})")
+                             f"{limit.damping_max:.4g} N m s/rad ({limit.explain()})")
         worst = gains.k0 + 2.0 * gains.k1 * gains.speed_bound ** 2
         return limit.check_damping(
             f"k0 + 2 k1 speed_bound^2 (speed_bound = {gains.speed_bound:g} rad/s)", worst,
@@ -377,7 +374,6 @@ class RobustLaw(ControlLaw):
     @classmethod
     def validate_gains(cls, gains, model, dt: float) -> str | None:
         """Raise ValueError with the reason; return a warning when limit_action clamps."""
-        gains.validate()
         return cls._check(gains, SampledDataLimit.of(model, dt))
 
     def set_gains(self, gains) -> None:
@@ -407,7 +403,8 @@ class SelfTuningGains:
     K: list = _gain([5.0], "K of q' + K (q - q_d) (1/s, diagonal; seed k = 5)", low=0.0,
                     high=1e6, length="joints")
     l1_initial: float = _gain(200.0, "l1^(0) (N m s/rad, seed 200)", low=0.0, high=1e7)
-    l1_max: float = _gain(1000.0, "upper bound on l1^ (safety)", low=0.0, high=1e7)
+    l1_max: float = _gain(220.0, "upper bound on l1^ (safety; with speed_bound, what the "
+                          "sampled-data check takes)", low=0.0, high=1e7)
     theta_initial: list = _gain([0.0], "theta^(0) (N m; seed [0, -250, -50])", low=-1e6,
                                 high=1e6, length="joints")
     estimate_rate: list = _gain([1.0], "rate Gamma_i of theta^_i' = -Gamma_i [q' + K(q - q_d)]_i"
@@ -451,6 +448,7 @@ class SelfTuningLaw(ControlLaw):
     @classmethod
     def _limited(cls, gains, n, limit):
         """(bound on l1^, warning or None); ValueError when refused."""
+        gains.validate()
         for name in ("theta_initial", "estimate_rate"):
             _per_joint(gains, name, n)
         limit.check_rate("K", _per_joint(gains, "K", n))
@@ -465,7 +463,6 @@ class SelfTuningLaw(ControlLaw):
     @classmethod
     def validate_gains(cls, gains, model, dt: float) -> str | None:
         """Raise ValueError with the reason; return a warning when limit_action clamps."""
-        gains.validate()
         return cls._limited(gains, model.n, SampledDataLimit.of(model, dt))[1]
 
     def set_gains(self, gains) -> None:

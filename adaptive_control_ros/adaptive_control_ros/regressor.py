@@ -218,83 +218,88 @@ def _structure(path: str, friction: str, parameterisation: str, samples: int = 4
 # Evaluation
 # --------------------------------------------------------------------------------------------
 class StandardRegressor:
-    """Regressors of one robot in the standard parameters (n x P). Returned arrays are internal
-    buffers, overwritten by the next call."""
+    """Regressors of one robot in the standard parameters. Results live in ``self.stack``
+    (3 x n x P: Y_SL, Yp, Yg), overwritten by the next call."""
 
     def __init__(self, robot: RobotModel, columns: Columns, coulomb_band: float = 0.0):
         self.robot, self.columns, self.coulomb_band = robot, columns, coulomb_band
         self._model, self._data = robot.model, robot.model.createData()
         n, P, ni = robot.n, len(columns.names), columns.n_inertial
         self.n = n
+        self.stack = np.zeros((3, n, P))
         self._zero, self._vp, self._vm = np.zeros(n), np.zeros(n), np.zeros(n)
-        self._Y, self._Yp, self._Yg = (np.zeros((n, P)) for _ in range(3))
         self._tmp = np.zeros((n, ni))
         self._G = np.zeros((n, n, ni))
         self._Gw = np.zeros(n * ni)
         self._eye = np.eye(n)
         self._Vp, self._Vm = np.zeros((n, n)), np.zeros((n, n))
-        # Armature, friction and spring columns (after the inertial ones, in the order of
-        # Columns.names) hold one value per joint: Y[rows, cols] = source[picks] with
-        # source = [q_r'' | q' | sign(q') | q - q0] filled per call.
+        # Armature, friction and joint-spring columns (after the inertial ones, in the order of
+        # Columns.names) hold one value in their joint's row: Y[rows, cols] = source[picks],
+        # source = [q_r'' | q' | sign(q') | q - q0].
         c = columns
         blocks = (c.armature, c.viscous, c.coulomb, c.joint_springs)
-        self._rows = np.concatenate(blocks).astype(int)
-        self._cols = ni + np.arange(len(self._rows))
-        self._picks = np.concatenate([k * n + b for k, b in enumerate(blocks)]).astype(int)
+        rows = np.concatenate(blocks).astype(int)
+        cols = ni + np.arange(len(rows))
+        picks = np.concatenate([k * n + b for k, b in enumerate(blocks)]).astype(int)
+        na = len(c.armature)
+        self._per_joint = (rows, cols, picks) if len(rows) else None
+        self._passive = (rows[na:], cols[na:], picks[na:]) if len(rows) > na else None
+        self._armature = (rows[:na], cols[:na]) if na else None
         self._source = np.zeros(4 * n)
         self._q0 = np.zeros(n)
         self._q0[c.joint_springs] = c.spring_rest
-        self._passive_rows = self._rows[len(c.armature):]
-        self._passive_cols = self._cols[len(c.armature):]
-        self._passive_picks = self._picks[len(c.armature):]
-        self._tendon_cols = ni + len(self._rows) + np.arange(len(c.tendon_springs))
-        self._has = dict(armature=len(c.armature) > 0, viscous=len(c.viscous) > 0,
-                         coulomb=len(c.coulomb) > 0, springs=len(c.joint_springs) > 0)
+        self._tendons = [(ni + len(rows) + k, joints, coefs, rest)
+                         for k, (joints, coefs, rest) in enumerate(c.tendon_springs)]
 
     def _rnea_regressor(self, q, v, a) -> np.ndarray:
         """Regressor of M(q) a + C(q, v) v + g(q) (Pinocchio; armature not included)."""
         return pin.computeJointTorqueRegressor(self._model, self._data, q, v, a)
 
-    def _fill_source(self, q, dq, ddq) -> None:
-        n, src, has = self.n, self._source, self._has
-        if has["armature"]:
-            src[:n] = ddq
-        if has["viscous"]:
-            src[n:2 * n] = dq
-        if has["coulomb"]:
-            if self.coulomb_band > 0:  # linear saturation over |q'| < band instead of sign(q')
+    def _fill_passive(self, Y: np.ndarray, q, dq, ddq, Yg: Optional[np.ndarray] = None) -> None:
+        """Armature, friction and spring columns of Y (and the passive ones of Yg)."""
+        if self._per_joint is None and not self._tendons:
+            return
+        c, n, src = self.columns, self.n, self._source
+        src[:n] = ddq
+        src[n:2 * n] = dq
+        if len(c.coulomb):
+            if self.coulomb_band > 0:  # linear ramp over |q'| < band instead of sign(q')
                 np.divide(dq, self.coulomb_band, out=src[2 * n:3 * n])
                 np.clip(src[2 * n:3 * n], -1.0, 1.0, out=src[2 * n:3 * n])
             else:
                 np.sign(dq, out=src[2 * n:3 * n])
-        if has["springs"]:
+        if len(c.joint_springs):
             np.subtract(q, self._q0, out=src[3 * n:])
-
-    def _tendons(self, out: np.ndarray, q: np.ndarray) -> None:
-        for col, (joints, coefs, rest) in zip(self._tendon_cols, self.columns.tendon_springs):
-            out[joints, col] = coefs * (coefs @ q[joints] - rest)
+        if self._per_joint is not None:
+            rows, cols, picks = self._per_joint
+            Y[rows, cols] = src[picks]
+        if Yg is not None and self._passive is not None:
+            rows, cols, picks = self._passive
+            Yg[rows, cols] = src[picks]
+        for col, joints, coefs, rest in self._tendons:
+            Y[joints, col] = coefs * (coefs @ q[joints] - rest)
+            if Yg is not None:
+                Yg[joints, col] = Y[joints, col]
 
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """Y_SL = Y(q, 0, q_r'') + [Y(q, q' + q_r', 0) - Y(q, q' - q_r', 0)] / 4 plus armature,
-        friction and spring columns (3 Pinocchio evaluations)."""
-        Y, ni = self._Y, self.columns.n_inertial
+        friction and spring columns (3 Pinocchio evaluations); returns ``stack[0]``."""
+        Y, ni = self.stack[0], self.columns.n_inertial
         np.add(dq, dq_r, out=self._vp)
         np.subtract(dq, dq_r, out=self._vm)
         np.subtract(self._rnea_regressor(q, self._vp, self._zero),
                     self._rnea_regressor(q, self._vm, self._zero), out=self._tmp)
         self._tmp *= 0.25
         np.add(self._rnea_regressor(q, self._zero, ddq_r), self._tmp, out=Y[:, :ni])
-        if len(self._rows):
-            self._fill_source(q, dq, ddq_r)
-            Y[self._rows, self._cols] = self._source[self._picks]
-        self._tendons(Y, q)
+        self._fill_passive(Y, q, dq, ddq_r)
         return Y
 
-    def all(self, q, dq, dq_r, ddq_r):
-        """(Y_SL, Yp, Yg) sharing 2n + 3 Pinocchio evaluations: with G_i = Gamma(q', e_i),
+    def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
+        """``stack`` = (Y_SL, Yp, Yg) from 2n + 3 Pinocchio evaluations: with G_i = Gamma(q', e_i),
         C(q, q') q_r' = sum_i q_r'_i G_i and (C^T q')_i = q' . G_i."""
         n, ni = self.n, self.columns.n_inertial
-        Y, Yp, Yg, G, zero = self._Y, self._Yp, self._Yg, self._G, self._zero
+        Y, Yp, Yg = self.stack
+        G, zero = self._G, self._zero
         np.add(dq, self._eye, out=self._Vp)
         np.subtract(dq, self._eye, out=self._Vm)
         for i in range(n):
@@ -307,17 +312,11 @@ class StandardRegressor:
         np.subtract(self._rnea_regressor(q, zero, dq), gravity, out=Yp[:, :ni])
         np.matmul(dq, G, out=self._tmp)
         np.subtract(gravity, self._tmp, out=Yg[:, :ni])
-        if len(self._rows):
-            self._fill_source(q, dq, ddq_r)
-            Y[self._rows, self._cols] = self._source[self._picks]
-            Yg[self._passive_rows, self._passive_cols] = self._source[self._passive_picks]
-            if self._has["armature"]:
-                self._source[:n] = dq
-                Yp[self._rows[:len(self.columns.armature)], self._cols[:len(self.columns.armature)]] = \
-                    self._source[self._picks[:len(self.columns.armature)]]
-        self._tendons(Y, q)
-        self._tendons(Yg, q)
-        return Y, Yp, Yg
+        self._fill_passive(Y, q, dq, ddq_r, Yg)
+        if self._armature is not None:
+            rows, cols = self._armature
+            Yp[rows, cols] = dq[rows]
+        return self.stack
 
     def parameters(self) -> np.ndarray:
         """pi of the MJCF: inertias, armature, damping, frictionloss, stiffnesses."""
@@ -340,11 +339,11 @@ class Regressor:
         self.standard = StandardRegressor(robot, _columns(path, friction), coulomb_band)
         self.structure = st = _structure(path, friction, parameterisation)
         self.n, self.p, self.names = robot.n, len(st.names), st.names
-        # Y = Y_standard S: column selection of the base columns, then the seed map
+        # Y = Y_standard S: the base columns, then the seed map
         S = np.zeros((len(self.standard.columns.names), len(st.independent)))
         S[st.independent, np.arange(len(st.independent))] = 1.0
         self._S = S if st.seed_to_base is None else S @ st.seed_to_base
-        self._Y, self._Yp, self._Yg = (np.zeros((robot.n, self.p)) for _ in range(3))
+        self._stack = np.zeros((3, robot.n, self.p))
 
     @property
     def coulomb_band(self) -> float:
@@ -356,14 +355,12 @@ class Regressor:
 
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """Y(q, q', q_r', q_r'') (n x p), report eq. 2.7."""
-        return np.matmul(self.standard.slotine_li(q, dq, dq_r, ddq_r), self._S, out=self._Y)
+        return np.matmul(self.standard.slotine_li(q, dq, dq_r, ddq_r), self._S, out=self._stack[0])
 
-    def all(self, q, dq, dq_r, ddq_r):
-        """(Y, Yp, Yg): Slotine-Li, momentum ``Yp a = M q'`` and ``Yg a = tau - d/dt(M q')``."""
-        Y, Yp, Yg = self.standard.all(q, dq, dq_r, ddq_r)
-        S = self._S
-        return (np.matmul(Y, S, out=self._Y), np.matmul(Yp, S, out=self._Yp),
-                np.matmul(Yg, S, out=self._Yg))
+    def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
+        """(Y, Yp, Yg) stacked (3 x n x p): Slotine-Li, momentum ``Yp a = M q'`` and
+        ``Yg a = tau - d/dt(M q')``."""
+        return np.matmul(self.standard.all(q, dq, dq_r, ddq_r), self._S, out=self._stack)
 
     def model_parameters(self) -> np.ndarray:
         """The parameters ``a`` of the MJCF file (tests and docs; never the controller's estimate)."""
@@ -381,21 +378,21 @@ def parameter_names(robot: RobotModel, friction: str = "model", parameterisation
 # Prediction model
 # --------------------------------------------------------------------------------------------
 class FilteredRegressor:
-    """``y = F[tau]`` and ``W = lambda_f (Yp - F[Yp]) + F[Yg]`` with ``F = lambda_f/(p + lambda_f)``
-    (report eq. 2.10-2.12), sampled at the control period ``dt``.
+    """``y = F[tau]`` and ``W = lambda_f (Yp - F[Yp]) + F[Yg] = lambda_f Yp + F[Yg - lambda_f Yp]``
+    with ``F = lambda_f/(p + lambda_f)`` (report eq. 2.10-2.12), sampled at the period ``dt``.
 
     The applied effort is held over each period, so ``y`` is filtered exactly (zero-order hold);
-    ``Yp`` and ``Yg`` vary continuously and are filtered with a first-order (triangle) hold. The
-    first sample starts the filters consistently from any state: ``F[Yp] = Yp``, ``F[Yg] = 0``,
-    ``y = 0``, so that ``W a = y`` holds from the start for the true ``a``.
+    ``Yg - lambda_f Yp`` varies continuously and is filtered with a first-order (triangle) hold.
+    The first sample starts the filters consistently from any state (``F[Yp] = Yp``,
+    ``F[Yg] = 0``, ``y = 0``), so that ``W a = y`` holds from the start for the true ``a``.
     """
 
     def __init__(self, n: int, p: int, lambda_f: float, dt: float):
         self.dt = dt
         self.W = np.zeros((n, p))
         self.y = np.zeros(n)
-        self._Fp, self._Fg = np.zeros((n, p)), np.zeros((n, p))
-        self._Yp_prev, self._Yg_prev = np.zeros((n, p)), np.zeros((n, p))
+        self._Z = np.zeros((n, p))  # F[Yg - lambda_f Yp]
+        self._X, self._X_prev = np.zeros((n, p)), np.zeros((n, p))
         self._tmp = np.zeros((n, p))
         self.set_bandwidth(lambda_f)
         self.reset()
@@ -404,8 +401,8 @@ class FilteredRegressor:
         h = lambda_f * self.dt
         self.lambda_f = lambda_f
         self._mu = np.exp(-h)
-        self._c = 1.0 - self._mu  # weight of a held input
-        self._b = (1.0 - self._mu * (1.0 + h)) / h  # triangle hold: weight of the previous sample
+        self._c = -np.expm1(-h)  # weight of a held input
+        self._b = (self._c - self._mu * h) / h  # triangle hold: weight of the previous sample
 
     def reset(self) -> None:
         self._started = False
@@ -414,24 +411,22 @@ class FilteredRegressor:
 
     def update(self, Yp: np.ndarray, Yg: np.ndarray, applied_effort: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(W, y) at this sample from Yp, Yg at this sample and the effort held since the last."""
-        mu, b, c = self._mu, self._b, self._c
-        if not self._started:
-            self._Fp[:] = Yp
-            self._Fg[:] = 0.0
+        X, Z = self._X, self._Z
+        np.multiply(Yp, -self.lambda_f, out=X)
+        X += Yg
+        if self._started:
+            Z *= self._mu
+            np.multiply(self._X_prev, self._b, out=self._tmp)
+            Z += self._tmp
+            np.multiply(X, self._c - self._b, out=self._tmp)
+            Z += self._tmp
+            self.y *= self._mu
+            self.y += self._c * applied_effort
+        else:
+            np.multiply(Yp, -self.lambda_f, out=Z)
             self.y[:] = 0.0
             self._started = True
-        else:
-            for F, prev, now in ((self._Fp, self._Yp_prev, Yp), (self._Fg, self._Yg_prev, Yg)):
-                F *= mu
-                np.multiply(prev, b, out=self._tmp)
-                F += self._tmp
-                np.multiply(now, c - b, out=self._tmp)
-                F += self._tmp
-            self.y *= mu
-            self.y += c * applied_effort
-        self._Yp_prev[:] = Yp
-        self._Yg_prev[:] = Yg
-        np.subtract(Yp, self._Fp, out=self.W)
-        self.W *= self.lambda_f
-        self.W += self._Fg
+        self._X, self._X_prev = self._X_prev, X
+        np.multiply(Yp, self.lambda_f, out=self.W)
+        self.W += Z
         return self.W, self.y

@@ -1,6 +1,7 @@
 """observer_node in the ROS graph: one estimate per joint state in lockstep, with the
-measurement's stamp, equal to the core observer's on the same inputs; malformed joint states
-dropped and counted; parameters validated at start-up and at run time."""
+measurement's stamp, equal to the core observer's on the same inputs; a re-announced state
+answered with the same estimate; malformed joint states dropped and counted; parameters
+validated at start-up and at run time."""
 from pathlib import Path
 
 import numpy as np
@@ -69,9 +70,9 @@ def test_one_estimate_per_state_with_its_stamp_equal_to_the_core(ros, tmp_path):
             5: dict(names=["phi3", "extra"]),  # phi1 missing
             9: dict(position=[np.nan, 0.0, 1.0]),
             13: dict(effort=[0.1]),
-            17: "repeat",  # the last stamp again
+            17: "repeat",  # the last state re-announced (a lockstep plant still waiting)
         }
-        expected, last = [], None
+        expected = []
         for k in range(60):
             y = plant.measured_position()
             u = plant.applied_effort.copy()
@@ -79,14 +80,14 @@ def test_one_estimate_per_state_with_its_stamp_equal_to_the_core(ros, tmp_path):
             good = dict(names=names, position=[y[1], 0.0, y[0]], velocity=[1e3] * 3, effort=[u[1], 0.0, u[0]])
             bad = malformed.get(k)
             if bad == "repeat":
-                pub.publish(last)
+                pub.publish(joint_state(expected[-1][0], **{**good, "position": [9.0, 9.0, 9.0]}))
+                expected.append(expected[-1])
             elif bad is not None:
                 pub.publish(joint_state(stamp, **{**good, **bad}))
-            last = joint_state(stamp, **good)
-            pub.publish(last)
+            pub.publish(joint_state(stamp, **good))
             q_hat, dq_hat = core.update(y, u)
             expected.append((stamp, q_hat.copy(), dq_hat.copy()))
-            assert spin_until(ros, lambda: len(received) > k, 5.0), log.read_text()
+            assert spin_until(ros, lambda: len(received) == len(expected), 5.0), log.read_text()
             plant.step([0.6 * np.sin(20 * plant.time) + 0.5, 0.2 * np.cos(15 * plant.time)])
         spin_until(ros, lambda: False, 0.5)  # nothing more may come
         assert len(received) == len(expected)
@@ -98,9 +99,9 @@ def test_one_estimate_per_state_with_its_stamp_equal_to_the_core(ros, tmp_path):
         assert np.all(np.abs(dq_hat) > 0.1)  # it moved: the comparison is not of zeros
         assert proc.proc.poll() is None
     text = log.read_text()
-    for reason in ("joints ['phi1'] missing", "non-finite position", "effort has 1 values for 3 names", "repeated"):
+    for reason in ("joints ['phi1'] missing", "non-finite position", "effort has 1 values for 3 names"):
         assert reason in text, text
-    assert "4 dropped so far" in text
+    assert "3 dropped so far" in text and "4 dropped" not in text
 
 
 def test_bad_parameters_are_refused_with_the_reason(ros, tmp_path):

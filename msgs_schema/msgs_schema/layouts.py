@@ -165,3 +165,11 @@ PLANT_STATUS_LAYOUT = Layout(
     )
 )
 """/plant/status: counters of the plant node since start (published once per wall second)."""
+
+
+def stamp_seconds(stamp) -> float:
+    """A builtin_interfaces/Time as the float seconds the layouts' ``stamp`` field carries.
+
+    Every node converts stamps with this one function, so a stamp read from a JointState and
+    the same stamp read back from a layout compare equal."""
+    return stamp.sec + stamp.nanosec * 1e-9

@@ -1,4 +1,5 @@
-# 3-DOF arm (Choi, Nicosia-Tomei seeds), at rest at q = 0.
+# 3-DOF arm at rest at q = 0 (Nicosia-Tomei self-tuning regulator start; a singular pose,
+# elbow straight, harmless for a joint-space set-point).
 plant:
   ros__parameters:
     model: arm3

@@ -252,7 +252,7 @@ def test_schedule_rephases_speed_changes_and_refuses_jumps():
     np.testing.assert_allclose(slower(stamp)[0], q_before, atol=1e-12)
     np.testing.assert_allclose(slower(stamp + 1.0)[0], old.trajectory(2.25)[0], atol=1e-12)
     # a new radius moves the payload now: refused, with the jump it would make
-    with pytest.raises(ValueError, match=r"jump by 0\.\d+ at t = 2\.000000 s"):
+    with pytest.raises(ValueError, match=r"q_d of joint '.+' jump by 0\.\d+ at t = 2\.000000 s"):
         old.replaced(make_trajectory("tr_circle", "tr_robot", radius=0.2), 0.0, 1.0, stamp)
     np.testing.assert_array_equal(old(stamp)[0], q_before)
     # the Cartesian hexagon re-phased to a shorter segment time, mid-segment

@@ -91,8 +91,7 @@ class TRCircle(Trajectory):
         "omega": "angular speed w of the payload on the circle (rad/s), >= 0",
     }
 
-    def __init__(self, joint_names: list[str], length: float, radius: float = 0.3,
-                 center=(0.0, 0.375), omega: float = 1.0):
+    def __init__(self, joint_names: list[str], length: float, radius: float, center, omega: float):
         self.joint_names = list(joint_names)
         if self.joint_names != ["x", "phi"]:
             raise ValueError(f"tr_circle needs the joints [x, phi], the model has {self.joint_names}")
@@ -145,8 +144,7 @@ class XYCircle(Trajectory):
     }
     _AXIS = {"phi1": 0, "phi2": 0, "phi3": 1}
 
-    def __init__(self, joint_names: list[str], radius: float = 0.25, center=(0.5, 0.5),
-                 omega: float = 2 * math.pi, wheel_radius=(0.01, 0.01)):
+    def __init__(self, joint_names: list[str], radius: float, center, omega: float, wheel_radius):
         self.joint_names = list(joint_names)
         if not {"phi1", "phi3"} <= set(self.joint_names) <= set(self._AXIS):
             raise ValueError(
@@ -214,7 +212,7 @@ class MinJerk(Trajectory):
         "duration": "motion time T (s), > 0",
     }
 
-    def __init__(self, joint_names: list[str], start, goal, duration: float = 2.0):
+    def __init__(self, joint_names: list[str], start, goal, duration: float):
         self.joint_names = list(joint_names)
         n = len(self.joint_names)
         self.start = _vector("start", start, n)
@@ -395,8 +393,8 @@ class ArmLines(CartesianPath):
         **_ARM_PARAMETERS,
     }
 
-    def __init__(self, kinematics: ToolKinematics, waypoints, segment_time: float = 0.5,
-                 closed: bool = True, initial_guess=(0.0, -0.5, 1.2), min_singular_value: float = 0.1):
+    def __init__(self, kinematics: ToolKinematics, waypoints, segment_time: float, closed: bool,
+                 initial_guess, min_singular_value: float):
         points = _waypoints(waypoints)
         self.segment_time = _positive("segment_time", segment_time)
         self.closed = bool(closed)
@@ -427,13 +425,11 @@ class ArmLines(CartesianPath):
         }
 
     @classmethod
-    def from_model(cls, model, tool_frame: str = "tool", **data):
+    def from_model(cls, model, tool_frame: str, **data):
         return cls(ToolKinematics(model, tool_frame), **data)
 
     def _path_time(self, t: float) -> float:
-        if self.closed:
-            return t % self.period
-        return min(max(t, 0.0), self.period)
+        return t % self.period if self.closed else super()._path_time(t)
 
     def _index(self, t: float) -> tuple[int, float]:
         i = min(int(t / self.segment_time), self.segments - 1)
@@ -462,9 +458,8 @@ class ArmTrapezoidLine(CartesianPath):
         **_ARM_PARAMETERS,
     }
 
-    def __init__(self, kinematics: ToolKinematics, waypoints, peak_speed: float = 1.5,
-                 acceleration: float = 5.0, initial_guess=(0.0, -0.5, 1.2),
-                 min_singular_value: float = 0.1):
+    def __init__(self, kinematics: ToolKinematics, waypoints, peak_speed: float,
+                 acceleration: float, initial_guess, min_singular_value: float):
         points = _waypoints(waypoints, 2)
         self.peak_speed = _positive("peak_speed", peak_speed)
         self.acceleration = _positive("acceleration", acceleration)
@@ -487,7 +482,7 @@ class ArmTrapezoidLine(CartesianPath):
                 "acceleration": 5.0, **_ARM_DEFAULTS}
 
     @classmethod
-    def from_model(cls, model, tool_frame: str = "tool", **data):
+    def from_model(cls, model, tool_frame: str, **data):
         return cls(ToolKinematics(model, tool_frame), **data)
 
     def arc_length(self, t: float) -> tuple[float, float, float]:
@@ -589,10 +584,12 @@ class Schedule:
             tau *= old.rate / trajectory.rate
         candidate = Schedule(trajectory, start_time, time_scale)
         candidate.offset = tau - candidate.time(stamp)
-        jump = float(np.abs(candidate(stamp)[0] - self(stamp)[0]).max())
-        if jump > tolerance:
+        jump = np.abs(candidate(stamp)[0] - self(stamp)[0])
+        j = int(np.argmax(jump))
+        if jump[j] > tolerance:
             raise ValueError(
-                f"the change would make the reference position jump by {jump:.3g} at t = "
-                f"{stamp:.6f} s; refused (change it before the first joint state)"
+                f"the change would make q_d of joint {trajectory.joint_names[j]!r} jump by "
+                f"{jump[j]:.3g} at t = {stamp:.6f} s: refused (once the reference runs, only "
+                f"changes of speed, time_scale and start_time go, re-phased)"
             )
         return candidate

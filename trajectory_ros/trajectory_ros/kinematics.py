@@ -59,11 +59,6 @@ class ToolKinematics:
         self.frame_id = self.model.getFrameId(frame)
         self._zero = np.zeros(self.model.nv)
 
-    def position(self, q: np.ndarray) -> np.ndarray:
-        """Tool position x(q) in the world frame (a copy)."""
-        pin.framesForwardKinematics(self.model, self.data, q)
-        return self.data.oMf[self.frame_id].translation.copy()
-
     def position_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Tool position x(q) and its translational Jacobian J(q) (3 x 3, world axes)."""
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _WORLD_ALIGNED)

@@ -1,0 +1,388 @@
+"""Computed-torque and adaptive computed-torque laws of the report (seed 002), on the regressor
+of the MJCF robot (``regressor.Regressor``).
+
+All four use the Slotine-Li law (report eq. 2.3-2.5, 2.8)
+
+    tau = Y(q, q', q_r', q_r'') a^ - KD s,   s = q~' + Lambda q~,   q_r' = q_d' - Lambda q~,
+
+with ``q~ = q - q_d`` and ``tau`` the effort along each MJCF joint axis. They differ in a^:
+- ``computed_torque``: a^ fixed (the non-adaptive baseline of report appendix H.3);
+- ``direct``: a^' = -Gamma Y^T s (report eq. 2.4, A.10);
+- ``indirect``: a^' = -k1 P W^T e (report eq. 3.12);
+- ``composite``: a^' = -k1 P (Y^T s + W^T R e) (report eq. 2.25, 3.11);
+with the prediction error ``e = W a^ - y`` of the filtered model (report eq. 2.12-2.14, 5.5; y the
+filtered applied effort) and P from ``estimators.GainMatrix``.
+
+Discretisation at the control period T: the effort is held over the period; a^ and P are
+advanced once per sample after the effort is computed (direct: forward Euler; indirect and
+composite: ``estimators.prediction_update``).
+
+Array gains take one value per joint (per parameter), or one value for all; Gamma, P0 and R
+also take a full symmetric matrix (row-major). Setting a0 (P0) at run time restarts the estimate
+(the gain matrix) from it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+import numpy as np
+
+from .estimators import ESTIMATORS, GainMatrix, prediction_update
+from .laws import ControlLaw
+from .regressor import FRICTION_CHOICES, PARAMETERISATIONS, FilteredRegressor, Regressor, parameter_names
+from .robot_model import RobotModel
+
+BIG = 1e9
+
+
+def _f(default, description, **meta):
+    return field(default=default, metadata=dict(description=description, **meta))
+
+
+# --------------------------------------------------------------------------------------------
+# Gains
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class ComputedTorqueGains:
+    """Gains shared by every Slotine-Li law; for ``computed_torque`` a0 is the fixed estimate."""
+
+    kd: tuple = _f((100.0,), "KD: feedback gain on s, per joint or one for all (report eq. 2.3) "
+                   "[N s/m or N m s/rad]", low=0.0, high=BIG, length="joints", broadcast=True)
+    lam: tuple = _f((10.0,), "Lambda: s = q~' + Lambda q~, per joint or one for all (report eq. "
+                    "2.5) [1/s]", low=0.0, high=1e5, length="joints", broadcast=True)
+    a0: tuple = _f((0.0,), "a^(0): initial parameter estimate (computed_torque: the fixed "
+                   "parameters), per parameter or one for all; setting it restarts the estimate",
+                   low=-BIG, high=BIG, length="parameters", broadcast=True)
+    parameterisation: str = _f("base", "parameters a: 'base' (identifiable combinations of the "
+                               "MJCF's, any robot) or 'seed' (report: TR-robot a1..a3, XY-table "
+                               "a1..a4)", choices=PARAMETERISATIONS, read_only=True)
+    friction: str = _f("model", "friction columns: 'model' where the MJCF declares damping or "
+                       "frictionloss, else on every joint or none", choices=FRICTION_CHOICES,
+                       read_only=True)
+    coulomb_band: float = _f(0.0, "sign(q') replaced by a linear ramp for |q'| below this band; "
+                             "0: exact sign [rad/s or m/s]", low=0.0, high=1e3)
+
+    def validate(self) -> None:
+        if self.parameterisation not in PARAMETERISATIONS:
+            raise ValueError(f"parameterisation: {self.parameterisation!r} is not one of {PARAMETERISATIONS}")
+        if self.friction not in FRICTION_CHOICES:
+            raise ValueError(f"friction: {self.friction!r} is not one of {FRICTION_CHOICES}")
+
+
+@dataclass(frozen=True)
+class _BoundedGains(ComputedTorqueGains):
+    lower: tuple = _f((-BIG,), f"lower bounds of a^, per parameter or one for all; a^ is "
+                      f"projected onto them after each update (-{BIG:g}: none)",
+                      low=-BIG, high=BIG, length="parameters", broadcast=True)
+    upper: tuple = _f((BIG,), f"upper bounds of a^, per parameter or one for all ({BIG:g}: none)",
+                      low=-BIG, high=BIG, length="parameters", broadcast=True)
+
+
+@dataclass(frozen=True)
+class DirectGains(_BoundedGains):
+    gamma: tuple = _f((1000.0,), "Gamma: adaptation gain of a^' = -Gamma Y^T s (report eq. 2.4): "
+                      "diagonal, one value for all, or a full symmetric matrix",
+                      low=-BIG, high=BIG, length="parameters", broadcast=True, matrix=True)
+
+
+@dataclass(frozen=True)
+class IndirectGains(_BoundedGains):
+    estimator: str = _f("bgf", "gain update of P (report section 2.3): gradient, sls, efls, bgf",
+                        choices=ESTIMATORS)
+    p0: tuple = _f((1.0,), "P(0): diagonal, one value for all, or a full symmetric matrix; setting "
+                   "it restarts P", low=-BIG, high=BIG, length="parameters", broadcast=True, matrix=True)
+    lambda_f: float = _f(10.0, "bandwidth of the filter lambda_f / (p + lambda_f) of the prediction "
+                         "model (report eq. 2.10) [1/s]", low=1e-6, high=1e6)
+    lambda0: float = _f(100.0, "forgetting rate: EFLS's constant lambda, BGF's maximum lambda0 "
+                        "(report eq. 2.19, 2.21) [1/s]", low=0.0, high=1e6)
+    k0: float = _f(10.0, "BGF bound of ||P|| (report eq. 2.21)", low=1e-12, high=BIG)
+    k1: float = _f(10.0, "scale of the adaptation law (report eq. 3.11, 3.12)", low=0.0, high=BIG)
+
+
+@dataclass(frozen=True)
+class CompositeGains(IndirectGains):
+    r: tuple = _f((1.0,), "R: weight of the prediction error (report eq. 2.25): per joint, one "
+                  "for all, or a full symmetric matrix", low=-BIG, high=BIG, length="joints",
+                  broadcast=True, matrix=True)
+
+
+# --------------------------------------------------------------------------------------------
+# Checks
+# --------------------------------------------------------------------------------------------
+def _vector(name: str, values, size: int) -> np.ndarray:
+    """``size`` values from one value (for all) or ``size`` values."""
+    v = np.asarray(values, dtype=float).reshape(-1)
+    if v.size == 1:
+        return np.full(size, v[0])
+    if v.size != size:
+        raise ValueError(f"{name}: {v.size} values given, {size} (or one for all) expected")
+    return v
+
+
+def _matrix(name: str, values, size: int) -> np.ndarray:
+    """Symmetric positive-definite matrix from one value, a diagonal or a full row-major matrix."""
+    v = np.asarray(values, dtype=float).reshape(-1)
+    if v.size == 1:
+        M = v[0] * np.eye(size)
+    elif v.size == size:
+        M = np.diag(v)
+    elif v.size == size * size:
+        M = v.reshape(size, size)
+        if not np.allclose(M, M.T, rtol=0, atol=1e-12 * max(1.0, np.abs(M).max())):
+            raise ValueError(f"{name}: the matrix is not symmetric")
+    else:
+        raise ValueError(f"{name}: {v.size} values given, {size}, {size * size} or one expected")
+    if not np.all(np.isfinite(M)):
+        raise ValueError(f"{name}: not finite")
+    if np.linalg.eigvalsh(M)[0] <= 0:
+        raise ValueError(f"{name}: not positive definite (smallest eigenvalue {np.linalg.eigvalsh(M)[0]:.3g})")
+    return M
+
+
+@lru_cache(maxsize=16)
+def _inverse_mass_samples(path: str, samples: int = 20) -> np.ndarray:
+    """M(q)^-1 at random configurations, for the sampled-data check of KD."""
+    robot = RobotModel(path, check=False)
+    rng = np.random.default_rng(0)
+    return np.array([np.linalg.inv(robot.mass_matrix(rng.uniform(-np.pi, np.pi, robot.n)))
+                     for _ in range(samples)])
+
+
+def _check_sampled_loop(kd: np.ndarray, model: RobotModel, dt: float) -> None:
+    """Held over T, the effort -KD s gives s_{k+1} = (I - T M^-1 KD) s_k: refuse T rho(M^-1 KD) >= 2."""
+    worst = max(np.abs(np.linalg.eigvals(Minv * kd)).max() for Minv in _inverse_mass_samples(str(model.path)))
+    if worst * dt >= 2.0:
+        raise ValueError(
+            f"kd: T * max eig(M^-1 KD) = {worst * dt:.3g} >= 2: beyond the sampled-data stability "
+            f"limit at control period {dt} s (lower KD or the period)"
+        )
+
+
+def _n_parameters(gains, model: RobotModel) -> int:
+    return len(parameter_names(model, gains.friction, gains.parameterisation))
+
+
+# --------------------------------------------------------------------------------------------
+# Laws
+# --------------------------------------------------------------------------------------------
+class ComputedTorqueLaw(ControlLaw):
+    """tau = Y a - KD s with fixed a (report appendix H.3: the Slotine-Li law without adaptation)."""
+
+    name = "computed_torque"
+    gains_type = ComputedTorqueGains
+
+    def __init__(self, model: RobotModel, gains, dt: float):
+        self.validate_gains(gains, model, dt)
+        super().__init__(model.n, dt)
+        self.model = model
+        self.regressor = Regressor(model, gains.friction, gains.parameterisation, gains.coulomb_band)
+        self.parameter_names = self.regressor.names
+        p = self.regressor.p
+        self.parameter_estimate = np.zeros(p)
+        self._a = np.zeros(p)
+        n = model.n
+        self._e, self._de, self._dq_r, self._ddq_r = (np.zeros(n) for _ in range(4))
+        self._Ys = np.zeros(p)
+        self._gains = None
+        self.set_gains(gains)
+        self.reset()
+
+    # -- gains -------------------------------------------------------------------------------
+    @classmethod
+    def validate_gains(cls, gains, model: RobotModel, dt: float) -> None:
+        gains.validate()
+        n, p = model.n, _n_parameters(gains, model)
+        kd = _vector("kd", gains.kd, n)
+        lam = _vector("lam", gains.lam, n)
+        if np.any(kd <= 0):
+            raise ValueError("kd: KD must be positive definite (every value > 0)")
+        if np.any(lam <= 0):
+            raise ValueError("lam: Lambda must be positive definite (every value > 0)")
+        a0 = _vector("a0", gains.a0, p)
+        _check_sampled_loop(kd, model, dt)
+        if hasattr(gains, "lower"):
+            lower, upper = _vector("lower", gains.lower, p), _vector("upper", gains.upper, p)
+            if np.any(lower > upper):
+                raise ValueError("lower, upper: a lower bound exceeds its upper bound")
+            if np.any(a0 < lower) or np.any(a0 > upper):
+                raise ValueError("a0: the initial estimate lies outside [lower, upper]")
+
+    def _apply_gains(self, gains, old) -> None:
+        n, p = self.n, self.regressor.p
+        self._kd = _vector("kd", gains.kd, n)
+        self._lam = _vector("lam", gains.lam, n)
+        self.regressor.coulomb_band = gains.coulomb_band
+        if old is None or gains.a0 != old.a0:
+            self._a0 = _vector("a0", gains.a0, p)
+            self._a[:] = self._a0
+
+    def set_gains(self, gains) -> None:
+        old = self._gains
+        if old is not None and (gains.parameterisation, gains.friction) != (old.parameterisation, old.friction):
+            raise ValueError("parameterisation and friction fix the regressor: build a new law to change them")
+        self._apply_gains(gains, old)
+        self._gains = gains
+
+    @property
+    def gains(self):
+        return self._gains
+
+    def reset(self) -> None:
+        self._a[:] = self._a0
+        self.parameter_estimate[:] = self._a0
+
+    # -- control -----------------------------------------------------------------------------
+    def _errors(self, q, dq, q_d, dq_d, ddq_d) -> None:
+        """q~, q~', s = q~' + Lambda q~, q_r' = q_d' - Lambda q~, q_r'' = q_d'' - Lambda q~'."""
+        e, de, lam = self._e, self._de, self._lam
+        np.subtract(q, q_d, out=e)
+        np.subtract(dq, dq_d, out=de)
+        np.multiply(lam, e, out=self._dq_r)
+        np.add(de, self._dq_r, out=self.sliding_variable)
+        np.subtract(dq_d, self._dq_r, out=self._dq_r)
+        np.multiply(lam, de, out=self._ddq_r)
+        np.subtract(ddq_d, self._ddq_r, out=self._ddq_r)
+
+    def _effort(self, Y: np.ndarray) -> np.ndarray:
+        """tau = Y a^ - KD s, with a^ recorded as this sample's estimate."""
+        self.parameter_estimate[:] = self._a
+        np.matmul(Y, self._a, out=self.effort)
+        self.effort -= self._kd * self.sliding_variable
+        return self.effort
+
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+        self._errors(q, dq, q_d, dq_d, ddq_d)
+        return self._effort(self.regressor.slotine_li(q, dq, self._dq_r, self._ddq_r))
+
+
+class _BoundedLaw(ComputedTorqueLaw):
+    def _apply_gains(self, gains, old) -> None:
+        super()._apply_gains(gains, old)
+        p = self.regressor.p
+        self._lower, self._upper = _vector("lower", gains.lower, p), _vector("upper", gains.upper, p)
+        self._bounded = bool(np.any(self._lower > -BIG) or np.any(self._upper < BIG))
+
+    def _project(self) -> None:
+        """a^ onto the box [lower, upper]."""
+        if self._bounded:
+            np.clip(self._a, self._lower, self._upper, out=self._a)
+
+
+class DirectLaw(_BoundedLaw):
+    """Slotine-Li direct adaptation a^' = -Gamma Y^T s (report eq. 2.4), forward Euler."""
+
+    name = "direct"
+    gains_type = DirectGains
+
+    @classmethod
+    def validate_gains(cls, gains, model, dt) -> None:
+        super().validate_gains(gains, model, dt)
+        _matrix("gamma", gains.gamma, _n_parameters(gains, model))
+
+    def _apply_gains(self, gains, old) -> None:
+        super()._apply_gains(gains, old)
+        self._gamma_dt = _matrix("gamma", gains.gamma, self.regressor.p) * self.dt
+
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+        self._errors(q, dq, q_d, dq_d, ddq_d)
+        Y = self.regressor.slotine_li(q, dq, self._dq_r, self._ddq_r)
+        tau = self._effort(Y)
+        np.matmul(self.sliding_variable, Y, out=self._Ys)
+        self._a -= self._gamma_dt @ self._Ys
+        self._project()
+        return tau
+
+
+class IndirectLaw(_BoundedLaw):
+    """Prediction-error adaptation a^' = -k1 P W^T e (report eq. 3.12) with P from the chosen
+    estimator; the control law is still Slotine-Li's."""
+
+    name = "indirect"
+    gains_type = IndirectGains
+    has_estimator = True
+    uses_tracking_error = False
+
+    def __init__(self, model, gains, dt):
+        self.filter = None
+        self.gain_matrix = None
+        super().__init__(model, gains, dt)
+        self.prediction_error = np.zeros(self.n)
+
+    @classmethod
+    def validate_gains(cls, gains, model, dt) -> None:
+        super().validate_gains(gains, model, dt)
+        p = _n_parameters(gains, model)
+        P0 = _matrix("p0", gains.p0, p)
+        if gains.estimator not in ESTIMATORS:
+            raise ValueError(f"estimator: {gains.estimator!r} is not one of {', '.join(ESTIMATORS)}")
+        if hasattr(gains, "r"):
+            _matrix("r", gains.r, model.n)
+        if gains.lambda_f * dt > 1.0:
+            raise ValueError(f"lambda_f: {gains.lambda_f} 1/s is beyond the sampling rate 1/T = {1 / dt:g} 1/s")
+        if gains.estimator in ("efls", "bgf") and gains.lambda0 * dt > 1.0:
+            raise ValueError(f"lambda0: lambda0 T = {gains.lambda0 * dt:.3g} > 1 (BGF keeps ||P|| <= k0 "
+                             "only for lambda0 T <= 1)")
+        if gains.estimator == "bgf" and np.linalg.eigvalsh(P0)[-1] > gains.k0:
+            raise ValueError(f"k0: ||P0|| = {np.linalg.eigvalsh(P0)[-1]:.6g} exceeds the BGF bound k0 = {gains.k0:g}")
+
+    def _apply_gains(self, gains, old) -> None:
+        super()._apply_gains(gains, old)
+        n, p = self.n, self.regressor.p
+        self._h = gains.k1 * self.dt
+        self._R = _matrix("r", gains.r, n) if hasattr(gains, "r") else np.eye(n)
+        if self.filter is None:
+            self.filter = FilteredRegressor(n, p, gains.lambda_f, self.dt)
+        elif gains.lambda_f != old.lambda_f:
+            self.filter.set_bandwidth(gains.lambda_f)
+        P0 = _matrix("p0", gains.p0, p)
+        if self.gain_matrix is None:
+            self.gain_matrix = GainMatrix(gains.estimator, P0, self.dt, gains.lambda0, gains.k0)
+        else:
+            self.gain_matrix.kind = gains.estimator
+            self.gain_matrix.forgetting, self.gain_matrix.k0 = gains.lambda0, gains.k0
+            if gains.p0 != old.p0:
+                self.gain_matrix.P0 = P0
+                self.gain_matrix.reset()
+        self.gain_matrix_norm = self.gain_matrix.norm
+
+    def reset(self) -> None:
+        super().reset()
+        self.gain_matrix.reset()
+        self.filter.reset()
+        self.gain_matrix_norm = self.gain_matrix.norm
+
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+        self._errors(q, dq, q_d, dq_d, ddq_d)
+        Y, Yp, Yg = self.regressor.all(q, dq, self._dq_r, self._ddq_r)
+        W, y = self.filter.update(Yp, Yg, applied_effort)
+        tau = self._effort(Y)
+        np.matmul(W, self._a, out=self.prediction_error)
+        self.prediction_error -= y
+        gm = self.gain_matrix
+        self.gain_matrix_norm = gm.norm
+        tracking = None
+        if self.uses_tracking_error:
+            np.matmul(self.sliding_variable, Y, out=self._Ys)
+            tracking = self._Ys
+        self._a[:] = prediction_update(self._a, gm.P, self._h, W, self._R, y, tracking)
+        gm.step(W)
+        self._project()
+        return tau
+
+
+class CompositeLaw(IndirectLaw):
+    """Composite adaptation a^' = -k1 P (Y^T s + W^T R e) (report eq. 2.25, 3.11)."""
+
+    name = "composite"
+    gains_type = CompositeGains
+    uses_tracking_error = True
+
+
+ADAPTIVE_LAWS = {
+    "computed_torque": (ComputedTorqueLaw, ComputedTorqueGains),
+    "direct": (DirectLaw, DirectGains),
+    "indirect": (IndirectLaw, IndirectGains),
+    "composite": (CompositeLaw, CompositeGains),
+}
+"""Law name -> (law class, gains dataclass); each law is built as ``Law(model, gains, dt)``."""
+

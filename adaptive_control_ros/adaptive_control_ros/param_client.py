@@ -1,0 +1,115 @@
+"""param_client get|set|list|describe NODE [NAME [VALUE]]: a running node's parameters through the
+standard rcl_interfaces services (/NODE/get_parameters, set_parameters, list_parameters,
+describe_parameters), for machines without the ``ros2 param`` CLI.
+
+VALUE is YAML, typed as ``ros2 param set`` types it (rclpy.parameter.get_parameter_value): ``50``
+is an integer, ``50.0`` a double, ``[1, 2]`` an integer array, ``true`` a bool, ``name`` a string.
+Exit code: 0 done, 1 refused by the node (its reason printed) or no such parameter, 2 the node's
+parameter services did not answer within ``--timeout`` seconds.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Optional, Sequence
+
+import rclpy
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterType
+from rclpy.parameter import get_parameter_value, parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.utilities import remove_ros_args
+
+TYPE_NAMES = {
+    getattr(ParameterType, name): name[len("PARAMETER_"):].lower()
+    for name in dir(ParameterType) if name.startswith("PARAMETER_")
+}
+"""ParameterType value -> ``double``, ``integer_array``, ... (``not_set`` for 0)."""
+
+
+class NoAnswer(RuntimeError):
+    """The node's parameter services are absent or did not reply in time."""
+
+
+def _call(node, future, timeout: float, what: str):
+    rclpy.spin_until_future_complete(node, future, timeout_sec=timeout)
+    if not future.done():
+        raise NoAnswer(f"no reply to {what} within {timeout} s")
+    return future.result()
+
+
+def run(node, args: argparse.Namespace) -> int:
+    """One command against ``args.node``; prints its outcome, returns the exit code."""
+    client = AsyncParameterClient(node, args.node)
+    if not client.wait_for_services(timeout_sec=args.timeout):
+        raise NoAnswer(
+            f"node {args.node} not found: its parameter services did not appear within "
+            f"{args.timeout} s"
+        )
+    if args.command == "list":
+        result = _call(node, client.list_parameters(), args.timeout, "list_parameters")
+        for name in sorted(result.result.names):
+            print(f"  {name}")
+        return 0
+    if args.command == "get":
+        values = _call(node, client.get_parameters([args.name]), args.timeout, "get_parameters").values
+        if not values or values[0].type == ParameterType.PARAMETER_NOT_SET:
+            print(f"Parameter not set: {args.node} has no parameter {args.name}")
+            return 1
+        print(f"{TYPE_NAMES[values[0].type]} {args.name} = {parameter_value_to_python(values[0])}")
+        return 0
+    if args.command == "describe":
+        descriptors = _call(node, client.describe_parameters([args.name]), args.timeout,
+                            "describe_parameters").descriptors
+        if not descriptors or descriptors[0].type == ParameterType.PARAMETER_NOT_SET:
+            print(f"Parameter not set: {args.node} has no parameter {args.name}")
+            return 1
+        d = descriptors[0]
+        print(f"Parameter name: {d.name}\n  Type: {TYPE_NAMES[d.type]}\n"
+              f"  Description: {d.description}\n  Read only: {d.read_only}")
+        for r in list(d.floating_point_range) + list(d.integer_range):
+            print(f"  Range: from {r.from_value} to {r.to_value}, step {r.step}")
+        return 0
+    value = get_parameter_value(args.value)
+    request = [ParameterMsg(name=args.name, value=value)]
+    result = _call(node, client.set_parameters(request), args.timeout, "set_parameters").results[0]
+    if result.successful:
+        print(f"Set parameter successful: {args.name} = {parameter_value_to_python(value)}")
+        return 0
+    print(f"Setting parameter failed: {result.reason}")
+    return 1
+
+
+def parse_args(argv: Sequence[str]) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="param_client", description=__doc__.splitlines()[0])
+    p.add_argument("--timeout", type=float, default=5.0, help="seconds to wait for the node")
+    sub = p.add_subparsers(dest="command", required=True)
+    sub.add_parser("list", help="names of the node's parameters").add_argument("node")
+    for name in ("get", "describe"):
+        q = sub.add_parser(name, help=f"{name} one parameter")
+        q.add_argument("node")
+        q.add_argument("name")
+    q = sub.add_parser("set", help="set one parameter; prints the node's acceptance or reason")
+    q.add_argument("node")
+    q.add_argument("name")
+    q.add_argument("value", help="YAML value")
+    return p.parse_args(argv)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parse_args(remove_ros_args(argv))
+    rclpy.init(args=argv)
+    node = rclpy.create_node("param_client", start_parameter_services=False)
+    try:
+        return run(node, args)
+    except NoAnswer as exc:
+        print(f"param_client: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,172 @@
+"""trajectory_node: the reference (q_d, q_d', q_d'') on /reference, one message per joint state.
+
+In lockstep the plant publishes state k with stamp t_k and waits for the command answering it;
+the controller needs the reference of that same stamp. So the node is driven by /joint_states,
+not by a timer or /clock: for each joint state it evaluates the generator (``generators``) at
+the state's stamp and publishes the reference carrying that stamp; a re-announced state gets the
+same reference again. It reads no clock of its own, so ``use_sim_time`` does not matter to it.
+
+Parameters: ``trajectory`` and ``model`` (read-only), the generator's data (declared from its
+defaults for that model), ``start_time`` and ``time_scale``. A run-time change is applied from
+the next state on when the reference position stays continuous (``Schedule.replaced``
+re-phases it), otherwise refused with the reason and the running reference kept.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any, Mapping, Optional
+
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from msgs_schema import qos, topics
+from msgs_schema.layouts import Encoder, reference_layout, stamp_seconds
+from msgs_schema.parameters import ParameterSet, ParameterSpec
+from plant_sim_ros.models import model_path
+
+from .generators import TRAJECTORIES, Schedule, default_data, make_trajectory
+
+
+def _model_reason(value: str) -> Optional[str]:
+    try:
+        model_path(value)
+    except FileNotFoundError as error:
+        return f"model: {error}"
+    return None
+
+
+def _kind(value: Any) -> str:
+    if isinstance(value, bool):
+        return "bool"
+    if isinstance(value, str):
+        return "string"
+    if isinstance(value, (list, tuple)):
+        return "double_array"
+    return "double"
+
+
+SELECTION = [
+    ParameterSpec("trajectory", "string", "tr_circle", "reference generator", read_only=True,
+                  choices=tuple(TRAJECTORIES)),
+    ParameterSpec("model", "string", "tr_robot",
+                  "robot model (name or MJCF path): joint names and kinematics", read_only=True,
+                  check=_model_reason),
+]
+TIMING = [
+    ParameterSpec("start_time", "double", 0.0,
+                  "stamp (s) at which the generator's clock starts; before it the reference holds "
+                  "the start point at rest"),
+    ParameterSpec("time_scale", "double", 1.0,
+                  "generator time per second of stamp, >= 0 (0 pauses, 0.5 runs at half speed)"),
+]
+
+
+class TrajectoryNode(Node):
+    """Publishes the reference of each joint-state stamp."""
+
+    def __init__(self, **kwargs):
+        super().__init__("trajectory_node", **kwargs)
+        selection = ParameterSet(self, SELECTION)
+        self.trajectory_name, self.model = selection["trajectory"], selection["model"]
+        defaults = default_data(self.trajectory_name, self.model)
+        descriptions = TRAJECTORIES[self.trajectory_name].PARAMETERS
+        specs = [
+            ParameterSpec(key, _kind(value), value, descriptions[key]) for key, value in defaults.items()
+        ]
+        self._data_keys = list(defaults)
+        self.schedule: Optional[Schedule] = None
+        self._data: Optional[dict] = None
+        self._pending: Optional[tuple[Schedule, dict]] = None
+        self.last_stamp: Optional[float] = None
+        self.dropped = 0
+        self.published = 0
+        self.parameters = ParameterSet(
+            self, specs + TIMING, check_all=self._prepare, on_change=self._apply
+        )
+        self.schedule, self._data = self._pending
+        self.joint_names = self.schedule.trajectory.joint_names
+        self._joints = set(self.joint_names)
+        self._accepted_names: Optional[list[str]] = None
+        self._encoder = Encoder(reference_layout(len(self.joint_names)))
+        self._publisher = self.create_publisher(Float64MultiArray, topics.REFERENCE, qos.LOOP)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, qos.LOOP)
+        self.get_logger().info(
+            f"{self.trajectory_name} for {self.model} ({', '.join(self.joint_names)}), duration "
+            f"{self.schedule.trajectory.duration:g} s: one {topics.REFERENCE} per "
+            f"{topics.JOINT_STATES} stamp"
+        )
+
+    def _prepare(self, candidate: Mapping[str, Any]) -> Optional[str]:
+        """Cross-parameter check: build the schedule the candidate values give, or the reason."""
+        data = {key: candidate[key] for key in self._data_keys}
+        try:
+            if self.schedule is not None and data == self._data:
+                trajectory = self.schedule.trajectory
+            else:
+                trajectory = make_trajectory(self.trajectory_name, self.model, **data)
+            start_time, time_scale = candidate["start_time"], candidate["time_scale"]
+            if self.schedule is None:
+                schedule = Schedule(trajectory, start_time, time_scale)
+            else:
+                schedule = self.schedule.replaced(trajectory, start_time, time_scale, self.last_stamp)
+        except ValueError as error:
+            return str(error)
+        self._pending = (schedule, data)
+        return None
+
+    def _apply(self, changed: dict) -> None:
+        self.schedule, self._data = self._pending
+        self.get_logger().info(
+            f"reference changed ({', '.join(changed)}), generator time offset "
+            f"{self.schedule.offset:.6g} s"
+        )
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        if msg.name != self._accepted_names:
+            if not self._joints <= set(msg.name):
+                self._drop(f"its joints {list(msg.name)} lack {sorted(self._joints - set(msg.name))}")
+                return
+            self._accepted_names = list(msg.name)
+        stamp = stamp_seconds(msg.header.stamp)
+        try:
+            q, dq, ddq = self.schedule(stamp)
+        except ValueError as error:
+            self._drop(f"no reference at t = {stamp:.6f} s: {error}")
+            return
+        self._publisher.publish(
+            self._encoder.encode({"stamp": stamp, "position": q, "velocity": dq, "acceleration": ddq})
+        )
+        self.last_stamp = stamp
+        self.published += 1
+
+    def _drop(self, reason: str) -> None:
+        self.dropped += 1
+        self.get_logger().warning(
+            f"joint state dropped ({self.dropped} so far): {reason}", throttle_duration_sec=5.0
+        )
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = TrajectoryNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, ParameterException) as error:
+        rclpy.logging.get_logger("trajectory_node").fatal(f"refused start-up parameters: {error}")
+        return 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
