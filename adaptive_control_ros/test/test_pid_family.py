@@ -4,9 +4,12 @@ the sign convention. Numbers measured here are the ones in docs/pid_family.md.""
 from __future__ import annotations
 
 import re
+from dataclasses import fields
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from adaptive_control_ros.pid_family import (
     LIMIT_FRACTION,
@@ -140,6 +143,17 @@ def test_bad_gains_are_refused_with_reason(arm3, law_type, gains, reason):
         law_type.validate_gains(gains, arm3, 1e-3)
     with pytest.raises(ValueError):
         law_type(arm3, gains, 1e-3)
+
+
+@pytest.mark.parametrize("name", ["pid", "autotuning_pid", "robust", "self_tuning"])
+def test_config_files_hold_valid_gains_at_1ms(arm3, name):
+    """config/arm3_<law>.yaml selects the law and sets every gain; all accepted at 1 ms."""
+    path = Path(__file__).resolve().parents[1] / "config" / f"arm3_{name}.yaml"
+    values = yaml.safe_load(path.read_text())["/**"]["ros__parameters"]
+    assert values.pop("controller") == name and values.pop("model") == "arm3"
+    law_type, gains_type = PID_LAWS[name]
+    assert set(values) == {f.name for f in fields(gains_type)}
+    assert law_type.validate_gains(gains_type(**values), arm3, 1e-3) is None
 
 
 def test_autotuning_rule_reset_and_bound(arm3):
