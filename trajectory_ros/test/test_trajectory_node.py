@@ -71,7 +71,7 @@ class LockstepPlant:
         return stamp
 
     def set(self, **values):
-        client = AsyncParameterClient(self.node, "trajectory_node")
+        client = AsyncParameterClient(self.node, "trajectory")
         assert client.wait_for_services(10.0)
         future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
         rclpy.spin_until_future_complete(self.node, future, timeout_sec=10.0)

@@ -69,7 +69,7 @@ class TrajectoryNode(Node):
     """Publishes the reference of each joint-state stamp."""
 
     def __init__(self, **kwargs):
-        super().__init__("trajectory_node", **kwargs)
+        super().__init__("trajectory", **kwargs)
         selection = ParameterSet(self, SELECTION)
         self.trajectory_name, self.model = selection["trajectory"], selection["model"]
         defaults = default_data(self.trajectory_name, self.model)
@@ -159,7 +159,7 @@ def main(args=None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ValueError, ParameterException) as error:
-        rclpy.logging.get_logger("trajectory_node").fatal(f"refused start-up parameters: {error}")
+        rclpy.logging.get_logger("trajectory").fatal(f"refused start-up parameters: {error}")
         return 1
     finally:
         if node is not None:
