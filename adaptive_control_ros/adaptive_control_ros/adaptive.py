@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+
 import numpy as np
 
 from .estimators import ESTIMATORS, GainMatrix, prediction_update
@@ -47,12 +48,12 @@ class ComputedTorqueGains:
     """Gains shared by every Slotine-Li law; for ``computed_torque`` a0 is the fixed estimate."""
 
     kd: tuple = _f((100.0,), "KD: feedback gain on s, per joint or one for all (report eq. 2.3) "
-                   "[N s/m or N m s/rad]", low=0.0, high=BIG, length="joints", broadcast=True)
+                   "[N s/m or N m s/rad]", low=0.0, high=BIG, length="joints")
     lam: tuple = _f((10.0,), "Lambda: s = q~' + Lambda q~, per joint or one for all (report eq. "
-                    "2.5) [1/s]", low=0.0, high=1e5, length="joints", broadcast=True)
+                    "2.5) [1/s]", low=0.0, high=1e5, length="joints")
     a0: tuple = _f((0.0,), "a^(0): initial parameter estimate (computed_torque: the fixed "
                    "parameters), per parameter or one for all; setting it restarts the estimate",
-                   low=-BIG, high=BIG, length="parameters", broadcast=True)
+                   low=-BIG, high=BIG, length="parameters")
     parameterisation: str = _f("base", "parameters a: 'base' (identifiable combinations of the "
                                "MJCF's, any robot) or 'seed' (report: TR-robot a1..a3, XY-table "
                                "a1..a4)", choices=PARAMETERISATIONS, read_only=True)
@@ -73,16 +74,16 @@ class ComputedTorqueGains:
 class _BoundedGains(ComputedTorqueGains):
     lower: tuple = _f((-BIG,), f"lower bounds of a^, per parameter or one for all; a^ is "
                       f"projected onto them after each update (-{BIG:g}: none)",
-                      low=-BIG, high=BIG, length="parameters", broadcast=True)
+                      low=-BIG, high=BIG, length="parameters")
     upper: tuple = _f((BIG,), f"upper bounds of a^, per parameter or one for all ({BIG:g}: none)",
-                      low=-BIG, high=BIG, length="parameters", broadcast=True)
+                      low=-BIG, high=BIG, length="parameters")
 
 
 @dataclass(frozen=True)
 class DirectGains(_BoundedGains):
     gamma: tuple = _f((1000.0,), "Gamma: adaptation gain of a^' = -Gamma Y^T s (report eq. 2.4): "
                       "diagonal, one value for all, or a full symmetric matrix",
-                      low=-BIG, high=BIG, length="parameters", broadcast=True, matrix=True)
+                      low=-BIG, high=BIG, length="parameters")
 
 
 @dataclass(frozen=True)
@@ -90,7 +91,7 @@ class IndirectGains(_BoundedGains):
     estimator: str = _f("bgf", "gain update of P (report section 2.3): gradient, sls, efls, bgf",
                         choices=ESTIMATORS)
     p0: tuple = _f((1.0,), "P(0): diagonal, one value for all, or a full symmetric matrix; setting "
-                   "it restarts P", low=-BIG, high=BIG, length="parameters", broadcast=True, matrix=True)
+                   "it restarts P", low=-BIG, high=BIG, length="parameters")
     lambda_f: float = _f(10.0, "bandwidth of the filter lambda_f / (p + lambda_f) of the prediction "
                          "model (report eq. 2.10) [1/s]", low=1e-6, high=1e6)
     lambda0: float = _f(100.0, "forgetting rate: EFLS's constant lambda, BGF's maximum lambda0 "
@@ -102,8 +103,7 @@ class IndirectGains(_BoundedGains):
 @dataclass(frozen=True)
 class CompositeGains(IndirectGains):
     r: tuple = _f((1.0,), "R: weight of the prediction error (report eq. 2.25): per joint, one "
-                  "for all, or a full symmetric matrix", low=-BIG, high=BIG, length="joints",
-                  broadcast=True, matrix=True)
+                  "for all, or a full symmetric matrix", low=-BIG, high=BIG, length="joints")
 
 
 # --------------------------------------------------------------------------------------------
@@ -137,6 +137,10 @@ def _matrix(name: str, values, size: int) -> np.ndarray:
     if np.linalg.eigvalsh(M)[0] <= 0:
         raise ValueError(f"{name}: not positive definite (smallest eigenvalue {np.linalg.eigvalsh(M)[0]:.3g})")
     return M
+
+
+def _changed(new, old) -> bool:
+    return not np.array_equal(np.asarray(new, dtype=float), np.asarray(old, dtype=float))
 
 
 @lru_cache(maxsize=16)
@@ -212,7 +216,7 @@ class ComputedTorqueLaw(ControlLaw):
         self._kd = _vector("kd", gains.kd, n)
         self._lam = _vector("lam", gains.lam, n)
         self.regressor.coulomb_band = gains.coulomb_band
-        if old is None or gains.a0 != old.a0:
+        if old is None or _changed(gains.a0, old.a0):
             self._a0 = _vector("a0", gains.a0, p)
             self._a[:] = self._a0
 
@@ -329,7 +333,9 @@ class IndirectLaw(_BoundedLaw):
         super()._apply_gains(gains, old)
         n, p = self.n, self.regressor.p
         self._h = gains.k1 * self.dt
-        self._R = _matrix("r", gains.r, n) if hasattr(gains, "r") else np.eye(n)
+        self._hR = self._h * (_matrix("r", gains.r, n) if hasattr(gains, "r") else np.eye(n))
+        self._PWt = np.zeros((p, n))
+        self._drift = np.zeros(p)
         if self.filter is None:
             self.filter = FilteredRegressor(n, p, gains.lambda_f, self.dt)
         elif gains.lambda_f != old.lambda_f:
@@ -340,7 +346,7 @@ class IndirectLaw(_BoundedLaw):
         else:
             self.gain_matrix.kind = gains.estimator
             self.gain_matrix.forgetting, self.gain_matrix.k0 = gains.lambda0, gains.k0
-            if gains.p0 != old.p0:
+            if _changed(gains.p0, old.p0):
                 self.gain_matrix.P0 = P0
                 self.gain_matrix.reset()
         self.gain_matrix_norm = self.gain_matrix.norm
@@ -360,12 +366,15 @@ class IndirectLaw(_BoundedLaw):
         self.prediction_error -= y
         gm = self.gain_matrix
         self.gain_matrix_norm = gm.norm
-        tracking = None
-        if self.uses_tracking_error:
+        np.matmul(gm.P, W.T, out=self._PWt)
+        drift = None
+        if self.uses_tracking_error:  # k1 T P Y^T s
             np.matmul(self.sliding_variable, Y, out=self._Ys)
-            tracking = self._Ys
-        self._a[:] = prediction_update(self._a, gm.P, self._h, W, self._R, y, tracking)
-        gm.step(W)
+            np.matmul(gm.P, self._Ys, out=self._drift)
+            self._drift *= self._h
+            drift = self._drift
+        self._a[:] = prediction_update(self._a, self._PWt, self._hR, W, y, drift)
+        gm.step(W, self._PWt)
         self._project()
         return tau
 

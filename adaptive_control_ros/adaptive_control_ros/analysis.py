@@ -28,12 +28,15 @@ import numpy as np  # noqa: E402
 
 from msgs_schema import topics  # noqa: E402
 
-from .bag_reader import Bag, pair_by_stamp, read_bag  # noqa: E402
+from .bag_reader import Bag, pair_by_stamp, read_bag, stamp_ns  # noqa: E402
 
 DEFAULT_POSITION_THRESHOLD = 1e-3
 """|q - q_d| below which a joint counts as converged (m or rad)."""
 DEFAULT_ESTIMATE_TOLERANCE = 0.02
 """|a^_i - a_i| / |a_i| below which an estimate counts as converged (2 %, the digest's check)."""
+GAIN_SETTLED = 1e-9
+"""A tuned gain has settled (tuning stopped) once it stays within this relative distance of its
+final value (Choi 2003: K^ stops rising inside the non-tuning region)."""
 
 
 @dataclass
@@ -70,9 +73,9 @@ def load_run(path: Path | str, label: str, joints: Optional[Sequence[str]] = Non
         )
     col = [js.names.index(j) for j in joints]
     i, j = pair_by_stamp(js.t, ref.t)
-    first = np.unique(js.t, return_index=True)[1]  # a repeated state counts once
+    first = np.unique(stamp_ns(js.t), return_index=True)[1]  # a repeated state counts once
     ctrl = bag.arrays(topics.CONTROLLER_STATE) if topics.CONTROLLER_STATE in bag.types else None
-    none = np.zeros((0, 0))
+    no_columns = np.zeros((0, 0))
     controller = ctrl.fields if ctrl is not None else {}
     return Run(
         label=label, bag=bag, joints=joints, t=js.t[i],
@@ -80,8 +83,8 @@ def load_run(path: Path | str, label: str, joints: Optional[Sequence[str]] = Non
         velocity_error=js.velocity[i][:, col] - ref.fields["velocity"][j],
         t_state=js.t[first], effort=js.effort[first][:, col],
         t_controller=ctrl.t if ctrl is not None else np.zeros(0),
-        estimate=controller.get("parameter_estimate", none),
-        gain=controller.get("gain", none),
+        estimate=controller.get("parameter_estimate", no_columns),
+        gain=controller.get("gain", no_columns),
     )
 
 
@@ -170,7 +173,13 @@ def summarize(
             )
         out["parameter_estimate"] = estimate
     if run.gain.shape[1]:
-        out["gain"] = {"initial": run.gain[0].tolist(), "final": run.gain[-1].tolist()}
+        final = run.gain[-1]
+        out["gain"] = {
+            "initial": run.gain[0].tolist(), "final": final.tolist(),
+            "settled_time": convergence_time(
+                run.t_controller, run.gain - final, GAIN_SETTLED * np.maximum(1.0, np.abs(final))
+            ),
+        }
     events = run.bag.parameter_events()
     out["parameter_changes"] = [
         {"time": e.time, "stamp": e.stamp, "node": e.node, "name": e.name, "value": e.value,

@@ -8,7 +8,8 @@ run keeps its order). The sim time of a sample is in the message itself (header 
 layout's ``stamp``).
 
 The project's topics have known types and are subscribed at start-up, so a recorder started before
-the plant misses nothing; other topics are subscribed as soon as discovery sees them. Each topic's
+the plant misses nothing once discovery has matched it with the publishers; other topics are
+subscribed as soon as discovery sees them. Each topic's
 connection (definition from the rosbags ROS 2 Jazzy typestore, RIHS01 hash, the publishers'
 offered QoS) is registered at its first message; a topic that never carried one is listed with
 0 messages. On SIGINT or SIGTERM the recorder takes what has already arrived, then finalises.
@@ -78,8 +79,12 @@ class BagWriter:
     def __contains__(self, topic: str) -> bool:
         return topic in self._connections
 
+    def knows(self, msgtype: str) -> bool:
+        """Whether the typestore has the definition of ``msgtype`` (pkg/msg/Type)."""
+        return msgtype in self.typestore.types
+
     def add_topic(self, topic: str, msgtype: str, offered_qos: Iterable[Qos] = ()) -> str:
-        """Register ``topic``; returns the RIHS01 hash of its type. KeyError: type unknown."""
+        """Register ``topic``; returns the RIHS01 hash of its type."""
         msgdef, _ = self.typestore.generate_msgdef(msgtype, ros_version=2)
         rihs01 = self.typestore.hash_rihs01(msgtype)
         self._connections[topic] = self._writer.add_connection(
@@ -170,9 +175,8 @@ class BagRecorder(Node):
             "log_time", "wall time (ns) each message reached the recorder; sim time is in the messages"
         )
         self.received = 0
-        self.unknown_types: set[str] = set()
         self._types: dict[str, str] = {}
-        self._subscriptions = []
+        self._recording = []  # (subscription, record); Node keeps its own _subscriptions
         self._qos = QoSProfile(
             history=qos.LOOP.history, depth=self.params["depth"],
             reliability=qos.LOOP.reliability, durability=qos.LOOP.durability,
@@ -194,47 +198,67 @@ class BagRecorder(Node):
     def _subscribe(self, topic: str, msgtype: str, profile: QoSProfile) -> None:
         """Subscribe to ``topic`` (resolved, remappings applied) for raw CDR."""
         package, kind, type_name = msgtype.split("/")
-        msg_class = getattr(importlib.import_module(f"{package}.{kind}"), type_name)
-        self._subscriptions.append(
-            self.create_subscription(msg_class, topic, self._recorder(topic), profile, raw=True)
-        )
+        try:
+            msg_class = getattr(importlib.import_module(f"{package}.{kind}"), type_name)
+        except (ImportError, AttributeError):
+            msg_class = None
+        if msg_class is None or not self.bag.knows(msgtype):
+            where = "the rosbags typestore" if msg_class else "this Python environment"
+            self.get_logger().error(f"{topic} not recorded: type {msgtype} is unknown to {where}")
+            return
+        record = self._recorder(topic)
+
+        def on_message(data: bytes, info: dict) -> None:
+            record(data, info)
+            self._take_all()
+
+        sub = self.create_subscription(msg_class, topic, on_message, profile, raw=True)
+        self._recording.append((sub, record))
         self._types[topic] = msgtype
 
     def _recorder(self, topic: str):
         bag = self.bag
 
         def record(data: bytes, info: dict) -> None:
-            if topic not in bag and not self._register(topic):
-                return
+            if topic not in bag:
+                self._register(topic)
             bag.write(topic, info.get("received_timestamp") or time.time_ns(), data)
             self.received += 1
 
         return record
 
-    def _register(self, topic: str) -> bool:
-        msgtype = self._types[topic]
+    def _take_all(self) -> None:
+        """Write every message waiting in any subscription's queue.
+
+        The executor hands over one message per wait (about 0.5 ms each in rclpy); taking the
+        queues directly, as the executor itself does (``Subscription.handle.take_message``),
+        records ten times faster, so the recorder keeps up with a lockstep loop.
+        """
+        for sub, record in self._recording:
+            with sub.handle:
+                while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+                    record(*taken)
+
+    def _register(self, topic: str) -> None:
+        """Add ``topic`` to the bag with the QoS its publishers offer."""
         offered = self.get_publishers_info_by_topic(topic)
-        try:
-            rihs01 = self.bag.add_topic(topic, msgtype, [offered_qos(p.qos_profile) for p in offered])
-        except KeyError:
-            if msgtype not in self.unknown_types:
-                self.unknown_types.add(msgtype)
-                self.get_logger().error(f"{topic}: type {msgtype} unknown to the typestore, not recorded")
-            return False
+        rihs01 = self.bag.add_topic(
+            topic, self._types[topic], [offered_qos(p.qos_profile) for p in offered]
+        )
         for p in offered:
-            if p.topic_type_hash != rihs01:
+            if str(p.topic_type_hash) != rihs01:
                 self.get_logger().warning(
                     f"{topic}: publisher {p.node_name} sends type hash {p.topic_type_hash}, "
                     f"the bag's definition is {rihs01}"
                 )
-        return True
 
     def _discover(self) -> None:
         graph = dict(self.get_topic_names_and_types())
         for topic in [t for t in self._pending if t in graph]:
             msgtype = graph[topic][0]
             if len(graph[topic]) > 1:
-                self.get_logger().warning(f"{topic} has several types {graph[topic]}: recording {msgtype}")
+                self.get_logger().warning(
+                    f"{topic} has several types {graph[topic]}: recording {msgtype}")
             publishers = self.get_publishers_info_by_topic(topic)
             reliable = all(p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in publishers)
             profile = self._qos if reliable else QoSProfile(
@@ -259,7 +283,7 @@ class BagRecorder(Node):
     def finish(self) -> dict[str, int]:
         """List the topics that carried no message, write the summary and metadata.yaml."""
         for topic, msgtype in self._types.items():
-            if topic not in self.bag and msgtype not in self.unknown_types:
+            if topic not in self.bag:
                 self.bag.add_topic(topic, msgtype)
         self.bag.close()
         self.get_logger().info(f"closed {self.bag.path}: {self.bag.counts}")

@@ -70,7 +70,8 @@ class GainMatrix:
         else:
             mu, c = 1.0, self.dt
         S = W @ PWt
-        S.flat[:: S.shape[0] + 1] += mu / c
+        for i in range(S.shape[0]):
+            S[i, i] += mu / c
         _, K, info = lapack.dposv(S, PWt.T)  # S^-1 W P
         if info != 0:
             raise np.linalg.LinAlgError(f"mu/c I + W P W^T not positive definite (LAPACK info {info})")
@@ -100,7 +101,8 @@ def prediction_update(a: np.ndarray, PWt: np.ndarray, hR: np.ndarray, W: np.ndar
     if drift is not None:
         b -= drift
     S = W @ U
-    S.flat[:: S.shape[0] + 1] += 1.0
+    for i in range(S.shape[0]):
+        S[i, i] += 1.0
     _, _, x, info = lapack.dgesv(S, W @ b)
     if info != 0:
         raise np.linalg.LinAlgError(f"I + W U singular (LAPACK info {info})")

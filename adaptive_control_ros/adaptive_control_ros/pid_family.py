@@ -33,13 +33,14 @@ LIMIT_ACTIONS = ("refuse", "clamp")
 
 
 def _gain(default, description, low=None, high=None, length=None, choices=None):
-    """A gains field: its default and the metadata the node turns into a parameter."""
+    """A gains field: its default and the metadata the node turns into a parameter; a per-joint
+    array (``length="joints"``) takes one value per joint or one value for all (broadcast)."""
     meta = {"description": description}
     for key, value in (("low", low), ("high", high), ("length", length), ("choices", choices)):
         if value is not None:
             meta[key] = value
-    if isinstance(default, list):
-        return field(default_factory=lambda: list(default), metadata=meta)
+    if length == "joints":
+        meta["broadcast"] = True
     return field(default=default, metadata=meta)
 
 
@@ -141,19 +142,19 @@ class SampledDataLimit:
 
 
 # -- inverse-optimal PID and its auto-tuning (Choi et al. 2003) ---------------------------------
-@dataclass
+@dataclass(frozen=True)
 class PidGains:
     """Choi 2003 eq. (4): tau = (K + gamma^-2 I) s, s = e' + Kp e + KI int(e), e = q_d - q."""
 
-    K: list = _gain([0.1], "K of tau = (K + gamma^-2) s (Choi eq. 4); the initial K^(0) when "
+    K: tuple = _gain((0.1,), "K of tau = (K + gamma^-2) s (Choi eq. 4); the initial K^(0) when "
                     "auto-tuned (seed 0.1)", low=0.0, high=1e6, length="joints")
-    Kp: list = _gain([20.0], "Kp of s = e' + Kp e + KI int(e) (1/s, seed 20)", low=0.0,
+    Kp: tuple = _gain((20.0,), "Kp of s = e' + Kp e + KI int(e) (1/s, seed 20)", low=0.0,
                      high=1e6, length="joints")
-    KI: list = _gain([100.0], "KI of s (1/s^2, seed 100); Kp^2 > 2 KI (Choi C2)", low=0.0,
+    KI: tuple = _gain((100.0,), "KI of s (1/s^2, seed 100); Kp^2 > 2 KI (Choi C2)", low=0.0,
                      high=1e8, length="joints")
     gamma: float = _gain(0.5, "L2 gain gamma > 0 of tau = (K + gamma^-2) s (seed 0.5)",
                          low=1e-3, high=1e3)
-    integral_limit: list = _gain([1.0], "anti-windup: |int(e_i) dt| <= this (rad s)", low=0.0,
+    integral_limit: tuple = _gain((1.0,), "anti-windup: |int(e_i) dt| <= this (rad s)", low=0.0,
                                  high=1e6, length="joints")
     limit_action: str = _gain("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
                               "the gain K to it with a warning", choices=LIMIT_ACTIONS)
@@ -169,21 +170,22 @@ class PidGains:
             raise ValueError(f"Kp^2 > 2 KI (Choi C2) fails: Kp = {self.Kp}, KI = {self.KI}")
 
 
-@dataclass
+@dataclass(frozen=True)
 class AutotuningPidGains(PidGains):
     """Choi 2003 eq. (12)-(13), (16)-(17): K^_i' = Gamma_i s_i^2 while |s_i| > Kp_i |e_i|_t."""
 
-    Gamma: list = _gain([3000.0], "update gain Gamma_i of K^_i' = Gamma_i s_i^2 (Choi eq. 13; "
-                        "not legible in the seed)", low=0.0, high=1e6, length="joints")
-    target_error: list = _gain([0.02], "target |e_i|_t (rad): no tuning while |s_i| <= "
+    tuning_rate: tuple = _gain((3000.0,), "Gamma_i of K^_i' = Gamma_i s_i^2 (Choi eq. 13; not "
+                               "legible in the seed; 0: no tuning)", low=0.0, high=1e6,
+                               length="joints")
+    target_error: tuple = _gain((0.02,), "target |e_i|_t (rad): no tuning while |s_i| <= "
                                "Kp_i |e_i|_t (Choi eq. 16-17, seed 0.02)", low=0.0, high=10.0,
                                length="joints")
-    K_max: list = _gain([1000.0], "upper bound on K^_i (safety)", low=0.0, high=1e6,
+    K_max: tuple = _gain((1000.0,), "upper bound on K^_i (safety)", low=0.0, high=1e6,
                         length="joints")
 
     def validate(self) -> None:
         super().validate()
-        _nonnegative(self, ("Gamma",))
+        _nonnegative(self, ("tuning_rate",))
         _positive(self, ("target_error", "K_max"))
 
 
@@ -296,7 +298,7 @@ class AutotuningPidLaw(PidLaw):
     @classmethod
     def _largest_gain(cls, gains, n):
         k_max = _per_joint(gains, "K_max", n)
-        _per_joint(gains, "Gamma", n)
+        _per_joint(gains, "tuning_rate", n)
         _per_joint(gains, "target_error", n)
         if np.any(_per_joint(gains, "K", n) > k_max):
             raise ValueError(f"K (the initial K^) = {gains.K} exceeds K_max = {gains.K_max}")
@@ -306,7 +308,7 @@ class AutotuningPidLaw(PidLaw):
         tuned = self.gain.copy()
         super().set_gains(gains)
         np.minimum(tuned, self._K_bound, out=self.gain)
-        self._Gamma_dt = _per_joint(gains, "Gamma", self.n) * self.dt
+        self._Gamma_dt = _per_joint(gains, "tuning_rate", self.n) * self.dt
         self._s_target = self._Kp * _per_joint(gains, "target_error", self.n)
         self._abs_s = np.zeros(self.n)
         self._inside = np.zeros(self.n, dtype=bool)
@@ -323,7 +325,7 @@ class AutotuningPidLaw(PidLaw):
 
 
 # -- Nicosia & Tomei 1993 -------------------------------------------------------------------
-@dataclass
+@dataclass(frozen=True)
 class RobustGains:
     """Nicosia-Tomei Theorem 1, eq. (29): u = -[k0 + k1 (q'^T q' + q_d'^T q_d')] e2."""
 
@@ -396,18 +398,18 @@ class RobustLaw(ControlLaw):
         return self.effort
 
 
-@dataclass
+@dataclass(frozen=True)
 class SelfTuningGains:
     """Nicosia-Tomei Theorem 2: u = -l1^ [q' + K(q - q_d)](1 + q'^T q') + theta^."""
 
-    K: list = _gain([5.0], "K of q' + K (q - q_d) (1/s, diagonal; seed k = 5)", low=0.0,
+    K: tuple = _gain((5.0,), "K of q' + K (q - q_d) (1/s, diagonal; seed k = 5)", low=0.0,
                     high=1e6, length="joints")
     l1_initial: float = _gain(200.0, "l1^(0) (N m s/rad, seed 200)", low=0.0, high=1e7)
     l1_max: float = _gain(220.0, "upper bound on l1^ (safety; with speed_bound, what the "
                           "sampled-data check takes)", low=0.0, high=1e7)
-    theta_initial: list = _gain([0.0], "theta^(0) (N m; seed [0, -250, -50])", low=-1e6,
+    theta_initial: tuple = _gain((0.0,), "theta^(0) (N m; seed [0, -250, -50])", low=-1e6,
                                 high=1e6, length="joints")
-    estimate_rate: list = _gain([1.0], "rate Gamma_i of theta^_i' = -Gamma_i [q' + K(q - q_d)]_i"
+    estimate_rate: tuple = _gain((1.0,), "rate Gamma_i of theta^_i' = -Gamma_i [q' + K(q - q_d)]_i"
                                 " (Theorem 2: 1; 0 holds theta^_i, as the seed does for joint 1)",
                                 low=0.0, high=1e6, length="joints")
     speed_bound: float = _gain(2.0, "largest |q'| (rad/s) the sampled-data check assumes",

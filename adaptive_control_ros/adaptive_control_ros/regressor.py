@@ -162,16 +162,25 @@ def _term(coef: float, name: str, first: bool) -> str:
 
 
 def base_reduction(Y: np.ndarray, names, tol: float = 1e-9):
-    """Base columns of the stacked regressor ``Y``: QR with column pivoting of its unit-norm
-    columns gives the rank and the independent columns; ``B`` solves
-    ``Y = Y[:, independent] B``, so the base parameters are ``beta = B pi``. Returns
-    (independent, B, names of the base parameters)."""
+    """Base columns of the stacked regressor ``Y`` (rows: random states).
+
+    The rank r comes from QR with column pivoting of the unit-norm columns; the r independent
+    columns are then taken in the standard order (QR without pivoting, Gautier's method: a
+    column is dependent when it lies in the span of the columns before it), so that a later
+    link's parameters are regrouped onto an earlier link's, e.g. ``mx_q2 + 0.5 m_q3``.
+    ``B`` solves ``Y = Y[:, independent] B``: the base parameters are ``beta = B pi``.
+    Returns (independent, B, names of the base parameters)."""
     norms = np.linalg.norm(Y, axis=0)
     present = np.flatnonzero(norms > tol * norms.max())
-    _, R, piv = scipy.linalg.qr(Y[:, present] / norms[present], mode="economic", pivoting=True)
+    Yn = Y[:, present] / norms[present]
+    R = scipy.linalg.qr(Yn, mode="r", pivoting=True)[0]
     diag = np.abs(np.diag(R))
     rank = int(np.sum(diag > tol * diag[0]))
-    independent = np.sort(present[piv[:rank]])
+    R = scipy.linalg.qr(Yn, mode="r")[0]
+    independent = present[np.abs(np.diag(R)) > np.sqrt(tol)]
+    if len(independent) != rank:
+        raise ValueError(f"base parameter reduction failed: rank {rank}, {len(independent)} "
+                         "columns found independent in order")
     B, *_ = np.linalg.lstsq(Y[:, independent], Y, rcond=None)
     B[np.abs(B) < 1e-10] = 0.0
     residual = np.abs(Y[:, independent] @ B - Y).max() / np.abs(Y).max()
@@ -205,6 +214,9 @@ def _structure(path: str, friction: str, parameterisation: str, samples: int = 4
     T_std = np.zeros((len(smap.names), len(cols.names)))
     for i, functional in enumerate(smap.functionals):
         for pname, coef in functional.items():
+            if pname not in cols.names:
+                raise ValueError(f"{smap.reference}: {smap.names[i]} needs the parameter {pname}, "
+                                 f"which friction={friction!r} leaves out")
             T_std[i, cols.names.index(pname)] = coef
     T = np.linalg.lstsq(B.T, T_std.T, rcond=None)[0].T
     if np.abs(T @ B - T_std).max() > 1e-9 * np.abs(T_std).max():
@@ -231,7 +243,7 @@ class StandardRegressor:
         self._tmp = np.zeros((n, ni))
         self._G = np.zeros((n, n, ni))
         self._Gw = np.zeros(n * ni)
-        self._eye = np.eye(n)
+        self._quarter = 0.25 * np.eye(n)  # c(q' + e_i/4) - c(q' - e_i/4) = Gamma(q', e_i)
         self._Vp, self._Vm = np.zeros((n, n)), np.zeros((n, n))
         # Armature, friction and joint-spring columns (after the inertial ones, in the order of
         # Columns.names) hold one value in their joint's row: Y[rows, cols] = source[picks],
@@ -260,8 +272,10 @@ class StandardRegressor:
         if self._per_joint is None and not self._tendons:
             return
         c, n, src = self.columns, self.n, self._source
-        src[:n] = ddq
-        src[n:2 * n] = dq
+        if len(c.armature):
+            src[:n] = ddq
+        if len(c.viscous):
+            src[n:2 * n] = dq
         if len(c.coulomb):
             if self.coulomb_band > 0:  # linear ramp over |q'| < band instead of sign(q')
                 np.divide(dq, self.coulomb_band, out=src[2 * n:3 * n])
@@ -295,17 +309,17 @@ class StandardRegressor:
         return Y
 
     def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
-        """``stack`` = (Y_SL, Yp, Yg) from 2n + 3 Pinocchio evaluations: with G_i = Gamma(q', e_i),
-        C(q, q') q_r' = sum_i q_r'_i G_i and (C^T q')_i = q' . G_i."""
+        """``stack`` = (Y_SL, Yp, Yg) from 2n + 3 Pinocchio evaluations: with
+        G_i = Gamma(q', e_i) = c(q' + e_i/4) - c(q' - e_i/4), C(q, q') q_r' = sum_i q_r'_i G_i and
+        (C^T q')_i = q' . G_i."""
         n, ni = self.n, self.columns.n_inertial
         Y, Yp, Yg = self.stack
         G, zero = self._G, self._zero
-        np.add(dq, self._eye, out=self._Vp)
-        np.subtract(dq, self._eye, out=self._Vm)
+        np.add(dq, self._quarter, out=self._Vp)
+        np.subtract(dq, self._quarter, out=self._Vm)
         for i in range(n):
             np.subtract(self._rnea_regressor(q, self._Vp[i], zero),
                         self._rnea_regressor(q, self._Vm[i], zero), out=G[i])
-        G *= 0.25
         gravity = self._rnea_regressor(q, zero, zero)
         np.matmul(dq_r, G.reshape(n, n * ni), out=self._Gw)
         np.add(self._rnea_regressor(q, zero, ddq_r), self._Gw.reshape(n, ni), out=Y[:, :ni])

@@ -12,8 +12,9 @@
     KI: [100.0, 100.0, 100.0]       # seed: KI = 100 I (Kp^2 = 400 > 2 KI = 200)
     gamma: 0.5                      # seed: gamma = 0.5, so tau_i = (K^_i + 4) s_i
     target_error: [0.02, 0.02, 0.02]  # seed: |e_i|_t = 0.02 rad, |s_i|_t = Kp |e_i|_t = 0.4
-    Gamma: [3000.0, 3000.0, 3000.0] # not legible in the seed: chosen so that K^ rises during
-                                    # the first second and then stops, as in Choi's Fig. 5
+    tuning_rate: [3000.0, 3000.0, 3000.0]  # Gamma_i, not legible in the seed: chosen so
+                                           # that K^ rises during the first second and then
+                                           # stops, as in Choi's Fig. 5
     K_max: [1000.0, 1000.0, 1000.0] # safety bound; K_max + 4 within the 1 ms limit (1107)
     integral_limit: [1.0, 1.0, 1.0] # anti-windup clamp on int(e) (rad s)
     limit_action: refuse

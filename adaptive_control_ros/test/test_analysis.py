@@ -2,7 +2,6 @@
 values and those recomputed here from the bag (no ROS processes: serialization only)."""
 import json
 import math
-import os
 import subprocess
 from pathlib import Path
 
@@ -143,7 +142,8 @@ def test_rms_and_max_errors_over_windows(summary, bags):
     assert second["position_error"]["max"][1] == pytest.approx(0.005, rel=1e-12)
     assert first["velocity_error"]["rms"][0] == pytest.approx(0.1, rel=1e-9)
     k = np.arange(1000)
-    assert first["velocity_error"]["rms"][1] == pytest.approx(0.2e-3 * math.sqrt(np.mean(k**2)), rel=1e-9)
+    assert first["velocity_error"]["rms"][1] == pytest.approx(
+        0.2e-3 * math.sqrt(np.mean(k**2)), rel=1e-9)
     # recomputed from the bag's own data
     bag = read_bag(bags / "composite")
     js, ref = bag.joint_states(), bag.arrays(topics.REFERENCE)
@@ -152,7 +152,8 @@ def test_rms_and_max_errors_over_windows(summary, bags):
     t = js.t[i]
     for w, (lo, hi) in zip(run["windows"], [(0.0, 1.0), (1.0, np.inf)]):
         sel = (t >= lo) & (t < hi)
-        assert w["position_error"]["rms"] == pytest.approx(np.sqrt(np.mean(e[sel] ** 2, axis=0)), rel=1e-12)
+        assert w["position_error"]["rms"] == pytest.approx(
+            np.sqrt(np.mean(e[sel] ** 2, axis=0)), rel=1e-12)
         assert w["position_error"]["max"] == pytest.approx(np.max(np.abs(e[sel]), axis=0), rel=1e-12)
 
 
@@ -174,7 +175,9 @@ def test_convergence_times_and_final_estimates(summary):
         assert est["error"] == pytest.approx(final - A_TRUE, rel=1e-9)
         settle = TAU * np.log(np.abs(A_0 - A_TRUE) / (0.02 * A_TRUE))
         assert est["convergence_time"] == pytest.approx(np.ceil(settle / T) * T, abs=1e-12)
-        assert run["gain"] == {"initial": [0.1, 0.1], "final": pytest.approx([0.6, 1.1])}
+        # gains rise until t = 0.5 s, then stay
+        assert run["gain"] == {"initial": [0.1, 0.1], "final": pytest.approx([0.6, 1.1]),
+                               "settled_time": pytest.approx([0.5, 0.5], abs=1e-12)}
         assert run["parameter_changes"] == [{"time": pytest.approx(1.0), "stamp": 1.0,
                                              "node": "/controller", "name": "kd", "value": 50.0,
                                              "kind": "changed"}]
@@ -197,10 +200,9 @@ def test_reference_joints_must_be_named(bags, tmp_path, capsys):
 
 
 def test_analyze_sh(bags, tmp_path):
-    env = dict(os.environ)
     out = subprocess.run(
         ["bash", str(ROOT / "scripts/analyze.sh"), str(bags / "direct"), str(tmp_path / "out"),
-         "--joints", "x", "phi"], capture_output=True, text=True, env=env, timeout=120)
+         "--joints", "x", "phi"], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     summary = json.loads((tmp_path / "out/summary.json").read_text())
     assert list(summary["runs"]) == ["direct"]

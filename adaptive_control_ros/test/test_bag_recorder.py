@@ -21,6 +21,7 @@ from msgs_schema.testing import NodeProcess, executable, require_isolated_networ
 pytestmark = pytest.mark.ros
 N = 300
 MATCH_TIMEOUT = 30.0
+SETTLE = 1.0
 
 
 @pytest.fixture(scope="module")
@@ -84,7 +85,7 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
     from msgs_schema.qos import LOOP
-    from adaptive_control_ros.bag_reader import read_bag
+    from adaptive_control_ros.bag_reader import read_bag, stamp_ns
 
     bag_dir = tmp_path / "run"
     types = {topics.JOINT_STATES: JointState, topics.REFERENCE: Float64MultiArray,
@@ -96,6 +97,10 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
         assert spin_until(node, lambda: all(p.get_subscription_count() for p in pubs.values())
                           and node.count_subscribers("/parameter_events"), MATCH_TIMEOUT), \
             (tmp_path / "recorder.log").read_text()
+        # A publisher sees the recorder before the recorder's reader has matched it: what is
+        # published in between and falls out of the publisher's 10-deep history is lost (the
+        # first 9 to 14 steps in 2 of 6 runs here). A plant must let discovery settle likewise.
+        spin_until(node, lambda: False, SETTLE)
         t_start = time.time_ns()
         for k in range(N):
             if k == N // 2:
@@ -104,8 +109,9 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
                 data = serialize_message(msg)
                 pubs[name].publish(data)
                 sent[name].append(data)
-            for p in pubs.values():  # lockstep: the next state follows the delivery of this one
-                assert p.wait_for_all_acked(Duration(seconds=5))
+            time.sleep(2e-4)  # a fast lockstep period; the publishers keep only 10 messages
+        for p in pubs.values():
+            assert p.wait_for_all_acked(Duration(seconds=10))
         t_end = time.time_ns()
         assert rec.stop() == 0
 
@@ -113,17 +119,18 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     meta = yaml.safe_load((bag_dir / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert meta["version"] == 8 and meta["storage_identifier"] == "mcap", log
     counts = {t["topic_metadata"]["name"]: t["message_count"] for t in meta["topics_with_message_count"]}
+    recorded = mcap_messages(bag_dir)
     for name in pubs:
-        assert counts[name] == N
+        missing = [k for k, data in enumerate(sent[name]) if data not in {d for _, d in recorded[name]}]
+        assert counts[name] == N, f"{name}: steps {missing} not recorded"
     assert counts[topics.CLOCK] == 0 and counts[topics.OBSERVER_JOINT_STATES] == 0
     assert meta["message_count"] == sum(counts.values())
     hashes = {t["topic_metadata"]["name"]: t["topic_metadata"]["type_description_hash"]
               for t in meta["topics_with_message_count"]}
     for name in pubs:
         (info,) = node.get_publishers_info_by_topic(name)
-        assert hashes[name] == info.topic_type_hash
+        assert hashes[name] == str(info.topic_type_hash)
 
-    recorded = mcap_messages(bag_dir)
     for name in pubs:
         assert [data for _, data in recorded[name]] == sent[name]
         log_times = [t for t, _ in recorded[name]]
@@ -140,7 +147,7 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     expected = [messages(k) for k in range(N)]
     assert js.names == ("x", "phi") and js.dropped == 0
     np.testing.assert_array_equal(js.position, [m[topics.JOINT_STATES].position for m in expected])
-    np.testing.assert_array_equal(js.t, np.arange(N) * 1e-3)
+    np.testing.assert_array_equal(stamp_ns(js.t), np.arange(N) * 1_000_000)
     ref = bag.arrays(topics.REFERENCE)
     np.testing.assert_array_equal(ref.fields["acceleration"][:, 1], np.arange(N))
     state = bag.arrays(topics.CONTROLLER_STATE)

@@ -65,8 +65,8 @@ def test_set_integer_for_double_then_refuse_out_of_range(tuned_node):
 
     wrong_type = client("set", "tuned", "law", "[1, 2]")
     assert wrong_type.returncode == 1
-    assert wrong_type.stdout.strip() == (
-        "Setting parameter failed: Wrong parameter type, expected 'Type.STRING' got 'Type.INTEGER_ARRAY'")
+    assert wrong_type.stdout.strip() == ("Setting parameter failed: Wrong parameter type, "
+                                         "expected 'Type.STRING' got 'Type.INTEGER_ARRAY'")
     assert node.get_parameter("law").value == "direct"
 
 

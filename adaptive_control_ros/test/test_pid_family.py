@@ -4,7 +4,7 @@ the sign convention. Numbers measured here are the ones in docs/pid_family.md.""
 from __future__ import annotations
 
 import re
-from dataclasses import fields
+from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -100,8 +100,8 @@ def run(law, reference, duration, dt, q0):
 
 # -- sign convention and gains ---------------------------------------------------------------
 def test_sign_convention(arm3):
-    """Every law's effort is the seed's tau or u, positive along the MJCF joint axis: below the
-    target it pushes up, and theta^ = g(q_d) alone holds the arm still at q_d."""
+    """Every law's effort is the seed's tau or u, positive along the MJCF joint axis: with
+    q < q_d every effort is positive, and theta^ = g(q_d) alone holds the arm still at q_d."""
     dt = 1e-3
     q_d, q = SETPOINT, SETPOINT - 0.01
     for name, (law_type, gains_type) in PID_LAWS.items():
@@ -160,15 +160,15 @@ def test_autotuning_rule_reset_and_bound(arm3):
     """K^_i' = Gamma_i s_i^2 only outside |s_i| <= Kp_i |e_i|_t; reset_gains gives K^(0);
     new gains keep K^; K^ never passes K_max."""
     dt = 1e-3
-    gains = AutotuningPidGains(Gamma=[100.0, 200.0, 300.0], K_max=[50.0])
+    gains = AutotuningPidGains(tuning_rate=[100.0, 200.0, 300.0], K_max=[50.0])
     law = AutotuningPidLaw(arm3, gains, dt)
     e = np.array([0.01, 0.03, -0.05])                 # s = 20 e here: 0.2 inside, 0.6, -1.0 out
     law.compute(SETPOINT - e, ZERO, SETPOINT, ZERO, ZERO, ZERO)
     s = law.sliding_variable
     np.testing.assert_allclose(s, 20 * e + 100 * e * dt)
-    np.testing.assert_allclose(law.gain, 0.1 + np.array([0.0, 200.0, 300.0]) * s ** 2 * dt * [0, 1, 1])
+    np.testing.assert_allclose(law.gain, 0.1 + np.array([0.0, 200.0, 300.0]) * s ** 2 * dt)
     tuned = law.gain.copy()
-    law.set_gains(AutotuningPidGains(Gamma=[0.0], K_max=[50.0]))
+    law.set_gains(AutotuningPidGains(tuning_rate=[0.0], K_max=[50.0]))
     np.testing.assert_array_equal(law.gain, tuned)
     law.reset_gains()
     np.testing.assert_array_equal(law.gain, [0.1, 0.1, 0.1])
@@ -216,7 +216,7 @@ def test_choi_autotuning_on_six_line_path(arm3, hexagon):
     err = np.abs(log.position_error)
     assert err[log.t >= 3.0].max() < 0.02               # measured 0.0152 rad
 
-    off = AutotuningPidLaw(arm3, AutotuningPidGains(Gamma=[0.0]), dt)
+    off = AutotuningPidLaw(arm3, AutotuningPidGains(tuning_rate=[0.0]), dt)
     log_off = run(off, hexagon, 6.0, dt, hexagon(0.0)[0])
     err_off = np.abs(log_off.position_error)[log_off.t >= 3.0].max()
     assert err_off > 10 * err[(log.t >= 3.0) & (log.t < 6.0)].max()  # measured: rad, not mrad
@@ -264,7 +264,7 @@ def test_self_tuning_regulator_reaches_setpoint(arm3):
 
 
 def test_self_tuning_with_frozen_estimate_keeps_an_error(arm3):
-    """theta^ frozen at the printed values: a steady error remains (measured 0.166 rad)."""
+    """theta^ frozen at the printed values: a steady error remains (measured 0.170 rad)."""
     dt = 5e-4
     gains = SelfTuningGains(theta_initial=PRINTED_THETA, estimate_rate=[0.0], l1_max=300.0,
                             speed_bound=2.5)
@@ -300,7 +300,7 @@ def test_gains_beyond_the_sampled_data_limit_are_refused_or_clamped(arm3):
     with pytest.raises(ValueError, match="K_max \\+ gamma\\^-2 = 5004"):
         AutotuningPidLaw.validate_gains(AutotuningPidGains(K_max=[5000.0]), arm3, 1e-3)
 
-    robust.limit_action = "clamp"
+    robust = replace(robust, limit_action="clamp")
     warning = RobustLaw.validate_gains(robust, arm3, 1e-3)
     assert "exceeds the sampled-data limit" in warning and "clamped" in warning
     law = RobustLaw(arm3, robust, 1e-3)

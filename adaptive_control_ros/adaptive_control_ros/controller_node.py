@@ -1,0 +1,345 @@
+"""controller_node: one control law (adaptive computed torque or the PID family) on ROS 2 topics.
+
+Parameters fixed for the node's life (read-only: choosing another law or model needs a
+restart; the law's state is not carried across): ``controller`` (one of ``LAWS``), ``model`` (a
+model name or an MJCF path: the controller's model, the file the plant simulates),
+``control_period`` (s). Then one parameter per field of the chosen law's gains dataclass, with
+its description and range; every set (at start-up and at run time) is checked by the law's
+``validate_gains`` and refused with the reason, keeping the old values. Accepted values apply at
+the next step.
+
+Subscribes ``/joint_states`` (remappable, e.g. to ``/observer/joint_states``; the law's joints
+are picked by name; for laws with an estimator the effort field is the applied effort) and
+``/reference`` (reference layout). Publishes ``/effort_controller/commands`` (one effort per
+joint of the model, in its joint order) and ``/controller/state``.
+
+Lockstep: exactly one command per state stamp, computed once the reference with that stamp has
+arrived (a few of each are buffered and matched by stamp). A state re-announced with the stamp
+already answered gets the same command again without advancing the law; a stamp earlier than
+the last answered one means the plant was reset: the law restarts from its initial estimates.
+Malformed joint states and references are dropped, counted and warned about.
+"""
+from __future__ import annotations
+
+import sys
+from dataclasses import MISSING, fields
+from typing import Any, Optional
+
+import numpy as np
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from msgs_schema import qos, topics
+from msgs_schema.layouts import (
+    Encoder, SchemaError, controller_state_layout, reference_layout, stamp_seconds,
+)
+from msgs_schema.parameters import ParameterSet, ParameterSpec
+from plant_sim_ros.models import model_path
+
+from .adaptive import ADAPTIVE_LAWS
+from .pid_family import PID_LAWS
+from .robot_model import ModelMismatch, RobotModel
+
+LAWS = {**ADAPTIVE_LAWS, **PID_LAWS}
+"""Law name -> (law class, gains dataclass): the values of the ``controller`` parameter."""
+
+BUFFERED = 16
+"""States and references kept while waiting for their partner of the same stamp."""
+
+
+def _structure_specs() -> list[ParameterSpec]:
+    def check_model(value):
+        try:
+            model_path(value)
+        except FileNotFoundError as err:
+            return str(err)
+        return None
+
+    return [
+        ParameterSpec("controller", "string", "composite", "control law (read-only: a change "
+                      "needs a restart)", choices=tuple(LAWS), read_only=True),
+        ParameterSpec("model", "string", "tr_robot", "robot: arm3, tr_robot, xy_table or a path "
+                      "to an MJCF file (the file the plant simulates)", read_only=True,
+                      check=check_model),
+        ParameterSpec("control_period", "double", 0.001, "control period T (s) the law is "
+                      "discretised at", low=1e-5, high=1.0, read_only=True),
+    ]
+
+
+def _kind(default: Any) -> str:
+    if isinstance(default, bool):
+        return "bool"
+    if isinstance(default, int):
+        return "integer"
+    if isinstance(default, float):
+        return "double"
+    if isinstance(default, str):
+        return "string"
+    return "double_array"
+
+
+def _default(f) -> Any:
+    return f.default_factory() if f.default is MISSING else f.default
+
+
+def gain_specs(gains_type, n: int) -> list[ParameterSpec]:
+    """One parameter per field of a gains dataclass (laws.py convention). Array lengths
+    ("joints", "parameters") and broadcasting are the law's to check in ``validate_gains``."""
+    specs = []
+    for f in fields(gains_type):
+        meta, default = f.metadata, _default(f)
+        kind = _kind(default)
+        text = meta.get("description", f.name)
+        length = meta.get("length")
+        if length == "joints":
+            text += f" [{n} values, one per joint, or one for all]"
+        elif length == "parameters":
+            text += " [one value per parameter a_i (listed at start-up), or one for all]"
+        elif isinstance(length, int):
+            text += f" [{length} values]"
+        specs.append(ParameterSpec(
+            f.name, kind, list(default) if kind == "double_array" else default, text,
+            low=meta.get("low"), high=meta.get("high"), read_only=meta.get("read_only", False),
+            choices=tuple(meta["choices"]) if "choices" in meta else None,
+        ))
+    return specs
+
+
+def make_gains(gains_type, values: dict):
+    """The gains dataclass from parameter values (arrays in the type of the field's default)."""
+    kwargs = {}
+    for f in fields(gains_type):
+        value = values[f.name]
+        default = _default(f)
+        kwargs[f.name] = type(default)(value) if isinstance(default, (list, tuple)) else value
+    return gains_type(**kwargs)
+
+
+class ControllerNode(Node):
+    """The controller on the ROS graph; see the module docstring."""
+
+    def __init__(self, **kwargs):
+        super().__init__("controller", **kwargs)
+        if "use_sim_time" not in self._parameter_overrides:
+            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        structure = ParameterSet(self, _structure_specs())
+        self.law_name = structure["controller"]
+        self.law_type, self.gains_type = LAWS[self.law_name]
+        self.dt = structure["control_period"]
+        self.robot = RobotModel(structure["model"])
+        self._check_actuation()
+        n = self.robot.n
+        self.gains = ParameterSet(self, gain_specs(self.gains_type, n), check_all=self._check_gains,
+                                  on_change=self._on_gains)
+        self.law = self.law_type(self.robot, make_gains(self.gains_type, self.gains.values), self.dt)
+        self._pending = False
+
+        self.steps = self.repeated = self.restarts = 0
+        self.dropped_states = self.dropped_references = self.failed = 0
+        self._last_stamp: Optional[float] = None
+        self._states: dict[float, tuple] = {}
+        self._references: dict[float, tuple] = {}
+        self._names: Optional[list[str]] = None
+        self._index = np.zeros(n, dtype=int)
+        self._zero_effort = np.zeros(n)
+        self._reference_layout = reference_layout(n)
+        law = self.law
+        self._state_encoder = Encoder(controller_state_layout(
+            n, law.parameter_estimate.size, law.gain.size, law.has_estimator))
+        self._state_values = {"stamp": 0.0, "position_error": np.zeros(n),
+                              "velocity_error": np.zeros(n), "gain_matrix_norm": (),
+                              "prediction_error": ()}
+        self._command = Float64MultiArray()
+        self.command_pub = self.create_publisher(Float64MultiArray, topics.EFFORT_COMMANDS, qos.LOOP)
+        self.state_pub = self.create_publisher(Float64MultiArray, topics.CONTROLLER_STATE, qos.LOOP)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, qos.LOOP)
+        self.create_subscription(Float64MultiArray, topics.REFERENCE, self._on_reference, qos.LOOP)
+        regressor = getattr(law, "regressor", None)
+        self.get_logger().info(
+            f"{self.law_name} on {self.robot.path.name} (joints {', '.join(self.robot.joint_names)}) "
+            f"at T = {self.dt} s" + ("" if regressor is None else
+                                     f"; parameters a ({regressor.structure.reference}) = "
+                                     f"[{'; '.join(regressor.names)}]")
+        )
+
+    # -- parameters --------------------------------------------------------------------------
+    def _check_actuation(self) -> None:
+        """Commands go to the model's joints in joint order: each must carry one actuator."""
+        mj = self.robot.mj_model
+        driven = [int(mj.jnt_dofadr[j]) for j in mj.actuator_trnid[:, 0]]
+        if driven != list(range(self.robot.n)):
+            raise ValueError(
+                f"{self.robot.path.name}: the laws drive every joint, one actuator each in joint "
+                f"order; its actuators drive joints {driven} of {self.robot.n} (an underactuated "
+                "model such as xy_table_flexible is controlled through its rigid model xy_table)"
+            )
+
+    def _check_gains(self, candidate: dict) -> Optional[str]:
+        try:
+            warning = self.law_type.validate_gains(make_gains(self.gains_type, candidate),
+                                                   self.robot, self.dt)
+        except (ValueError, TypeError) as err:
+            return str(err)
+        if warning:
+            self.get_logger().warning(str(warning))
+        return None
+
+    def _on_gains(self, changed: dict) -> None:
+        self._pending = True
+        self.get_logger().info(f"gains {', '.join(sorted(changed))} accepted: applied at the next step")
+
+    # -- inputs ------------------------------------------------------------------------------
+    def _drop_state(self, reason: str) -> None:
+        self.dropped_states += 1
+        self.get_logger().warning(f"joint state dropped ({self.dropped_states} so far): {reason}",
+                                  throttle_duration_sec=1.0)
+
+    def _parse_state(self, msg: JointState) -> Optional[tuple]:
+        names = msg.name
+        if names != self._names:
+            try:
+                self._index[:] = [names.index(j) for j in self.robot.joint_names]
+            except ValueError:
+                self._names = None
+                self._drop_state(f"its joints {list(names)} lack some of {self.robot.joint_names}")
+                return None
+            self._names = list(names)
+        m = len(names)
+        if len(msg.position) != m or len(msg.velocity) != m:
+            self._drop_state(f"{m} names, {len(msg.position)} positions, {len(msg.velocity)} velocities")
+            return None
+        idx = self._index
+        q = np.asarray(msg.position)[idx]
+        dq = np.asarray(msg.velocity)[idx]
+        if len(msg.effort) == m:
+            effort = np.asarray(msg.effort)[idx]
+        elif len(msg.effort) == 0 and not self.law.has_estimator:
+            effort = self._zero_effort
+        else:
+            self._drop_state(f"{len(msg.effort)} efforts for {m} joints (the {self.law_name} law "
+                             "needs the applied effort)" if self.law.has_estimator else
+                             f"{len(msg.effort)} efforts for {m} joints")
+            return None
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) and np.all(np.isfinite(effort))):
+            self._drop_state("NaN or Inf in position, velocity or effort")
+            return None
+        return q, dq, effort
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        state = self._parse_state(msg)
+        if state is None:
+            return
+        stamp = stamp_seconds(msg.header.stamp)
+        last = self._last_stamp
+        if last is not None:
+            if stamp == last:  # re-announced: the plant still waits for this command
+                self.repeated += 1
+                self.command_pub.publish(self._command)
+                return
+            if stamp < last:
+                self._restart(stamp)
+        self._keep(self._states, stamp, state)
+        self._try_step(stamp)
+
+    def _on_reference(self, msg: Float64MultiArray) -> None:
+        try:
+            fields_ = self._reference_layout.decode(msg)
+        except SchemaError as err:
+            self.dropped_references += 1
+            self.get_logger().warning(f"reference dropped ({self.dropped_references} so far): {err}",
+                                      throttle_duration_sec=1.0)
+            return
+        stamp = float(fields_["stamp"][0])
+        if stamp == self._last_stamp:
+            return  # answered already (the reference of a re-announced state)
+        self._keep(self._references, stamp,
+                   (fields_["position"], fields_["velocity"], fields_["acceleration"]))
+        self._try_step(stamp)
+
+    @staticmethod
+    def _keep(buffer: dict, stamp: float, value) -> None:
+        buffer[stamp] = value
+        if len(buffer) > BUFFERED:
+            del buffer[min(buffer)]
+
+    def _restart(self, stamp: float) -> None:
+        """The plant went back in time (reset): start the law again."""
+        self.restarts += 1
+        self.law.reset()
+        self._last_stamp = None
+        self._states.clear()
+        for old in [s for s in self._references if s != stamp]:
+            del self._references[old]
+        self.get_logger().info(f"stamp went back to {stamp:.6f} s: plant reset, law restarted")
+
+    # -- control -----------------------------------------------------------------------------
+    def _try_step(self, stamp: float) -> None:
+        if stamp not in self._states or stamp not in self._references:
+            return
+        if self._last_stamp is not None and stamp < self._last_stamp:
+            return
+        q, dq, effort = self._states.pop(stamp)
+        q_d, dq_d, ddq_d = self._references.pop(stamp)
+        for buffer in (self._states, self._references):
+            for old in [s for s in buffer if s < stamp]:
+                del buffer[old]
+        if self._pending:
+            self._pending = False
+            self.law.set_gains(make_gains(self.gains_type, self.gains.values))
+        try:
+            u = self.law.compute(q, dq, q_d, dq_d, ddq_d, effort)
+        except (ValueError, np.linalg.LinAlgError) as err:
+            self.failed += 1
+            self.get_logger().error(f"no command for t = {stamp:.6f} s: {err}", throttle_duration_sec=1.0)
+            return
+        if not np.all(np.isfinite(u)):
+            self.failed += 1
+            self.get_logger().error(f"no command for t = {stamp:.6f} s: the law gave {u.tolist()}",
+                                    throttle_duration_sec=1.0)
+            return
+        self._last_stamp = stamp
+        self.steps += 1
+        self._command.data = u.tolist()
+        self.command_pub.publish(self._command)
+        self._publish_state(stamp, q, dq, q_d, dq_d)
+
+    def _publish_state(self, stamp, q, dq, q_d, dq_d) -> None:
+        values, law = self._state_values, self.law
+        values["stamp"] = stamp
+        np.subtract(q, q_d, out=values["position_error"])
+        np.subtract(dq, dq_d, out=values["velocity_error"])
+        values["sliding_variable"], values["effort"] = law.sliding_variable, law.effort
+        values["parameter_estimate"], values["gain"] = law.parameter_estimate, law.gain
+        if law.has_estimator:
+            values["gain_matrix_norm"] = law.gain_matrix_norm
+            values["prediction_error"] = law.prediction_error
+        self.state_pub.publish(self._state_encoder.encode(values))
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = ControllerNode()
+    except (ValueError, FileNotFoundError, ModelMismatch, rclpy.exceptions.InvalidParameterValueException,
+            rclpy.exceptions.InvalidParameterTypeException) as err:
+        print(f"controller_node: refused to start: {err}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
