@@ -6,8 +6,12 @@ export ADAPTIVE_CONTROL_ROOT="$_root"
 source "$_root/.venv/bin/activate"
 if [ -f "$_root/install/local_setup.bash" ]; then
   # colcon's local setup: AMENT_PREFIX_PATH, PYTHONPATH and PATH of the four packages.
+  # It reads unset variables, so `set -u` of a calling script is lifted around it.
+  case $- in *u*) _nounset=1; set +u ;; *) _nounset= ;; esac
   # shellcheck disable=SC1091
   source "$_root/install/local_setup.bash"
+  [ -n "$_nounset" ] && set -u
+  unset _nounset
 fi
 # Discovery stays on this host unless the user says otherwise.
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"

@@ -173,7 +173,6 @@ class ComputedTorqueLaw(ControlLaw):
     """tau = Y a - KD s with fixed a (report appendix H.3: the Slotine-Li law without adaptation)."""
 
     name = "computed_torque"
-    gains_type = ComputedTorqueGains
 
     def __init__(self, model: RobotModel, gains, dt: float):
         self.validate_gains(gains, model, dt)
@@ -276,7 +275,6 @@ class DirectLaw(_BoundedLaw):
     """Slotine-Li direct adaptation a^' = -Gamma Y^T s (report eq. 2.4), forward Euler."""
 
     name = "direct"
-    gains_type = DirectGains
 
     @classmethod
     def validate_gains(cls, gains, model, dt) -> None:
@@ -302,7 +300,6 @@ class IndirectLaw(_BoundedLaw):
     estimator; the control law is still Slotine-Li's."""
 
     name = "indirect"
-    gains_type = IndirectGains
     has_estimator = True
     uses_tracking_error = False
 
@@ -383,7 +380,6 @@ class CompositeLaw(IndirectLaw):
     """Composite adaptation a^' = -k1 P (Y^T s + W^T R e) (report eq. 2.25, 3.11)."""
 
     name = "composite"
-    gains_type = CompositeGains
     uses_tracking_error = True
 
 

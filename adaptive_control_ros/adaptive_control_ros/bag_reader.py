@@ -18,9 +18,8 @@ from rosbags.serde import SerdeError
 from rosbags.typesys import Stores, get_typestore
 
 from msgs_schema import topics
-from msgs_schema.layouts import Layout, SchemaError
+from msgs_schema.layouts import Layout, SchemaError, stamp_seconds
 
-PARAMETER_EVENTS = "/parameter_events"
 
 _PARAMETER_VALUE_FIELDS = {
     1: "bool_value", 2: "integer_value", 3: "double_value", 4: "string_value",
@@ -87,10 +86,6 @@ def parameter_value(value) -> Any:
     return v.tolist() if isinstance(v, np.ndarray) else (list(v) if isinstance(v, list) else v)
 
 
-def _stamp(stamp) -> float:
-    return stamp.sec + 1e-9 * stamp.nanosec
-
-
 @dataclass
 class Bag:
     """All messages of a bag as raw CDR, decoded per topic on demand."""
@@ -129,7 +124,7 @@ class Bag:
             if tuple(m.name) != names or any(len(a) not in (0, n) for a in arrays):
                 dropped += 1
                 continue
-            rows.append((log_time, _stamp(m.header.stamp),
+            rows.append((log_time, stamp_seconds(m.header.stamp),
                          *(a if len(a) == n else np.full(n, np.nan) for a in arrays)))
         log_time, t, q, dq, effort = (list(c) for c in zip(*rows)) if rows else ([],) * 5
         return JointStateSeries(
@@ -175,7 +170,7 @@ class Bag:
         i = np.searchsorted(js.log_time, log_time, side="right") - 1
         return np.where(i >= 0, js.t[np.maximum(i, 0)] if js.t.size else np.nan, np.nan)
 
-    def parameter_events(self, topic: str = PARAMETER_EVENTS) -> list[ParameterRecord]:
+    def parameter_events(self, topic: str = topics.PARAMETER_EVENTS) -> list[ParameterRecord]:
         """Every parameter declared, changed or deleted, in the order the events arrived."""
         if topic not in self.types:
             return []
@@ -186,7 +181,7 @@ class Bag:
             for kind, params in (("new", m.new_parameters), ("changed", m.changed_parameters),
                                  ("deleted", m.deleted_parameters)):
                 out.extend(
-                    ParameterRecord(float(t), log_time, _stamp(m.stamp), m.node, p.name,
+                    ParameterRecord(float(t), log_time, stamp_seconds(m.stamp), m.node, p.name,
                                     parameter_value(p.value), kind)
                     for p in params
                 )

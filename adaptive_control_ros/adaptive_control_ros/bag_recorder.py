@@ -42,21 +42,6 @@ from rosbags.typesys import Stores, get_typestore
 from msgs_schema import qos, topics
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 
-PARAMETER_EVENTS = "/parameter_events"
-ROSOUT = "/rosout"
-
-PROJECT_TOPIC_TYPES = {
-    topics.JOINT_STATES: "sensor_msgs/msg/JointState",
-    topics.CLOCK: "rosgraph_msgs/msg/Clock",
-    topics.EFFORT_COMMANDS: "std_msgs/msg/Float64MultiArray",
-    topics.REFERENCE: "std_msgs/msg/Float64MultiArray",
-    topics.CONTROLLER_STATE: "std_msgs/msg/Float64MultiArray",
-    topics.OBSERVER_JOINT_STATES: "sensor_msgs/msg/JointState",
-    PARAMETER_EVENTS: "rcl_interfaces/msg/ParameterEvent",
-    ROSOUT: "rcl_interfaces/msg/Log",
-}
-"""The project's topics (msgs_schema.topics) and the graph's, with their types: the default."""
-
 METADATA_VERSION = 8
 """rosbag2 metadata version 8 (QoS profiles as a YAML string): read by Iron, Jazzy and later."""
 
@@ -136,9 +121,9 @@ SPECS = (
         read_only=True,
     ),
     ParameterSpec(
-        "topics", "string_array", list(PROJECT_TOPIC_TYPES),
+        "topics", "string_array", list(topics.TOPIC_TYPES),
         "topics to record; the project's have known types, others are discovered",
-        read_only=True, allow_empty=False,
+        read_only=True,
         check=lambda v: None if len(v) else "topics: at least one topic to record",
     ),
     ParameterSpec(
@@ -183,7 +168,7 @@ class BagRecorder(Node):
         )
         self._pending = []
         for name in self.params["topics"]:
-            msgtype = PROJECT_TOPIC_TYPES.get(self.resolve_topic_name(name, only_expand=True))
+            msgtype = topics.TOPIC_TYPES.get(self.resolve_topic_name(name, only_expand=True))
             if msgtype is None:
                 self._pending.append(self.resolve_topic_name(name))
             else:

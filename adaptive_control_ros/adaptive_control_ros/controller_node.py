@@ -32,6 +32,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import (
@@ -158,6 +159,9 @@ class ControllerNode(Node):
         self.state_pub = self.create_publisher(Float64MultiArray, topics.CONTROLLER_STATE, qos.LOOP)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, qos.LOOP)
         self.create_subscription(Float64MultiArray, topics.REFERENCE, self._on_reference, qos.LOOP)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        if hasattr(law, "reset_gains"):
+            self.create_service(Trigger, "~/reset_gains", self._on_reset_gains)
         regressor = getattr(law, "regressor", None)
         self.get_logger().info(
             f"{self.law_name} on {self.robot.path.name} (joints {', '.join(self.robot.joint_names)}) "
@@ -168,7 +172,8 @@ class ControllerNode(Node):
 
     # -- parameters --------------------------------------------------------------------------
     def _check_actuation(self) -> None:
-        """Commands go to the model's joints in joint order: each must carry one actuator."""
+        """Commands go to the model's joints in joint order: each must carry one actuator
+        (command = effort / gear)."""
         mj = self.robot.mj_model
         driven = [int(mj.jnt_dofadr[j]) for j in mj.actuator_trnid[:, 0]]
         if driven != list(range(self.robot.n)):
@@ -177,6 +182,9 @@ class ControllerNode(Node):
                 f"order; its actuators drive joints {driven} of {self.robot.n} (an underactuated "
                 "model such as xy_table_flexible is controlled through its rigid model xy_table)"
             )
+        self._gear = mj.actuator_gear[:, 0].copy()
+        if np.any(self._gear == 0):
+            raise ValueError(f"{self.robot.path.name}: an actuator has gear 0")
 
     def _check_gains(self, candidate: dict) -> Optional[str]:
         try:
@@ -277,6 +285,20 @@ class ControllerNode(Node):
         self.get_logger().info(f"stamp went back to {stamp:.6f} s: plant reset, law restarted")
 
     # -- control -----------------------------------------------------------------------------
+    def _on_reset(self, request, response):
+        """~/reset: the law back to its initial estimates and gains (std_srvs/Trigger)."""
+        self.law.reset()
+        response.success, response.message = True, f"{self.law_name}: initial state restored"
+        return response
+
+    def _on_reset_gains(self, request, response):
+        """~/reset_gains: the tuned gains (Choi's K^, Nicosia-Tomei's l1^) back to their
+        initial values, the rest of the law's state kept."""
+        self.law.reset_gains()
+        response.success = True
+        response.message = f"{self.law_name}: tuned gains reset to {self.law.gain.tolist()}"
+        return response
+
     def _try_step(self, stamp: float) -> None:
         if stamp not in self._states or stamp not in self._references:
             return
@@ -287,10 +309,10 @@ class ControllerNode(Node):
         for buffer in (self._states, self._references):
             for old in [s for s in buffer if s < stamp]:
                 del buffer[old]
-        if self._pending:
-            self._pending = False
-            self.law.set_gains(make_gains(self.gains_type, self.gains.values))
         try:
+            if self._pending:
+                self._pending = False
+                self.law.set_gains(make_gains(self.gains_type, self.gains.values))
             u = self.law.compute(q, dq, q_d, dq_d, ddq_d, effort)
         except (ValueError, np.linalg.LinAlgError) as err:
             self.failed += 1
@@ -303,7 +325,7 @@ class ControllerNode(Node):
             return
         self._last_stamp = stamp
         self.steps += 1
-        self._command.data = u.tolist()
+        self._command.data = (u / self._gear).tolist()
         self.command_pub.publish(self._command)
         self._publish_state(stamp, q, dq, q_d, dq_d)
 

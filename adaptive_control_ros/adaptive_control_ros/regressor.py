@@ -12,12 +12,13 @@ fixed-tendon springs, so that
 Slotine-Li (report eq. 2.3, 2.7): ``Y(q, q', q_r', q_r'') pi = M q_r'' + C(q, q') q_r' + g + ...``
 with the Christoffel C. Pinocchio's ``computeJointTorqueRegressor(q, v, a)`` is the regressor of
 ``M a + C(q, v) v + g``; the Christoffel form is bilinear and symmetric in its two velocities,
-so ``C(q, v) w = Gamma(v, w) = [c(v + w) - c(v - w)] / 4`` with ``c(u) = C(q, u) u``.
+so ``C(q, v) w = Gamma(v, w) = [c(v + w) - c(v - w)] / 4`` with ``c(u) = C(q, u) u``
+(Pinocchio leaves armature out of that regressor; ``crba`` and ``rnea`` include it).
 
-Base parameters ``beta = B pi``: the identifiable combinations, found numerically by QR with
-column pivoting of the regressor stacked over random states (a zero-valued parameter such as a
-link's off-axis centre of mass still counts). Each is named after the standard parameters it
-groups, e.g. ``m_x + m_phi``.
+Base parameters ``beta = B pi``: the identifiable combinations, found numerically from the
+regressor stacked over random states (rank by QR with column pivoting, columns in the standard
+order; a zero-valued parameter such as a link's off-axis centre of mass still counts). Each is
+named after the standard parameters it groups, e.g. ``m_x + m_phi``, ``mx_q2 + 0.5 m_q3``.
 
 Prediction model (report section 2.2, digest "W without accelerations"): with ``M q' = Yp pi``
 (momentum) and ``tau = d/dt(M q') + Yg pi`` (``Yg pi = g - C^T q' + friction + springs``, since
@@ -63,6 +64,8 @@ class SeedMap:
 def _tr_robot_map(robot: RobotModel) -> SeedMap:
     """Report eq. 3.1-3.4: a1 = m1 + m2 + m3, a2 = m2 + m3/2 = m x / l, a3 = m2 + m3/3 = Izz / l^2,
     the rod length l read from the MJCF (joint phi to the payload frame)."""
+    if not robot.model.existFrame("payload"):
+        raise ValueError(f"{robot.path.name}: the TR-robot's parameterisation needs a payload body")
     frame = robot.model.frames[robot.model.getFrameId("payload")]
     length = float(np.linalg.norm(frame.placement.translation))
     return SeedMap(
@@ -216,7 +219,8 @@ def _structure(path: str, friction: str, parameterisation: str, samples: int = 4
         for pname, coef in functional.items():
             if pname not in cols.names:
                 raise ValueError(f"{smap.reference}: {smap.names[i]} needs the parameter {pname}, "
-                                 f"which friction={friction!r} leaves out")
+                                 f"which the regressor of {robot.path.name} with "
+                                 f"friction={friction!r} lacks")
             T_std[i, cols.names.index(pname)] = coef
     T = np.linalg.lstsq(B.T, T_std.T, rcond=None)[0].T
     if np.abs(T @ B - T_std).max() > 1e-9 * np.abs(T_std).max():

@@ -1,7 +1,7 @@
 # Choi, Oh, Oh, Chung 2003 (seed 000): auto-tuning inverse-optimal PID on the six-line path.
 # tau_i = (K^_i + gamma^-2) s_i, s = e' + Kp e + KI int(e), e = q_d - q;
 # K^_i' = Gamma_i s_i^2 while |s_i| > Kp_i |e_i|_t (Choi eq. 12, 13, 16, 17).
-# Pair with plant_sim_ros/config/arm3.yaml (start at the first way-point) and
+# Pair with plant_sim_ros/config/arm3_choi.yaml (start at the first way-point) and
 # trajectory_ros/config/arm_lines.yaml. Measured on arm3 at 1 ms: docs/pid_family.md.
 /**:
   ros__parameters:

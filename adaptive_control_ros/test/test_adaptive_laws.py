@@ -217,7 +217,7 @@ def test_composite_on_a_robot_none_of_the_seeds_has(tmp_path):
     (IndirectLaw, IndirectGains(estimator="rls"), "tr_robot", "estimator: 'rls' is not one of"),
     (CompositeLaw, CompositeGains(r=(1.0, 0.0)), "tr_robot", "r: not positive definite"),
     (CompositeLaw, CompositeGains(parameterisation="seed", friction="none", kd=(0.01,)), "xy_table",
-     "a3 needs the parameter coulomb_phi1, which friction='none' leaves out"),
+     "a3 needs the parameter coulomb_phi1, which the regressor of xy_table.xml with friction='none' lacks"),
 ])
 def test_bad_gains_are_refused_with_the_reason(law_type, gains, model, reason):
     robot = RobotModel(model)

@@ -14,7 +14,8 @@ from std_msgs.msg import Float64MultiArray
 
 from adaptive_control_ros import analysis
 from adaptive_control_ros.bag_reader import pair_by_stamp, read_bag, stamp_ns
-from adaptive_control_ros.bag_recorder import PROJECT_TOPIC_TYPES, BagWriter
+from adaptive_control_ros.bag_recorder import BagWriter
+from msgs_schema.topics import TOPIC_TYPES
 from msgs_schema import topics
 from msgs_schema.layouts import controller_state_layout, reference_layout
 
@@ -63,7 +64,7 @@ def write_bag(path, scale=1.0):
     bag = BagWriter(path)
     for topic in (topics.JOINT_STATES, topics.REFERENCE, topics.CONTROLLER_STATE,
                   topics.EFFORT_COMMANDS, "/parameter_events"):
-        bag.add_topic(topic, PROJECT_TOPIC_TYPES[topic])
+        bag.add_topic(topic, TOPIC_TYPES[topic])
 
     def write(topic, ns, msg):
         bag.write(topic, ns, msg if isinstance(msg, bytes) else serialize_message(msg))

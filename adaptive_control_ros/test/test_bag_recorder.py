@@ -97,9 +97,9 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
         assert spin_until(node, lambda: all(p.get_subscription_count() for p in pubs.values())
                           and node.count_subscribers("/parameter_events"), MATCH_TIMEOUT), \
             (tmp_path / "recorder.log").read_text()
-        # A publisher sees the recorder before the recorder's reader has matched it: what is
-        # published in between and falls out of the publisher's 10-deep history is lost (the
-        # first 9 to 14 steps in 2 of 6 runs here). A plant must let discovery settle likewise.
+        # A publisher sees the recorder before the recorder's (volatile) reader has matched it:
+        # what is published in between is lost whatever the history depth (the first 1 to 14
+        # steps in 4 of 26 runs here without this pause). A plant must let discovery settle too.
         spin_until(node, lambda: False, SETTLE)
         t_start = time.time_ns()
         for k in range(N):
@@ -109,7 +109,7 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
                 data = serialize_message(msg)
                 pubs[name].publish(data)
                 sent[name].append(data)
-            time.sleep(2e-4)  # a fast lockstep period; the publishers keep only 10 messages
+            time.sleep(2e-4)  # a fast lockstep period
         for p in pubs.values():
             assert p.wait_for_all_acked(Duration(seconds=10))
         t_end = time.time_ns()

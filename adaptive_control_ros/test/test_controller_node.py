@@ -118,17 +118,23 @@ def test_lockstep_with_the_plant_and_gains_through_set_parameters(ros, tmp_path)
                         ["--ros-args", "--params-file", str(PLANT_CONFIG), "-p", "model:=tr_robot",
                          "-p", "wait_for_subscribers:=2"], log=tmp_path / "plant.log")
     refused = []
-    with controller, plant:
-        assert spin_until(node, lambda: len(node.held) == 1, 60), (tmp_path / "controller.log").read_text()
-        result = node.set_parameters(kd=[150.0, 100.0])
-        assert result.successful, result.reason
-        node.publish_reference(node.held[0])
-        assert spin_until(node, lambda: len(node.held) == 2, 60)
-        refused.append(node.set_parameters(kd=[-5.0, 100.0]))
-        refused.append(node.set_parameters(kd=[1.0, 2.0, 3.0]))
-        refused.append(node.set_parameters(lambda0=2000.0))
-        node.publish_reference(node.held[1])
-        assert spin_until(node, lambda: len(node.answered()) >= steps, 60)
+    with controller:
+        # the plant starts only once the controller's topics are matched with the harness's
+        assert spin_until(node, lambda: node.ref_pub.get_subscription_count() > 0
+                          and node.count_publishers(topics.CONTROLLER_STATE) > 0, 60), \
+            (tmp_path / "controller.log").read_text()
+        spin_until(node, lambda: False, 0.5)
+        with plant:
+            assert spin_until(node, lambda: len(node.held) == 1, 60), (tmp_path / "controller.log").read_text()
+            result = node.set_parameters(kd=[150.0, 100.0])
+            assert result.successful, result.reason
+            node.publish_reference(node.held[0])
+            assert spin_until(node, lambda: len(node.held) == 2, 60)
+            refused.append(node.set_parameters(kd=[-5.0, 100.0]))
+            refused.append(node.set_parameters(kd=[1.0, 2.0, 3.0]))
+            refused.append(node.set_parameters(lambda0=2000.0))
+            node.publish_reference(node.held[1])
+            assert spin_until(node, lambda: len(node.answered()) >= steps, 60)
     node.destroy_node()
 
     assert [r.successful for r in refused] == [False, False, False]

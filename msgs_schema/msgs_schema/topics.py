@@ -17,3 +17,20 @@ PLANT_RESET = "~/reset"
 """std_srvs/Trigger on the plant node."""
 PLANT_STATUS = "/plant/status"
 """std_msgs/Float64MultiArray with the plant-status layout (steps, drops, clips, watchdog)."""
+PARAMETER_EVENTS = "/parameter_events"
+"""rcl_interfaces/ParameterEvent, published by every node when a parameter changes."""
+ROSOUT = "/rosout"
+"""rcl_interfaces/Log, every node's log."""
+
+TOPIC_TYPES = {
+    JOINT_STATES: "sensor_msgs/msg/JointState",
+    CLOCK: "rosgraph_msgs/msg/Clock",
+    EFFORT_COMMANDS: "std_msgs/msg/Float64MultiArray",
+    REFERENCE: "std_msgs/msg/Float64MultiArray",
+    CONTROLLER_STATE: "std_msgs/msg/Float64MultiArray",
+    OBSERVER_JOINT_STATES: "sensor_msgs/msg/JointState",
+    PLANT_STATUS: "std_msgs/msg/Float64MultiArray",
+    PARAMETER_EVENTS: "rcl_interfaces/msg/ParameterEvent",
+    ROSOUT: "rcl_interfaces/msg/Log",
+}
+"""Every topic of the project and of the graph it records, with its type."""

@@ -35,6 +35,9 @@ from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Encoder, SchemaError, decod
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 
 from .models import model_path
+
+START_SETTLE_S = 1.0
+"""Lockstep start gate: wall seconds between the subscriber count being reached and state 0."""
 from .plant import MassSchedule, MujocoPlant
 
 
@@ -166,19 +169,29 @@ class PlantNode(Node):
         )
         self.finished = False
         self._started = False
+        self._matched_wall = None
         self._maybe_start()
 
     def _maybe_start(self) -> None:
         """Lockstep start gate: wait for the expected subscribers, then announce state 0."""
         if self._started:
             return
-        ready = (not self.lockstep or (
-            self.state_pub.get_subscription_count() >= self.structure["wait_for_subscribers"]
-            and (self.structure["wait_for_subscribers"] == 0
-                 or self.count_publishers(topics.EFFORT_COMMANDS) > 0)))
-        if ready:
-            self._started = True
-            self._publish_state()
+        needed = self.structure["wait_for_subscribers"]
+        if self.lockstep and needed > 0:
+            matched = (self.state_pub.get_subscription_count() >= needed
+                       and self.count_publishers(topics.EFFORT_COMMANDS) > 0)
+            if not matched:
+                self._matched_wall = None
+                return
+            # A publisher counts a subscription before that reader has matched it back: what
+            # goes out in between is lost. Measured: 4 of 26 runs lost 1 to 14 states without
+            # a pause, none of 10 with 1 s; START_SETTLE_S after the count is reached.
+            if self._matched_wall is None:
+                self._matched_wall = time.monotonic()
+            if time.monotonic() - self._matched_wall < START_SETTLE_S:
+                return
+        self._started = True
+        self._publish_state()
 
     # -- parameters --------------------------------------------------------------------------
     def _apply(self, changed: dict) -> None:

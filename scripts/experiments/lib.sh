@@ -18,6 +18,9 @@ CONFIG_TRAJ="$EXP_ROOT/trajectory_ros/config"
 CONFIG_CTRL="$EXP_ROOT/adaptive_control_ros/config"
 OUT=""
 ISOLATE=1
+RECORDER=()
+OBSERVER=()
+MIDRUN=()
 
 experiment_init() {  # experiment_init NAME "$@": parse --out DIR [--no-isolation]
   local name="$1"; shift
@@ -64,6 +67,11 @@ run_case() {
     echo "> logs/trajectory.log 2>&1 &"
     printf '%q ' "$ROS2RUN" adaptive_control_ros controller_node --ros-args "${CONTROLLER[@]}"
     echo "> logs/controller.log 2>&1 &"
+    if [ "${#MIDRUN[@]}" -gt 0 ]; then
+      printf '(sleep %q; ' "${MIDRUN_DELAY:-1}"
+      printf '%q ' "${MIDRUN[@]}"
+      echo "> logs/midrun.log 2>&1) &"
+    fi
     # /joint_states subscribers: recorder, trajectory and the controller (or the observer,
     # whose output the controller then reads)
     printf '%q ' "$ROS2RUN" plant_sim_ros plant_node --ros-args "${PLANT[@]}" \
@@ -83,4 +91,15 @@ run_case() {
     "$script"
   fi || { echo "$EXPERIMENT: case $case_name failed; logs in $dir/logs" >&2; tail -n 20 "$dir"/logs/*.log >&2; exit 1; }
   echo "$EXPERIMENT: case $case_name: $duration s sim in $((SECONDS - t0)) s wall -> $dir/bag"
+}
+
+# analyze_cases "CASE1 CASE2 ..." [analyze options]: figures and summary.json of the cases'
+# bags, overlaid, into $OUT (reads the bags only).
+analyze_cases() {
+  local cases="$1"; shift
+  local bags=() labels=()
+  for c in $cases; do bags+=("$OUT/$c/bag"); labels+=("$c"); done
+  "$ROS2RUN" adaptive_control_ros analyze "${bags[@]}" --labels "${labels[@]}" --out "$OUT" "$@" \
+    > "$OUT/analyze.log" 2>&1 || { cat "$OUT/analyze.log" >&2; exit 1; }
+  echo "$EXPERIMENT: figures and summary.json in $OUT"
 }
