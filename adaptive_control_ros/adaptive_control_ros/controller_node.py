@@ -26,8 +26,6 @@ from dataclasses import MISSING, fields
 from typing import Any, Optional
 
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -38,12 +36,13 @@ from msgs_schema import qos, topics
 from msgs_schema.layouts import (
     Encoder, SchemaError, controller_state_layout, reference_layout, stamp_seconds,
 )
+from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from plant_sim_ros.models import model_path
 
 from .adaptive import ADAPTIVE_LAWS
 from .pid_family import PID_LAWS
-from .robot_model import ModelMismatch, RobotModel
+from .robot_model import RobotModel
 
 LAWS = {**ADAPTIVE_LAWS, **PID_LAWS}
 """Law name -> (law class, gains dataclass): the values of the ``controller`` parameter."""
@@ -343,24 +342,7 @@ class ControllerNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = ControllerNode()
-    except (ValueError, FileNotFoundError, ModelMismatch, rclpy.exceptions.InvalidParameterValueException,
-            rclpy.exceptions.InvalidParameterTypeException) as err:
-        print(f"controller_node: refused to start: {err}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(ControllerNode, args)
 
 
 if __name__ == "__main__":

@@ -20,13 +20,14 @@ the last one means the plant was reset: the observer restarts from that measurem
 """
 from __future__ import annotations
 
+import sys
+
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from msgs_schema import qos, topics
+from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from plant_sim_ros.plant import MujocoPlant
 
@@ -192,20 +193,9 @@ class ObserverNode(Node):
         self.published += 1
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ObserverNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+def main(args=None) -> int:
+    return run_node(ObserverNode, args)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

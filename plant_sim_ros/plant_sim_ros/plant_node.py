@@ -22,8 +22,6 @@ import sys
 import time
 
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -32,6 +30,7 @@ from std_srvs.srv import Trigger
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Encoder, SchemaError, decode_effort_command
+from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 
 from .models import model_path
@@ -308,31 +307,7 @@ class PlantNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    try:
-        node = PlantNode()
-    except (ValueError, FileNotFoundError, rclpy.exceptions.InvalidParameterValueException,
-            rclpy.exceptions.InvalidParameterTypeException) as err:
-        print(f"plant_node: refused to start: {err}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok() and not node.finished:
-            executor.spin_once(timeout_sec=0.1)
-        if node.finished:
-            node._publish_status()
-            # let the last messages leave before the process ends
-            deadline = time.monotonic() + 0.5
-            while time.monotonic() < deadline:
-                executor.spin_once(timeout_sec=0.05)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(PlantNode, args)
 
 
 if __name__ == "__main__":

@@ -171,5 +171,5 @@ def test_invalid_start_up_parameters_stop_the_node_with_the_reason(ros, tmp_path
                      "-p", "model:=arm3", "-p", "waypoints:=[0.6, 0.0, 0.3, 1.5, 0.0, 0.4]"],
                      log=log) as process:
         code = process.proc.wait(30)
-    assert code == 1
+    assert code == 2
     assert "way-point 1 [1.5, 0.0, 0.4] is out of reach" in log.read_text()

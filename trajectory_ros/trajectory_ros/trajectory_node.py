@@ -16,15 +16,13 @@ from __future__ import annotations
 import sys
 from typing import Any, Mapping, Optional
 
-import rclpy
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import Encoder, reference_layout, stamp_seconds
+from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from plant_sim_ros.models import model_path
 
@@ -151,21 +149,7 @@ class TrajectoryNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = TrajectoryNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, ParameterException) as error:
-        rclpy.logging.get_logger("trajectory").fatal(f"refused start-up parameters: {error}")
-        return 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(TrajectoryNode, args)
 
 
 if __name__ == "__main__":

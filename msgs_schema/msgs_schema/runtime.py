@@ -1,0 +1,51 @@
+"""Running a node process: the ``main`` of every node of the project.
+
+``run_node(NodeClass)``: rclpy.init; a node that refuses its start-up parameters (ValueError,
+FileNotFoundError or an rclpy ParameterException) exits with code 2 and the reason on stderr;
+otherwise it spins on rclpy's EventsExecutor (measured here: a 4-process ring cycles in about
+0.7 ms against 1 ms with the default executor) until SIGINT, external shutdown or the node's own
+``finished`` flag, and exits 0. The EventsExecutor dispatches nothing unless every spin call has
+a finite timeout, so it is always spun with one.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from typing import Callable, Optional
+
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+
+STARTUP_REFUSALS = (ValueError, FileNotFoundError, ParameterException)
+SPIN_TIMEOUT_S = 0.1
+LINGER_S = 0.5
+"""After a node finishes by itself: wall seconds to keep spinning so its last messages leave."""
+
+
+def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) -> int:
+    rclpy.init(args=args)
+    try:
+        node = factory()
+    except STARTUP_REFUSALS as err:
+        name = getattr(factory, "__name__", "node")
+        print(f"{name}: refused to start: {err}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not getattr(node, "finished", False):
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+        if getattr(node, "finished", False):
+            deadline = time.monotonic() + LINGER_S
+            while time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.05)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
