@@ -17,6 +17,7 @@ offered QoS) is registered at its first message; a topic that never carried one 
 from __future__ import annotations
 
 import importlib
+from dataclasses import dataclass
 import signal
 import sys
 import time
@@ -24,9 +25,13 @@ from pathlib import Path
 from typing import Iterable, Optional
 
 import rclpy
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.msg import ParameterEvent
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import (
     Qos,
@@ -127,9 +132,15 @@ SPECS = (
         check=lambda v: None if len(v) else "topics: at least one topic to record",
     ),
     ParameterSpec(
-        "depth", "integer", 1000,
+        "depth", "integer", 10000,
         "keep-last depth of each (reliable) subscription: messages held while the recorder is busy",
         low=1, high=100000, read_only=True,
+    ),
+    ParameterSpec(
+        "expect_publishers", "string", "",
+        "comma-separated topics: once each has a matched publisher, log 'publishers matched' "
+        "(an experiment starts its lockstep plant only then, so nothing is lost at the start)",
+        read_only=True,
     ),
     ParameterSpec(
         "discovery_period", "double", 0.1,
@@ -137,6 +148,21 @@ SPECS = (
         low=0.01, high=10.0, read_only=True,
     ),
 )
+
+
+SNAPSHOT_DELAY_S = 0.5
+"""Wall seconds between a node's appearance in the graph and its parameter snapshot."""
+SNAPSHOT_RETRY_S = 1.0
+"""Wall seconds before an unanswered parameter snapshot request is sent again."""
+
+
+@dataclass
+class _Snapshot:
+    """The parameter snapshot of one node: its client, when to ask (again), whether done."""
+
+    client: AsyncParameterClient
+    retry_at: float = 0.0
+    done: bool = False
 
 
 class BagExistsError(RuntimeError):
@@ -175,6 +201,14 @@ class BagRecorder(Node):
                 self._subscribe(self.resolve_topic_name(name), msgtype, self._qos)
         if self._pending:
             self._discovery = self.create_timer(self.params["discovery_period"], self._discover)
+        self._expected = [self.resolve_topic_name(t.strip())
+                          for t in self.params["expect_publishers"].split(",") if t.strip()]
+        if self._expected:
+            self._expect_timer = self.create_timer(self.params["discovery_period"],
+                                                   self._check_expected)
+        self._snapshots: dict[str, _Snapshot] = {}
+        if topics.PARAMETER_EVENTS in self._types:
+            self.create_timer(self.params["discovery_period"], self._snapshot_new_nodes)
         self.get_logger().info(
             f"recording {sorted(self._types)} into {output}"
             + (f"; waiting for {self._pending}" if self._pending else "")
@@ -236,6 +270,77 @@ class BagRecorder(Node):
                     f"{topic}: publisher {p.node_name} sends type hash {p.topic_type_hash}, "
                     f"the bag's definition is {rihs01}"
                 )
+
+    def _check_expected(self) -> None:
+        """Log 'publishers matched' once every expected topic has a matched publisher."""
+        matched = {topic for sub, _ in self._recording for topic in [sub.topic_name]
+                   if sub.get_publisher_count() > 0}
+        if all(t in matched for t in self._expected):
+            self._expect_timer.cancel()
+            self.get_logger().info(f"publishers matched on {', '.join(self._expected)}")
+
+    def _snapshot_new_nodes(self) -> None:
+        """Every node that appears gets one /parameter_events message in the bag holding all its
+        parameters as ``new_parameters``, and a log line 'parameters of NODE recorded': a node
+        declares its parameters before the recorder can have matched its /parameter_events
+        publisher, so without the snapshot the settings of a run would be missing from its bag.
+        Later changes are recorded as the nodes publish them.
+
+        The snapshot is taken SNAPSHOT_DELAY_S after the node appears (its constructor declares
+        the parameters after the node exists); a request unanswered for SNAPSHOT_RETRY_S is sent
+        again (one sent while the reply path is still being matched is lost). A lockstep loop
+        flooding the subscriptions was seen to delay this timer by 10 s, so the experiments wait
+        for the snapshots of the other nodes before they start the plant, and the plant's is
+        taken during its start gate (scripts/experiments/lib.sh).
+        """
+        me = self.get_fully_qualified_name()
+        for name, namespace in self.get_node_names_and_namespaces():
+            full = namespace.rstrip("/") + "/" + name
+            if full != me and full not in self._snapshots:
+                # a node is in the graph before its constructor has declared its parameters
+                client = AsyncParameterClient(self, full)
+                self._snapshots[full] = _Snapshot(client, retry_at=time.monotonic() + SNAPSHOT_DELAY_S)
+        now = time.monotonic()
+        for full, snap in self._snapshots.items():
+            if snap.done or now < snap.retry_at or not snap.client.services_are_ready():
+                continue
+            snap.retry_at = now + SNAPSHOT_RETRY_S
+            snap.client.list_parameters(callback=lambda f, n=full: self._on_list(f, n))
+
+    def _on_list(self, future, node_name: str) -> None:
+        snap = self._snapshots[node_name]
+        if snap.done or future.result() is None:
+            return
+        names = list(future.result().result.names)
+        snap.client.get_parameters(names, callback=lambda f: self._on_values(f, node_name, names))
+
+    def _on_values(self, future, node_name: str, names: list[str]) -> None:
+        snap = self._snapshots[node_name]
+        if snap.done or future.result() is None:
+            return
+        snap.done = True
+        event = ParameterEvent(node=node_name, stamp=self.get_clock().now().to_msg())
+        event.new_parameters = [ParameterMsg(name=n, value=v)
+                                for n, v in zip(names, future.result().values)]
+        self._recorder(topics.PARAMETER_EVENTS)(self._exact_cdr(event, "rcl_interfaces/msg/ParameterEvent"), {})
+        self.get_logger().info(f"parameters of {node_name} recorded")
+
+    def _exact_cdr(self, msg, msgtype: str) -> bytes:
+        """``serialize_message`` of a message built here, cut to its CDR size.
+
+        For a ParameterEvent built in Python, rclpy's serialize_message returns a buffer longer
+        than the message (8 bytes for a one-parameter event, more for larger ones; what DDS
+        sends is the message), and rosbags refuses it ("CDR message size mismatch"); the
+        longest prefix rosbags reads back is the message. A few snapshots a run: a linear scan
+        is cheap."""
+        data = serialize_message(msg)
+        for extra in range(len(data)):
+            try:
+                self.bag.typestore.deserialize_cdr(data[:len(data) - extra], msgtype)
+            except Exception:  # rosbags raises several kinds for a wrong size
+                continue
+            return data[:len(data) - extra] if extra else data
+        raise ValueError(f"{msgtype}: cannot cut the serialized message to a size rosbags reads")
 
     def _discover(self) -> None:
         graph = dict(self.get_topic_names_and_types())

@@ -15,7 +15,8 @@ joint of the model, in its joint order) and ``/controller/state``.
 
 Lockstep: exactly one command per state stamp, computed once the reference with that stamp has
 arrived (a few of each are buffered and matched by stamp). A state re-announced with the stamp
-already answered gets the same command again without advancing the law; a stamp earlier than
+already answered gets the same command again, without advancing the law, only when the first
+answer found no matched subscriber (start-up); an answer that was delivered is never doubled; a stamp earlier than
 the last answered one means the plant was reset: the law restarts from its initial estimates.
 Malformed joint states and references are dropped, counted and warned about.
 """
@@ -141,6 +142,7 @@ class ControllerNode(Node):
         self.steps = self.repeated = self.restarts = 0
         self.dropped_states = self.dropped_references = self.failed = 0
         self._last_stamp: Optional[float] = None
+        self._answer_delivered = False
         self._states: dict[float, tuple] = {}
         self._references: dict[float, tuple] = {}
         self._names: Optional[list[str]] = None
@@ -245,7 +247,12 @@ class ControllerNode(Node):
         if last is not None:
             if stamp == last:  # re-announced: the plant still waits for this command
                 self.repeated += 1
-                self.command_pub.publish(self._command)
+                # Answer again only if the first answer had no matched subscriber to reach
+                # (start-up): a delivered answer that is merely slow must not be doubled, or
+                # the plant would take the copy as the answer to its next state.
+                if not self._answer_delivered:
+                    self._answer_delivered = self.command_pub.get_subscription_count() > 0
+                    self.command_pub.publish(self._command)
                 return
             if stamp < last:
                 self._restart(stamp)
@@ -325,6 +332,7 @@ class ControllerNode(Node):
         self._last_stamp = stamp
         self.steps += 1
         self._command.data = (u / self._gear).tolist()
+        self._answer_delivered = self.command_pub.get_subscription_count() > 0
         self.command_pub.publish(self._command)
         self._publish_state(stamp, q, dq, q_d, dq_d)
 

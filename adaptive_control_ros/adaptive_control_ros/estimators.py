@@ -47,6 +47,7 @@ class GainMatrix:
         self.norm = spectral_norm(self.P)
         self.rate = 0.0  # lambda of the last period
         self._tmp = np.zeros_like(self.P)
+        self._S = self._S_diagonal = None  # n x n work matrix, allocated for the n of W
 
     def reset(self) -> None:
         self.P[:] = self.P0
@@ -69,9 +70,13 @@ class GainMatrix:
             c = -math.expm1(-lam * self.dt) / lam
         else:
             mu, c = 1.0, self.dt
-        S = W @ PWt
-        for i in range(S.shape[0]):
-            S[i, i] += mu / c
+        n = W.shape[0]
+        if self._S is None or self._S.shape[0] != n:
+            self._S = np.zeros((n, n))
+            self._S_diagonal = self._S.reshape(-1)[::n + 1]
+        S = self._S
+        np.matmul(W, PWt, out=S)
+        self._S_diagonal += mu / c
         _, K, info = lapack.dposv(S, PWt.T)  # S^-1 W P
         if info != 0:
             raise np.linalg.LinAlgError(f"mu/c I + W P W^T not positive definite (LAPACK info {info})")
@@ -101,8 +106,7 @@ def prediction_update(a: np.ndarray, PWt: np.ndarray, hR: np.ndarray, W: np.ndar
     if drift is not None:
         b -= drift
     S = W @ U
-    for i in range(S.shape[0]):
-        S[i, i] += 1.0
+    S.reshape(-1)[::S.shape[0] + 1] += 1.0
     _, _, x, info = lapack.dgesv(S, W @ b)
     if info != 0:
         raise np.linalg.LinAlgError(f"I + W U singular (LAPACK info {info})")

@@ -142,13 +142,13 @@ class ObserverNode(Node):
 
     def _read(self, msg: JointState) -> str | None:
         """Fill the position, effort (and velocity) buffers; the reason if malformed."""
-        names = list(msg.name)
+        names = msg.name
         if names != self._names:
             missing = [j for j in self.joints if j not in names]
             if missing:
                 return f"joints {missing} missing"
             self._index[:] = [names.index(j) for j in self.joints]
-            self._names = names
+            self._names = list(names)
         fields = [("position", self._y), ("effort", self._u)]
         if self.params["use_measured_velocity"]:
             fields.append(("velocity", self._dq))
@@ -183,9 +183,11 @@ class ObserverNode(Node):
         self._last_stamp = stamp
         dq = self._dq if self.params["use_measured_velocity"] else None
         q_hat, dq_hat = self.observer.update(self._y, self._u, dq)
-        out = self._out = JointState()
+        out = self._out
+        if out is None:  # one message, refilled at each estimate
+            out = self._out = JointState()
+            out.name = self.joints
         out.header = msg.header
-        out.name = self.joints
         out.position = q_hat.tolist()
         out.velocity = dq_hat.tolist()
         out.effort = self._u.tolist()

@@ -258,42 +258,47 @@ class StandardRegressor:
         cols = ni + np.arange(len(rows))
         picks = np.concatenate([k * n + b for k, b in enumerate(blocks)]).astype(int)
         na = len(c.armature)
-        self._per_joint = (rows, cols, picks) if len(rows) else None
-        self._passive = (rows[na:], cols[na:], picks[na:]) if len(rows) > na else None
-        self._armature = (rows[:na], cols[:na]) if na else None
+        # flat indices into stack[0] and stack[2] (buffers of fixed place: views stay valid)
+        flat = rows * P + cols
+        self._Y_flat, self._Yp_flat, self._Yg_flat = (Y.reshape(-1) for Y in self.stack)
+        self._per_joint = (flat, picks) if len(rows) else None
+        self._passive = (flat[na:], picks[na:]) if len(rows) > na else None
+        self._armature = (flat[:na], rows[:na]) if na else None
         self._source = np.zeros(4 * n)
+        src = self._source
+        self._src_ddq = src[:n] if na else None
+        self._src_dq = src[n:2 * n] if len(c.viscous) else None
+        self._src_sign = src[2 * n:3 * n] if len(c.coulomb) else None
+        self._src_spring = src[3 * n:] if len(c.joint_springs) else None
         self._q0 = np.zeros(n)
         self._q0[c.joint_springs] = c.spring_rest
         self._tendons = [(ni + len(rows) + k, joints, coefs, rest)
                          for k, (joints, coefs, rest) in enumerate(c.tendon_springs)]
-
-    def _rnea_regressor(self, q, v, a) -> np.ndarray:
-        """Regressor of M(q) a + C(q, v) v + g(q) (Pinocchio; armature not included)."""
-        return pin.computeJointTorqueRegressor(self._model, self._data, q, v, a)
+        self._regressor = pin.computeJointTorqueRegressor  # of M(q) a + C(q, v) v + g(q); no armature
 
     def _fill_passive(self, Y: np.ndarray, q, dq, ddq, Yg: Optional[np.ndarray] = None) -> None:
         """Armature, friction and spring columns of Y (and the passive ones of Yg)."""
         if self._per_joint is None and not self._tendons:
             return
-        c, n, src = self.columns, self.n, self._source
-        if len(c.armature):
-            src[:n] = ddq
-        if len(c.viscous):
-            src[n:2 * n] = dq
-        if len(c.coulomb):
+        src = self._source
+        if self._src_ddq is not None:
+            self._src_ddq[:] = ddq
+        if self._src_dq is not None:
+            self._src_dq[:] = dq
+        if self._src_sign is not None:
             if self.coulomb_band > 0:  # linear ramp over |q'| < band instead of sign(q')
-                np.divide(dq, self.coulomb_band, out=src[2 * n:3 * n])
-                np.clip(src[2 * n:3 * n], -1.0, 1.0, out=src[2 * n:3 * n])
+                np.divide(dq, self.coulomb_band, out=self._src_sign)
+                np.clip(self._src_sign, -1.0, 1.0, out=self._src_sign)
             else:
-                np.sign(dq, out=src[2 * n:3 * n])
-        if len(c.joint_springs):
-            np.subtract(q, self._q0, out=src[3 * n:])
+                np.sign(dq, out=self._src_sign)
+        if self._src_spring is not None:
+            np.subtract(q, self._q0, out=self._src_spring)
         if self._per_joint is not None:
-            rows, cols, picks = self._per_joint
-            Y[rows, cols] = src[picks]
+            flat, picks = self._per_joint
+            self._Y_flat[flat] = src[picks]
         if Yg is not None and self._passive is not None:
-            rows, cols, picks = self._passive
-            Yg[rows, cols] = src[picks]
+            flat, picks = self._passive
+            self._Yg_flat[flat] = src[picks]
         for col, joints, coefs, rest in self._tendons:
             Y[joints, col] = coefs * (coefs @ q[joints] - rest)
             if Yg is not None:
@@ -302,13 +307,14 @@ class StandardRegressor:
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """Y_SL = Y(q, 0, q_r'') + [Y(q, q' + q_r', 0) - Y(q, q' - q_r', 0)] / 4 plus armature,
         friction and spring columns (3 Pinocchio evaluations); returns ``stack[0]``."""
-        Y, ni = self.stack[0], self.columns.n_inertial
+        Y, ni, tmp, zero = self.stack[0], self.columns.n_inertial, self._tmp, self._zero
+        regressor, model, data = self._regressor, self._model, self._data
         np.add(dq, dq_r, out=self._vp)
         np.subtract(dq, dq_r, out=self._vm)
-        np.subtract(self._rnea_regressor(q, self._vp, self._zero),
-                    self._rnea_regressor(q, self._vm, self._zero), out=self._tmp)
-        self._tmp *= 0.25
-        np.add(self._rnea_regressor(q, self._zero, ddq_r), self._tmp, out=Y[:, :ni])
+        np.subtract(regressor(model, data, q, self._vp, zero),
+                    regressor(model, data, q, self._vm, zero), out=tmp)
+        tmp *= 0.25
+        np.add(regressor(model, data, q, zero, ddq_r), tmp, out=Y[:, :ni])
         self._fill_passive(Y, q, dq, ddq_r)
         return Y
 
@@ -318,22 +324,23 @@ class StandardRegressor:
         (C^T q')_i = q' . G_i."""
         n, ni = self.n, self.columns.n_inertial
         Y, Yp, Yg = self.stack
-        G, zero = self._G, self._zero
-        np.add(dq, self._quarter, out=self._Vp)
-        np.subtract(dq, self._quarter, out=self._Vm)
+        G, zero, Vp, Vm = self._G, self._zero, self._Vp, self._Vm
+        regressor, model, data = self._regressor, self._model, self._data
+        np.add(dq, self._quarter, out=Vp)
+        np.subtract(dq, self._quarter, out=Vm)
         for i in range(n):
-            np.subtract(self._rnea_regressor(q, self._Vp[i], zero),
-                        self._rnea_regressor(q, self._Vm[i], zero), out=G[i])
-        gravity = self._rnea_regressor(q, zero, zero)
+            np.subtract(regressor(model, data, q, Vp[i], zero),
+                        regressor(model, data, q, Vm[i], zero), out=G[i])
+        gravity = regressor(model, data, q, zero, zero)
         np.matmul(dq_r, G.reshape(n, n * ni), out=self._Gw)
-        np.add(self._rnea_regressor(q, zero, ddq_r), self._Gw.reshape(n, ni), out=Y[:, :ni])
-        np.subtract(self._rnea_regressor(q, zero, dq), gravity, out=Yp[:, :ni])
+        np.add(regressor(model, data, q, zero, ddq_r), self._Gw.reshape(n, ni), out=Y[:, :ni])
+        np.subtract(regressor(model, data, q, zero, dq), gravity, out=Yp[:, :ni])
         np.matmul(dq, G, out=self._tmp)
         np.subtract(gravity, self._tmp, out=Yg[:, :ni])
         self._fill_passive(Y, q, dq, ddq_r, Yg)
         if self._armature is not None:
-            rows, cols = self._armature
-            Yp[rows, cols] = dq[rows]
+            flat, rows = self._armature
+            self._Yp_flat[flat] = dq[rows]
         return self.stack
 
     def parameters(self) -> np.ndarray:
@@ -362,6 +369,8 @@ class Regressor:
         S[st.independent, np.arange(len(st.independent))] = 1.0
         self._S = S if st.seed_to_base is None else S @ st.seed_to_base
         self._stack = np.zeros((3, robot.n, self.p))
+        self._flat_standard = self.standard.stack.reshape(3 * robot.n, -1)
+        self._flat_stack = self._stack.reshape(3 * robot.n, self.p)
 
     @property
     def coulomb_band(self) -> float:
@@ -378,7 +387,9 @@ class Regressor:
     def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """(Y, Yp, Yg) stacked (3 x n x p): Slotine-Li, momentum ``Yp a = M q'`` and
         ``Yg a = tau - d/dt(M q')``."""
-        return np.matmul(self.standard.all(q, dq, dq_r, ddq_r), self._S, out=self._stack)
+        self.standard.all(q, dq, dq_r, ddq_r)
+        np.matmul(self._flat_standard, self._S, out=self._flat_stack)
+        return self._stack
 
     def model_parameters(self) -> np.ndarray:
         """The parameters ``a`` of the MJCF file (tests and docs; never the controller's estimate)."""
@@ -400,18 +411,23 @@ class FilteredRegressor:
     with ``F = lambda_f/(p + lambda_f)`` (report eq. 2.10-2.12), sampled at the period ``dt``.
 
     The applied effort is held over each period, so ``y`` is filtered exactly (zero-order hold);
-    ``Yg - lambda_f Yp`` varies continuously and is filtered with a first-order (triangle) hold.
-    The first sample starts the filters consistently from any state (``F[Yp] = Yp``,
-    ``F[Yg] = 0``, ``y = 0``), so that ``W a = y`` holds from the start for the true ``a``.
+    ``X = Yg - lambda_f Yp`` varies continuously and is filtered with a first-order (triangle)
+    hold: ``Z+ = mu Z + b X_prev + (c - b) X``. The first sample starts the filters consistently
+    from any state (``F[Yp] = Yp``, ``F[Yg] = 0``, ``y = 0``), so that ``W a = y`` holds from the
+    start for the true ``a``.
+
+    One step is one matrix product: the rows (Z, X_prev, Yp, Yg) of ``_inputs`` times the
+    coefficients ``_mix`` give (Z+, X, W) at once.
     """
 
     def __init__(self, n: int, p: int, lambda_f: float, dt: float):
         self.dt = dt
-        self.W = np.zeros((n, p))
         self.y = np.zeros(n)
-        self._Z = np.zeros((n, p))  # F[Yg - lambda_f Yp]
-        self._X, self._X_prev = np.zeros((n, p)), np.zeros((n, p))
-        self._tmp = np.zeros((n, p))
+        self._inputs = np.zeros((4, n, p))  # Z = F[Yg - lambda_f Yp], X_prev, Yp, Yg
+        self._outputs = np.zeros((3, n, p))  # Z+, X, W
+        self.W = self._outputs[2]
+        self._mix = np.zeros((3, 4))
+        self._cu = np.zeros(n)
         self.set_bandwidth(lambda_f)
         self.reset()
 
@@ -421,6 +437,10 @@ class FilteredRegressor:
         self._mu = np.exp(-h)
         self._c = -np.expm1(-h)  # weight of a held input
         self._b = (self._c - self._mu * h) / h  # triangle hold: weight of the previous sample
+        mu, b, d = self._mu, self._b, self._c - self._b
+        self._mix[:] = [[mu, b, -d * lambda_f, d],  # Z+ = mu Z + b X_prev + d X
+                        [0.0, 0.0, -lambda_f, 1.0],  # X = Yg - lambda_f Yp
+                        [mu, b, lambda_f - d * lambda_f, d]]  # W = lambda_f Yp + Z+
 
     def reset(self) -> None:
         self._started = False
@@ -429,22 +449,21 @@ class FilteredRegressor:
 
     def update(self, Yp: np.ndarray, Yg: np.ndarray, applied_effort: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(W, y) at this sample from Yp, Yg at this sample and the effort held since the last."""
-        X, Z = self._X, self._Z
-        np.multiply(Yp, -self.lambda_f, out=X)
-        X += Yg
-        if self._started:
-            Z *= self._mu
-            np.multiply(self._X_prev, self._b, out=self._tmp)
-            Z += self._tmp
-            np.multiply(X, self._c - self._b, out=self._tmp)
-            Z += self._tmp
-            self.y *= self._mu
-            self.y += self._c * applied_effort
-        else:
-            np.multiply(Yp, -self.lambda_f, out=Z)
+        inputs, outputs = self._inputs, self._outputs
+        inputs[2] = Yp
+        inputs[3] = Yg
+        if not self._started:  # Z = -lambda_f Yp, X_prev = X, so that W = 0 and Z+ = Z
+            np.multiply(Yp, -self.lambda_f, out=inputs[0])
+            np.multiply(Yp, -self.lambda_f, out=inputs[1])
+            inputs[1] += Yg
+            self.W[:] = 0.0
             self.y[:] = 0.0
             self._started = True
-        self._X, self._X_prev = self._X_prev, X
-        np.multiply(Yp, self.lambda_f, out=self.W)
-        self.W += Z
+            return self.W, self.y
+        n_p = inputs[0].size
+        np.matmul(self._mix, inputs.reshape(4, n_p), out=outputs.reshape(3, n_p))
+        inputs[:2] = outputs[:2]  # Z+, X become Z, X_prev
+        self.y *= self._mu
+        np.multiply(applied_effort, self._c, out=self._cu)
+        self.y += self._cu
         return self.W, self.y

@@ -174,7 +174,7 @@ def test_stamps_malformed_input_reannounce_and_reset(ros, tmp_path):
     """The harness plays the plant. Malformed joint states (a joint missing, NaN, wrong
     lengths, no effort for the composite law) and a reference with a wrong layout give no
     command; state-then-reference and reference-then-state each give one; a re-announced stamp
-    gets the same command without advancing the law; a stamp going back restarts the law."""
+    whose answer was delivered gets no second command and does not advance the law; a stamp going back restarts the law."""
     node = Harness("harness_b", answer_states=False)
     states = {t: ([-0.35 + t, 0.52], [0.1, -0.2], [1.0, 2.0]) for t in (0.0, 0.001, 0.002, 0.003)}
     with NodeProcess("adaptive_control_ros", "controller_node",
@@ -207,9 +207,10 @@ def test_stamps_malformed_input_reannounce_and_reset(ros, tmp_path):
         node.publish_reference(0.001)
         assert spin_until(node, lambda: len(node.controller) == 2, 10)
         node.joint_pub.publish(_joint_state(0.001, *states[0.001]))  # re-announced
-        assert spin_until(node, lambda: len(node.commands) == 3, 10)
         settle()
-        assert len(node.controller) == 2 and node.commands[2] == node.commands[1]
+        # the first answer reached a matched subscriber: it is not doubled (a copy would be
+        # taken by the plant as the answer to its next state), and the law does not advance
+        assert len(node.controller) == 2 and len(node.commands) == 2
         node.publish_reference(0.002)
         node.joint_pub.publish(_joint_state(0.002, *states[0.002]))
         assert spin_until(node, lambda: len(node.controller) == 3, 10)

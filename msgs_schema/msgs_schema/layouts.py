@@ -162,6 +162,7 @@ PLANT_STATUS_LAYOUT = Layout(
         ("clipped_commands", 1),
         ("watchdog_timeouts", 1),
         ("watchdog_active", 1),
+        ("reannounced", 1),
     )
 )
 """/plant/status: counters of the plant node since start (published once per wall second)."""

@@ -1,15 +1,19 @@
 """QoS profiles of the project's topics.
 
-Every loop topic is reliable, volatile, keep-last 100: in lockstep one message is in flight at a
-time, so nothing is lost; the depth lets a burst (a faulty publisher, a slow subscriber under
-load) queue instead of overwriting, so every malformed message reaches the node that counts it.
+Every loop topic is reliable, volatile, keep-last 10000. A reliable writer keeps its last
+`depth` samples for readers that have not acknowledged them: in lockstep the loop nodes answer
+one message at a time, but a recorder under load lags behind the loop, and with depth 100 it was
+measured to lose 32 of 2001 controller states (a loop at 500 cycles/s, both cores busy). 10000
+samples (10 s at 1 kHz; a few MB per writer) keep every message, and let a burst (a faulty
+publisher) queue instead of overwriting, so every malformed message reaches the node that
+counts it.
 A late subscriber needs no history because the plant re-announces its state.
 """
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, DurabilityPolicy
 
 LOOP = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=100,
+    depth=10000,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )

@@ -45,7 +45,9 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        executor.shutdown()
+        # destroy the node while its executor lives: destroy_node wakes the executor, and
+        # waking a shut-down EventsExecutor was seen to spin forever
         node.destroy_node()
+        executor.shutdown()
         rclpy.try_shutdown()
     return 0

@@ -35,6 +35,8 @@ from msgs_schema.parameters import ParameterSet, ParameterSpec
 
 from .models import model_path
 
+LOCKSTEP_POLL_S = 0.05
+"""Lockstep: wall seconds between checks of the start gate, re-announcement and watchdog."""
 START_SETTLE_S = 1.0
 """Lockstep start gate: wall seconds between the subscriber count being reached and state 0."""
 from .plant import MassSchedule, MujocoPlant
@@ -97,8 +99,9 @@ def _runtime_specs(plant: MujocoPlant) -> list[ParameterSpec]:
                       "(lockstep)", low=1e-4, high=3600.0),
         ParameterSpec("timeout_action", "string", "zero", "safe effort on timeout: zero or hold "
                       "(last effort)", choices=("zero", "hold")),
-        ParameterSpec("resend_period", "double", 0.2, "lockstep: wall seconds between "
-                      "re-announcements of the state while no command comes", low=1e-3, high=60.0),
+        ParameterSpec("resend_period", "double", 1.0, "lockstep: wall seconds between "
+                      "re-announcements of the state while no command comes (each is counted "
+                      "in /plant/status)", low=1e-3, high=60.0),
         ParameterSpec("joint_damping", "double_array", plant.model.dof_damping.tolist(),
                       "viscous damping per joint, unknown to the controller (report: b = 100 on "
                       "phi)", low=0.0, high=1e9, length=n),
@@ -142,6 +145,7 @@ class PlantNode(Node):
         self.period_ns = int(round(s["control_period"] * 1e9))
         self.dropped = 0
         self.watchdog_timeouts = 0
+        self.reannounced = 0
         self.watchdog_active = False
         self._last_command_wall = None
         self._last_publish_wall = time.monotonic()
@@ -158,7 +162,7 @@ class PlantNode(Node):
         self._state_msg = JointState()
         self._state_msg.name = list(self.plant.joint_names)
         if self.lockstep:
-            self.create_timer(self.params["resend_period"], self._on_resend_timer)
+            self.create_timer(LOCKSTEP_POLL_S, self._on_resend_timer)
         else:
             self.create_timer(s["control_period"], self._on_realtime_tick)
         self.create_timer(1.0, self._publish_status)
@@ -209,11 +213,12 @@ class PlantNode(Node):
             p.set_spring_stiffness(values["spring_stiffness"])
 
     # -- loop ----------------------------------------------------------------------------------
-    def _publish_state(self) -> None:
+    def _publish_state(self, tick_clock: bool = True) -> None:
         stamp_ns = self.plant.steps * self.period_ns
         sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = sec, nanosec
-        self.clock_pub.publish(self._clock_msg)
+        if tick_clock:  # a re-announced state leaves /clock alone: sim time did not move
+            self._clock_msg.clock.sec, self._clock_msg.clock.nanosec = sec, nanosec
+            self.clock_pub.publish(self._clock_msg)
         msg = self._state_msg
         msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
         msg.position = self.plant.measured_position().tolist()
@@ -246,6 +251,7 @@ class PlantNode(Node):
         stop = self.structure["stop_after"]
         if stop > 0 and self.plant.time >= stop - 1e-12 and not self.finished:
             self.finished = True
+            self._publish_status()  # the final counters; run_node lingers so they leave
             self.get_logger().info(f"stop_after reached: {self.plant.steps} steps, "
                                    f"t = {self.plant.time:.6f} s; exiting")
 
@@ -260,7 +266,8 @@ class PlantNode(Node):
         if self.finished:
             return
         if time.monotonic() - self._last_publish_wall >= self.params["resend_period"]:
-            self._publish_state()  # same stamp: the plant is still waiting for its command
+            self._publish_state(tick_clock=False)  # same stamp: still waiting for its command
+            self.reannounced += 1
         if (not self.watchdog_active and self._last_command_wall is not None
                 and self._command_age() > self.params["command_timeout"]):
             self.watchdog_active = True
@@ -295,6 +302,7 @@ class PlantNode(Node):
             "clipped_commands": self.plant.clip_count,
             "watchdog_timeouts": self.watchdog_timeouts,
             "watchdog_active": float(self.watchdog_active),
+            "reannounced": self.reannounced,
         }))
 
     def _on_reset(self, request, response):

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -286,9 +287,14 @@ def markdown(rows, results_dir: Path, page: Path) -> str:
                       "|---|---|---|---|"]
         lines.append(f"| {claim.seed} | {claim.text} | {measured} | {verdict(holds)} |")
         if claims_figures_due(rows, claim):
-            figs = sorted((results_dir / experiment).glob("*.png"))
-            lines += [""] + [f"![{experiment} {f.stem}]({os.path.relpath(f, page.parent)})"
-                             for f in figs] + [""]
+            # the plots are copied next to the page, so it shows them wherever it is read
+            figures = page.parent / "figures" / experiment
+            figures.mkdir(parents=True, exist_ok=True)
+            lines.append("")
+            for f in sorted((results_dir / experiment).glob("*.png")):
+                shutil.copyfile(f, figures / f.name)
+                lines.append(f"![{experiment} {f.stem}]({os.path.relpath(figures / f.name, page.parent)})")
+            lines.append("")
     return "\n".join(lines) + "\n"
 
 

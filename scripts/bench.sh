@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# bench.sh [--quick] [--before FILE] [--source DIR] [--out DIR] [--no-doc]: set up, then run
+# every benchmark of scripts/benchmarks (run_all.py) inside the loopback-only namespace of
+# scripts/ns.sh; prints each figure, writes DIR/results.json (default results/bench) and
+# docs/performance.md. --source DIR benchmarks another source tree (e.g. a `git archive` of an
+# older commit) for a before/after comparison; --before FILE puts that run's figures next to
+# this one's in the doc.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+bash scripts/setup.sh >/dev/null
+# shellcheck disable=SC1091
+source scripts/env.sh
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-43}"
+# what else runs on the machine (the namespace sees only its own processes)
+host="$(mktemp)"
+trap 'rm -f "$host"' EXIT
+ps -eo pcpu,etime,args --sort=-pcpu | head -n 9 | cut -c1-150 > "$host"
+echo "bench.sh: load average $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+scripts/ns.sh python scripts/benchmarks/run_all.py --host-processes "$host" "$@"

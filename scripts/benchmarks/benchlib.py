@@ -1,0 +1,230 @@
+"""Shared helpers of the benchmark programs (scripts/benchmarks): statistics, the machine, the
+project's config files, node processes and their CPU time.
+
+Every benchmark prints one JSON object on stdout (its figures) and its progress on stderr.
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Iterable, Optional
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = {
+    "plant": ROOT / "plant_sim_ros" / "config",
+    "trajectory": ROOT / "trajectory_ros" / "config",
+    "controller": ROOT / "adaptive_control_ros" / "config",
+}
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+
+
+def log(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def emit(result: dict) -> None:
+    """The benchmark's figures as one JSON object on stdout."""
+    json.dump(result, sys.stdout, indent=1)
+    print()
+
+
+def stats_us(samples_s: Iterable[float]) -> dict:
+    """Median, p99, mean, min and max of durations in seconds, in microseconds."""
+    a = np.asarray(list(samples_s), dtype=float) * 1e6
+    return {
+        "n": int(a.size), "median_us": float(np.median(a)), "p99_us": float(np.percentile(a, 99)),
+        "mean_us": float(a.mean()), "min_us": float(a.min()), "max_us": float(a.max()),
+    }
+
+
+def machine() -> dict:
+    """nproc, CPU model, versions and the load at the time of the run."""
+    import numpy
+    model = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        from importlib.metadata import version
+        rclpy_version = version("ros-jazzy-rclpy")
+    except Exception:  # noqa: BLE001 (a version string only)
+        rclpy_version = "unknown"
+    import mujoco
+    import pinocchio
+    import scipy
+    return {
+        "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "nproc": os.cpu_count(), "cpu": model,
+        "python": platform.python_version(), "rclpy": rclpy_version, "numpy": numpy.__version__,
+        "scipy": scipy.__version__, "pinocchio": pinocchio.__version__,
+        "mujoco": mujoco.__version__, "kernel": platform.release(),
+        "loadavg": list(os.getloadavg()),
+        "rmw": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp (default)"),
+    }
+
+
+def config(kind: str, name: str) -> Path:
+    path = CONFIG[kind] / f"{name}.yaml"
+    if not path.is_file():
+        raise FileNotFoundError(f"no {kind} config {path}")
+    return path
+
+
+def ros_parameters(path: Path) -> dict:
+    """The ``ros__parameters`` of a parameter file (its one node entry)."""
+    import yaml
+    data = yaml.safe_load(path.read_text())
+    (entry,) = data.values()
+    return dict(entry["ros__parameters"])
+
+
+def cpu_seconds(pid: int) -> Optional[float]:
+    """User + system CPU seconds of a live process (None once it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
+
+
+class Graph:
+    """Installed nodes started as ``ros2 run`` starts them, stopped with SIGINT; their CPU time
+    is sampled every ``period`` s (``samples``: wall time, then CPU seconds per node)."""
+
+    def __init__(self, logdir: Path):
+        self.logdir = logdir
+        logdir.mkdir(parents=True, exist_ok=True)
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.samples: list[tuple[float, dict[str, Optional[float]]]] = []
+
+    def start(self, label: str, package: str, exe: str, args: list[str]) -> subprocess.Popen:
+        from msgs_schema.testing import executable
+        out = open(self.logdir / f"{label}.log", "w")
+        proc = subprocess.Popen([str(executable(package, exe)), "--ros-args", *args],
+                                stdout=out, stderr=subprocess.STDOUT)
+        self.procs[label] = proc
+        return proc
+
+    def sample(self) -> None:
+        self.samples.append((time.monotonic(),
+                             {k: cpu_seconds(p.pid) for k, p in self.procs.items()}))
+
+    def wait(self, label: str, timeout: float, period: float = 0.25, idle=time.sleep) -> int:
+        """Sample CPU times every ``period`` s (``idle(period)`` in between) until node
+        ``label`` exits; its exit code."""
+        proc, deadline = self.procs[label], time.monotonic() + timeout
+        while proc.poll() is None:
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"{label} did not finish within {timeout} s; logs in {self.logdir}")
+            dead = [k for k, p in self.procs.items() if p.poll() is not None]
+            if dead:
+                raise RuntimeError(f"{', '.join(dead)} exited before {label}; logs in {self.logdir}")
+            self.sample()
+            idle(period)
+        return proc.returncode
+
+    def cpu_share(self, t0: float, t1: float) -> dict[str, float]:
+        """CPU seconds per wall second of each node between the samples nearest t0 and t1."""
+        inside = [s for s in self.samples if t0 <= s[0] <= t1]
+        if len(inside) < 2:
+            return {}
+        (ta, a), (tb, b) = inside[0], inside[-1]
+        return {k: (b[k] - a[k]) / (tb - ta) for k in a if a[k] is not None and b.get(k) is not None}
+
+    def stop(self, timeout: float = 10.0) -> dict[str, int]:
+        for proc in self.procs.values():
+            if proc.poll() is None:
+                proc.send_signal(2)
+        codes = {}
+        for label, proc in self.procs.items():
+            try:
+                codes[label] = proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                codes[label] = proc.wait()
+        return codes
+
+    def __enter__(self) -> "Graph":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+def require_namespace() -> None:
+    """ROS benchmarks run only in the loopback-only namespace of scripts/ns.sh."""
+    from msgs_schema.testing import isolated_network
+    if not isolated_network():
+        sys.exit("this benchmark starts ROS processes: run it through scripts/bench.sh "
+                 "(or scripts/ns.sh), in the loopback-only namespace")
+
+
+# -- in-process closed loops (no ROS) -----------------------------------------------------------
+ROBOT_CASES = {
+    # robot: (plant config, trajectory config, controller config prefix)
+    "arm3": ("arm3_choi", "arm_lines", "arm3"),
+    "tr_robot": ("tr_robot", "tr_circle", "tr"),
+    "xy_table": ("xy_table", "xy_circle", "xy"),
+}
+BENCH_GAINS = {
+    # Gains of the (law, robot) pairs without a package config file whose default gains the
+    # law refuses at T = 1 ms: the PID family's own "clamp" to the sampled-data limit, and on
+    # the 1000x lighter XY-table gains scaled to its inertia. A step's cost does not depend on
+    # the values. The direct law's default Gamma = 1000 (the TR-robot's) makes arm3 diverge.
+    ("direct", "arm3"): {"gamma": (10.0,)},
+    ("autotuning_pid", "tr_robot"): {"limit_action": "clamp"},
+    ("self_tuning", "tr_robot"): {"limit_action": "clamp"},
+    ("pid", "xy_table"): {"K": (0.01,), "gamma": 10.0, "limit_action": "clamp"},
+    ("autotuning_pid", "xy_table"): {"K": (0.01,), "gamma": 10.0, "K_max": (0.1,),
+                                     "limit_action": "clamp"},
+    ("robust", "xy_table"): {"k0": 0.1, "k": 100.0, "limit_action": "clamp"},
+    ("self_tuning", "xy_table"): {"l1_initial": 0.1, "l1_max": 0.12, "limit_action": "clamp"},
+}
+
+
+def law_gains(law: str, robot: str):
+    """(law class, gains, source): the package config file of ``law`` on ``robot`` where there
+    is one, else the law's defaults with the BENCH_GAINS overrides."""
+    from dataclasses import fields
+    from adaptive_control_ros.controller_node import LAWS
+    law_type, gains_type = LAWS[law]
+    path = CONFIG["controller"] / f"{ROBOT_CASES[robot][2]}_{law}.yaml"
+    if path.is_file():
+        values, source = ros_parameters(path), path.name
+    else:
+        values, source = dict(BENCH_GAINS.get((law, robot), {})), "defaults"
+        if values:
+            source += " + " + ", ".join(f"{k}={v}" for k, v in values.items())
+    names = {f.name for f in fields(gains_type)}
+    kwargs = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in names}
+    return law_type, gains_type(**kwargs), source
+
+
+def closed_loop_case(robot: str):
+    """(plant, reference) of the robot's package configs: plant yaml (initial state), trajectory
+    yaml; the plant starts on the reference where its config gives no initial position."""
+    from plant_sim_ros.plant import MujocoPlant
+    from trajectory_ros.generators import make_trajectory
+    plant_cfg, traj_cfg, _ = ROBOT_CASES[robot]
+    p = ros_parameters(config("plant", plant_cfg))
+    t = ros_parameters(config("trajectory", traj_cfg))
+    name = t.pop("trajectory")
+    model = t.pop("model")
+    for key in ("start_time", "time_scale", "use_sim_time"):
+        t.pop(key, None)
+    reference = make_trajectory(name, model, **t)
+    initial = p.get("initial_position") or list(reference(0.0)[0])
+    plant = MujocoPlant(p["model"], control_period=p.get("control_period", 1e-3),
+                        physics_dt=p.get("physics_dt", 1e-3), initial_position=initial,
+                        initial_velocity=p.get("initial_velocity"))
+    return plant, reference

@@ -1,0 +1,140 @@
+"""The in-process runner's real-time factor (adaptive_control_ros.runner.run_closed_loop, no
+ROS) on the TR-robot with the composite law of tr_composite.yaml, the tr_circle reference and
+the plant of tr_robot.yaml; and where one step's time goes (law, MuJoCo plant, reference,
+the runner's logging), each timed alone on the same run.
+
+``--save FILE.npz`` stores the trajectories of every adaptive law on every robot (2 s each);
+``--compare FILE.npz`` runs them again and reports the largest difference from the stored ones:
+the check that a speed change to the laws leaves their results identical (to 1e-9).
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from benchlib import ROBOT_CASES, closed_loop_case, emit, law_gains, log, stats_us
+
+DT = 1e-3
+
+
+def real_time_factor(duration: float, repeats: int) -> dict:
+    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.runner import run_closed_loop
+    law_type, gains, source = law_gains("composite", "tr_robot")
+    walls = []
+    for _ in range(repeats):
+        plant, reference = closed_loop_case("tr_robot")
+        law = law_type(RobotModel("tr_robot"), gains, DT)
+        t0 = time.perf_counter()
+        run_closed_loop(plant, law, reference, duration)
+        walls.append(time.perf_counter() - t0)
+    best, median = min(walls), float(np.median(walls))
+    return {"duration_sim_s": duration, "gains": source, "wall_s": walls,
+            "real_time_factor": duration / median, "real_time_factor_best": duration / best,
+            "us_per_step": median / duration * DT * 1e6}
+
+
+class Timed:
+    """Wraps a callable (or one method of an object) and records the wall time of each call."""
+
+    def __init__(self, target, method: str | None = None):
+        self.target, self.method, self.times = target, method, []
+        self._call = getattr(target, method) if method else target
+
+    def __getattr__(self, name):
+        return getattr(self.target, name)
+
+    def _timed(self, *args):
+        t0 = time.perf_counter()
+        out = self._call(*args)
+        self.times.append(time.perf_counter() - t0)
+        return out
+
+    def __call__(self, *args):
+        return self._timed(*args)
+
+    def compute(self, *args):
+        return self._timed(*args)
+
+    def step(self, *args):
+        return self._timed(*args)
+
+
+def breakdown(duration: float) -> dict:
+    """Mean time per step of each part of the runner's loop (each wrapped and timed)."""
+    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.runner import run_closed_loop
+    law_type, gains, _ = law_gains("composite", "tr_robot")
+    plant, reference = closed_loop_case("tr_robot")
+    law = Timed(law_type(RobotModel("tr_robot"), gains, DT), "compute")
+    timed_plant = Timed(plant, "step")
+    timed_reference = Timed(reference)
+    t0 = time.perf_counter()
+    run_closed_loop(timed_plant, law, timed_reference, duration)
+    total = (time.perf_counter() - t0) / (duration / DT)
+    parts = {"law compute": np.mean(law.times), "plant step (MuJoCo)": np.mean(timed_plant.times),
+             "reference": np.mean(timed_reference.times)}
+    parts["runner loop (state reads, logging) and timing"] = total - sum(parts.values())
+    return {"us_per_step": {k: float(v) * 1e6 for k, v in parts.items()},
+            "total_us_per_step": total * 1e6,
+            "law_compute": stats_us(law.times[100:])}
+
+
+def trajectories(duration: float) -> dict[str, np.ndarray]:
+    """Every adaptive law on every robot (package gains), ``duration`` s each."""
+    from adaptive_control_ros.adaptive import ADAPTIVE_LAWS
+    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.runner import run_closed_loop
+    out = {}
+    for robot in ROBOT_CASES:
+        model = RobotModel(robot)
+        for name in ADAPTIVE_LAWS:
+            law_type, gains, _ = law_gains(name, robot)
+            plant, reference = closed_loop_case(robot)
+            run = run_closed_loop(plant, law_type(model, gains, DT), reference, duration)
+            for field in ("q", "dq", "effort", "parameter_estimate"):
+                out[f"{robot}/{name}/{field}"] = getattr(run, field)
+    return out
+
+
+def compare(stored: Path, duration: float) -> dict:
+    old = np.load(stored)
+    new = trajectories(duration)
+    worst = {}
+    for key, value in new.items():
+        ref = old[key]
+        scale = max(1.0, float(np.abs(ref).max()))
+        worst[key] = float(np.abs(value - ref).max() / scale)
+    return {"reference": str(stored), "largest_relative_difference": max(worst.values()),
+            "worst_key": max(worst, key=worst.get), "per_run": worst}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--duration", type=float, default=6.0, help="sim seconds of the RTF run")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--save", type=Path, help="store the trajectories of every adaptive law")
+    parser.add_argument("--compare", type=Path, help="compare with stored trajectories")
+    parser.add_argument("--check-duration", type=float, default=2.0)
+    args = parser.parse_args()
+    if args.save:
+        np.savez(args.save, **trajectories(args.check_duration))
+        log(f"trajectories stored in {args.save}")
+        return
+    result = {}
+    if args.compare:
+        result["equality"] = compare(args.compare, args.check_duration)
+        log(f"  largest relative difference {result['equality']['largest_relative_difference']:.3g}")
+    log(f"in-process TR composite: {args.duration} s sim x {args.repeats}")
+    result["rtf"] = real_time_factor(args.duration, args.repeats)
+    result["breakdown"] = breakdown(min(args.duration, 3.0))
+    log(f"  {result['rtf']['real_time_factor']:.2f}x real time, "
+        f"{result['rtf']['us_per_step']:.0f} us per step")
+    emit(result)
+
+
+if __name__ == "__main__":
+    main()

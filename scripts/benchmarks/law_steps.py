@@ -1,0 +1,119 @@
+"""Controller step time (``law.compute``, the core law object, no ROS) per controller type
+(every law of controller_node.LAWS) and robot (arm3, tr_robot, xy_table), median and p99.
+
+Each law runs in closed loop with the MuJoCo plant on the robot's package reference (arm3:
+arm_lines, tr_robot: tr_circle, xy_table: xy_circle) for ``--duration`` sim seconds; only the
+calls of ``compute`` are timed, the first 100 left out. Gains: the package config file of the law
+and robot, else the defaults (benchlib.law_gains). ``--breakdown`` also times the parts of the
+composite step on arm3 (regressor, filters, gain matrix, estimate update) on recorded states.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from benchlib import ROBOT_CASES, closed_loop_case, emit, law_gains, log, stats_us
+
+DT = 1e-3
+
+
+class TimedLaw:
+    """The law, with the wall time of each ``compute`` and its inputs recorded."""
+
+    def __init__(self, law, record: bool = False):
+        self.law, self.times, self.inputs, self.record = law, [], [], record
+
+    def __getattr__(self, name):
+        return getattr(self.law, name)
+
+    def compute(self, *args):
+        if self.record:
+            self.inputs.append([a.copy() for a in args])
+        t0 = time.perf_counter()
+        u = self.law.compute(*args)
+        self.times.append(time.perf_counter() - t0)
+        return u
+
+
+def step_times(duration: float) -> list[dict]:
+    from adaptive_control_ros.controller_node import LAWS
+    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.runner import run_closed_loop
+    rows = []
+    for robot in ROBOT_CASES:
+        model = RobotModel(robot)
+        for name in LAWS:
+            law_type, gains, source = law_gains(name, robot)
+            plant, reference = closed_loop_case(robot)
+            law = TimedLaw(law_type(model, gains, DT))
+            log_ = run_closed_loop(plant, law, reference, duration)
+            finite = bool(np.all(np.isfinite(log_.effort)))
+            rows.append({"robot": robot, "law": name, "gains": source,
+                         "parameters": int(law.parameter_estimate.size), "finite": finite,
+                         **stats_us(law.times[100:])})
+            log(f"  {robot:9s} {name:16s} median {rows[-1]['median_us']:6.1f} us  "
+                f"p99 {rows[-1]['p99_us']:6.1f} us")
+    return rows
+
+
+def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
+    """Median time of each part of CompositeLaw.compute, each part timed alone on the states
+    of a closed-loop run, in the order compute() calls them."""
+    from adaptive_control_ros.estimators import prediction_update, spectral_norm
+    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.runner import run_closed_loop
+    law_type, gains, _ = law_gains("composite", robot)
+    plant, reference = closed_loop_case(robot)
+    timed = TimedLaw(law_type(RobotModel(robot), gains, DT), record=True)
+    run_closed_loop(plant, timed, reference, duration)
+    law, clock = timed.law, time.perf_counter
+    parts: dict[str, list] = {k: [] for k in (
+        "errors and s", "regressor Y, Yp, Yg (Pinocchio)", "filters W, y", "effort Y a - KD s",
+        "P W^T, P Y^T s", "estimate update a^", "gain matrix P update", "of which ||P|| (dsyev)")}
+    law.reset()
+    for q, dq, q_d, dq_d, ddq_d, effort in timed.inputs:
+        t = [clock()]
+        law._errors(q, dq, q_d, dq_d, ddq_d)
+        t.append(clock())
+        Y, Yp, Yg = law.regressor.all(q, dq, law._dq_r, law._ddq_r)
+        t.append(clock())
+        W, y = law.filter.update(Yp, Yg, effort)
+        t.append(clock())
+        law._effort(Y)
+        t.append(clock())
+        gm = law.gain_matrix
+        np.matmul(gm.P, W.T, out=law._PWt)
+        np.matmul(law.sliding_variable, Y, out=law._Ys)
+        np.matmul(gm.P, law._Ys, out=law._drift)
+        law._drift *= law._h
+        t.append(clock())
+        law._a[:] = prediction_update(law._a, law._PWt, law._hR, W, y, law._drift)
+        t.append(clock())
+        gm.step(W, law._PWt)
+        t.append(clock())
+        spectral_norm(gm.P)  # inside the update already: timed again alone
+        t.append(clock())
+        for (name, samples), a, b in zip(parts.items(), t[:-1], t[1:]):
+            samples.append(b - a)
+    medians = {k: float(np.median(v[100:]) * 1e6) for k, v in parts.items()}
+    total = stats_us(timed.times[100:])
+    return {"robot": robot, "parameters": int(law.parameter_estimate.size), "parts_median_us": medians,
+            "compute": total}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--duration", type=float, default=2.0, help="sim seconds per law")
+    parser.add_argument("--breakdown", action="store_true")
+    args = parser.parse_args()
+    log("controller step times (law.compute, in closed loop)")
+    result = {"steps": step_times(args.duration)}
+    if args.breakdown:
+        result["composite_breakdown"] = [composite_breakdown(r) for r in ("arm3", "tr_robot")]
+    emit(result)
+
+
+if __name__ == "__main__":
+    main()

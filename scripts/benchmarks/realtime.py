@@ -1,0 +1,127 @@
+"""Realtime mode: the plant steps on its wall-clock timer (mode realtime) with the trajectory and
+controller nodes of the TR-robot composite case in the loop; a subscriber in this process takes
+/joint_states and keeps each message's arrival stamp (the middleware's received_timestamp) and
+the plant's send stamp (source_timestamp), from 0.5 s after the first effort command arrived
+(the loop closed) to the plant's stop. Reported per rate: the achieved rate, the period
+between arrivals (median, p99, max) and its jitter |period - T| (p99), the periods longer than
+1.5 T (missed ticks), and the commands the controller computed per state.
+
+Run inside scripts/ns.sh (scripts/bench.sh does).
+"""
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from benchlib import Graph, config, emit, log, require_namespace
+
+STARTUP_S = 3.0
+"""Sim (= wall) seconds the plant runs beyond --duration: discovery and the controller's first
+command take up to a few seconds; only the periods after the loop closed are measured."""
+
+
+def measure(rate_hz: float, duration: float, workdir: Path) -> dict:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+    from msgs_schema import qos, topics
+
+    period = 1.0 / rate_hz
+    arrivals, sources = [], []
+    rclpy.init()
+    node = rclpy.create_node("bench_realtime_probe")
+
+    def on_state(msg, info) -> None:
+        arrivals.append(info["received_timestamp"])
+        sources.append(info["source_timestamp"])
+
+    node.create_subscription(JointState, topics.JOINT_STATES, on_state, qos.LOOP)
+    commands = []
+    node.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS,
+                             lambda msg, info: commands.append(info["received_timestamp"]), qos.LOOP)
+    # rclpy's EventsExecutor does not pass the message info (SystemError); the arrival stamps
+    # are the middleware's, so the probe's own executor latency does not enter them
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    graph = Graph(workdir / "logs")
+    try:
+        with graph:
+            graph.start("trajectory", "trajectory_ros", "trajectory_node",
+                        ["--params-file", str(config("trajectory", "tr_circle")),
+                         "-p", "use_sim_time:=true"])
+            graph.start("controller", "adaptive_control_ros", "controller_node",
+                        ["--params-file", str(config("controller", "tr_composite")),
+                         "-p", f"control_period:={period}"])
+            time.sleep(3.0)  # the controller and the trajectory up before the plant runs
+            plant = graph.start("plant", "plant_sim_ros", "plant_node",
+                                ["--params-file", str(config("plant", "tr_robot")),
+                                 "-p", "mode:=realtime", "-p", f"control_period:={period}",
+                                 "-p", f"stop_after:={duration + STARTUP_S}"])
+            deadline = time.monotonic() + 60.0 + 3 * (duration + STARTUP_S)
+            while plant.poll() is None and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.05)
+            end = time.monotonic() + 0.5
+            while time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.05)
+            if plant.poll() is None:
+                raise TimeoutError(f"the realtime plant did not stop; logs in {graph.logdir}")
+            rc = plant.returncode
+    finally:
+        node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown()
+    if rc != 0 or not commands:
+        raise RuntimeError(f"plant exited with {rc}, {len(commands)} commands seen; logs in {graph.logdir}")
+    controller_log = (graph.logdir / "controller.log").read_text()
+    start = commands[0] * 1e-9 + 0.5
+    return _periods(np.array(arrivals) * 1e-9, np.array(sources) * 1e-9, period, start) | {
+        "rate_hz": rate_hz, "duration_sim_s": duration,
+        "controller_errors": controller_log.count("no command"),
+    }
+
+
+def _periods(arrival: np.ndarray, source: np.ndarray, period: float, start: float) -> dict:
+    """Arrival periods from ``start`` (0.5 s after the first command: the loop is closed)."""
+    keep = arrival >= start
+    arrival, source = arrival[keep], source[keep]
+    if arrival.size < 10:
+        raise RuntimeError(f"only {arrival.size} states after the loop closed")
+    dt, ds = np.diff(arrival), np.diff(source)
+    jitter = np.abs(dt - period)
+    return {
+        "states": int(arrival.size),
+        "achieved_rate_hz": (arrival.size - 1) / float(arrival[-1] - arrival[0]),
+        "period_us": {"median": float(np.median(dt) * 1e6), "p99": float(np.percentile(dt, 99) * 1e6),
+                      "max": float(dt.max() * 1e6)},
+        "jitter_p99_us": float(np.percentile(jitter, 99) * 1e6),
+        "jitter_p50_us": float(np.median(jitter) * 1e6),
+        "send_jitter_p99_us": float(np.percentile(np.abs(ds - period), 99) * 1e6),
+        "missed_ticks": int(np.sum(dt > 1.5 * period)),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--rates", type=float, nargs="+", default=[500.0, 1000.0])
+    parser.add_argument("--duration", type=float, default=6.0, help="sim (= wall) seconds")
+    parser.add_argument("--workdir", type=Path, default=None)
+    args = parser.parse_args()
+    require_namespace()
+    workdir = args.workdir or Path(tempfile.mkdtemp(prefix="realtime_"))
+    results = []
+    for rate in args.rates:
+        log(f"realtime {rate:g} Hz, {args.duration} s")
+        r = measure(rate, args.duration, workdir / f"{rate:g}Hz")
+        log(f"  {r['achieved_rate_hz']:.1f} Hz, jitter p99 {r['jitter_p99_us']:.0f} us, "
+            f"missed {r['missed_ticks']}")
+        results.append(r)
+    emit({"runs": results})
+
+
+if __name__ == "__main__":
+    main()

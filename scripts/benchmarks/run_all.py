@@ -1,0 +1,125 @@
+"""Every benchmark of scripts/benchmarks in one run (what scripts/bench.sh starts inside the
+loopback-only namespace): ping-pong and ring round trips, the lockstep graph (with and without
+the observer, and a py-spy profile), controller step times, the in-process runner, realtime
+mode. Writes OUT/results.json and, unless --no-doc, docs/performance.md (report.py).
+
+``--source DIR`` runs the benchmarks on another source tree (DIR/<package>/<package>, e.g. a
+``git archive`` of an older commit; put first on PYTHONPATH), for a before/after comparison;
+such a run also stores OUT/trajectories.npz, which a later run given ``--before OUT/results.json``
+compares its in-process trajectories with.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from benchlib import ROOT, log, machine, require_namespace
+
+HERE = Path(__file__).resolve().parent
+PACKAGES = ("adaptive_control_ros", "trajectory_ros", "plant_sim_ros", "msgs_schema")
+
+
+def _busy_jiffies() -> tuple[int, int]:
+    """(busy, total) CPU jiffies of the whole machine (/proc/stat is not namespaced)."""
+    values = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    idle = values[3] + values[4]
+    return sum(values) - idle, sum(values)
+
+
+class Runner:
+    def __init__(self, env: dict, out: Path):
+        self.env, self.out, self.load = env, out, {}
+
+    def run(self, name: str, script: str, *args: str) -> dict:
+        """One benchmark program; its JSON, with the machine's CPU use while it ran (busy
+        cores, of which this benchmark's processes)."""
+        busy0, total0 = _busy_jiffies()
+        own0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.monotonic()
+        proc = subprocess.run([sys.executable, str(HERE / script), *args], env=self.env,
+                              stdout=subprocess.PIPE, text=True)
+        wall = time.monotonic() - t0
+        if proc.returncode != 0:
+            raise RuntimeError(f"{script} {' '.join(args)} failed ({proc.returncode})")
+        busy1, total1 = _busy_jiffies()
+        own1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cores = os.cpu_count() or 1
+        busy = (busy1 - busy0) / max(1, total1 - total0) * cores
+        own = (own1.ru_utime + own1.ru_stime - own0.ru_utime - own0.ru_stime) / wall
+        self.load[name] = {"wall_s": wall, "busy_cores": busy, "benchmark_cores": own,
+                           "other_cores": max(0.0, busy - own), "loadavg": os.getloadavg()[0]}
+        log(f"  [{name}: {wall:.0f} s, machine busy {busy:.2f} cores, of which others "
+            f"{max(0.0, busy - own):.2f}]")
+        return json.loads(proc.stdout)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
+    parser.add_argument("--source", type=Path, help="source tree to benchmark instead of this one")
+    parser.add_argument("--before", type=Path, help="results.json of an earlier (--source) run")
+    parser.add_argument("--quick", action="store_true", help="shorter runs (a smoke test)")
+    parser.add_argument("--no-doc", action="store_true")
+    parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "performance.md")
+    parser.add_argument("--host-processes", type=Path,
+                        help="file listing what ran on the machine (bench.sh writes it)")
+    args = parser.parse_args()
+    require_namespace()
+    out = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ)
+    if args.source:
+        src = args.source.resolve()
+        env["PYTHONPATH"] = os.pathsep.join([str(src / p) for p in PACKAGES] + [env.get("PYTHONPATH", "")])
+    q = args.quick
+    runner = Runner(env, out)
+    results = {"machine": machine(), "source": str(args.source.resolve()) if args.source else "working tree",
+               "quick": q}
+    log(f"benchmarks of {results['source']} -> {out}")
+    results["ping_pong"] = [runner.run(f"ring{n}_{e}", "ping_pong.py", "--processes", str(n),
+                                       "--executor", e, "--messages", "500" if q else "3000")
+                            for n in (2, 3) for e in ("events", "single")]
+    duration = "3" if q else "10"
+    results["lockstep"] = [
+        runner.run("lockstep", "lockstep_graph.py", "--duration", duration,
+                   "--workdir", str(out / "lockstep")),
+        runner.run("lockstep_observer", "lockstep_graph.py", "--duration", duration, "--observer",
+                   "--workdir", str(out / "lockstep_observer")),
+    ]
+    results["lockstep_profile"] = runner.run(
+        "lockstep_profile", "lockstep_graph.py", "--duration", "8" if q else "16", "--profile",
+        "3" if q else "6", "--workdir", str(out / "lockstep_profile"))
+    results["law_steps"] = runner.run("law_steps", "law_steps.py", "--duration", "0.5" if q else "2",
+                                      "--breakdown")
+    in_process = ["--duration", "2" if q else "6", "--repeats", "1" if q else "3"]
+    trajectories = out / "trajectories.npz"
+    if args.source:
+        runner.run("trajectories", "in_process.py", "--save", str(trajectories))
+    elif args.before and (args.before.parent / "trajectories.npz").is_file():
+        in_process += ["--compare", str(args.before.parent / "trajectories.npz")]
+    results["in_process"] = runner.run("in_process", "in_process.py", *in_process)
+    results["realtime"] = runner.run("realtime", "realtime.py", "--duration", "3" if q else "8",
+                                     "--workdir", str(out / "realtime"))
+    results["load"] = runner.load
+    results["machine"]["loadavg_end"] = list(os.getloadavg())
+    if args.host_processes and args.host_processes.is_file():
+        results["host_processes"] = args.host_processes.read_text()
+    for path in (out / "lockstep", out / "lockstep_observer", out / "lockstep_profile"):
+        subprocess.run(["rm", "-rf", str(path / "bag")], check=False)  # bags are large
+    (out / "results.json").write_text(json.dumps(results, indent=1))
+    log(f"results in {out / 'results.json'}")
+    if not args.no_doc:
+        before = json.loads(args.before.read_text()) if args.before else None
+        from report import write_report
+        write_report(results, before, args.doc)
+        log(f"report in {args.doc}")
+
+
+if __name__ == "__main__":
+    main()

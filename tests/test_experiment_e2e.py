@@ -1,0 +1,105 @@
+"""End to end (in the namespace): an experiment script of scripts/experiments/lib.sh starts the
+five nodes as `ros2 run` does, records a rosbag2 bag, changes a gain mid-run with
+scripts/param.sh, and analyses the bags; the test checks the bag and the summary against its
+own reading of the bag."""
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from adaptive_control_ros.bag_reader import pair_by_stamp, read_bag
+from msgs_schema import topics
+from msgs_schema.testing import require_isolated_network
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[1]
+DURATION = 2.0
+STEPS = int(DURATION / 0.001)
+
+SCRIPT = """#!/usr/bin/env bash
+source "{root}/scripts/experiments/lib.sh"
+experiment_init e2e --out "{out}" --no-isolation
+PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
+CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml" -p "a0:=[2.5, 1.25, 1.1666666666666667]")
+run_case fixed {duration}
+MIDRUN_DELAY=2
+MIDRUN=("$EXP_ROOT/scripts/param.sh" set /controller kd "[400.0, 400.0]")
+run_case retuned {duration}
+analyze_cases "fixed retuned" --windows 0:1 1:
+"""
+
+
+@pytest.fixture(scope="module")
+def experiment(tmp_path_factory):
+    require_isolated_network()  # already isolated: the script runs with --no-isolation
+    out = tmp_path_factory.mktemp("e2e") / "out"
+    script = out.parent / "e2e.sh"
+    script.write_text(SCRIPT.format(root=ROOT, out=out, duration=DURATION))
+    done = subprocess.run(["bash", str(script)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return out
+
+
+def test_bag_holds_every_topic_and_one_message_per_step(experiment):
+    for case in ("fixed", "retuned"):
+        bag = read_bag(experiment / case / "bag")
+        counts = bag.counts
+        status = bag.arrays(topics.PLANT_STATUS).fields
+        assert status["steps"][-1, 0] == STEPS  # the plant's own count, published at its end
+        # a state the plant re-announced (no command for resend_period under load) is a second
+        # /joint_states and /reference message of the same stamp, counted by the plant
+        reannounced = int(status["reannounced"][-1, 0])
+        for topic in (topics.CLOCK, topics.CONTROLLER_STATE):
+            assert counts[topic] == STEPS + 1, (case, topic, counts[topic])
+        for topic in (topics.JOINT_STATES, topics.REFERENCE):
+            assert counts[topic] == STEPS + 1 + reannounced, (case, topic, counts[topic])
+        assert counts[topics.EFFORT_COMMANDS] >= STEPS + 1
+        # the recorder's snapshot of every other node's parameters
+        snapshots = {e.node for e in bag.parameter_events() if e.kind == "new"}
+        assert snapshots == {"/plant", "/trajectory", "/controller"}
+        js = bag.joint_states()
+        assert np.all(np.diff(js.t) >= 0)
+        np.testing.assert_allclose(np.unique(js.t), np.arange(STEPS + 1) * 1e-3, atol=1e-12)
+
+
+def test_summary_equals_what_the_bag_gives(experiment):
+    summary = json.loads((experiment / "summary.json").read_text())
+    for case in ("fixed", "retuned"):
+        run = summary["runs"][case]
+        bag = read_bag(experiment / case / "bag")
+        js, ref = bag.joint_states(), bag.arrays(topics.REFERENCE)
+        i, j = pair_by_stamp(js.t, ref.t)
+        error = js.position[i] - ref.fields["position"][j]
+        t = js.t[i]
+        for window in run["windows"]:
+            end = np.inf if window["end"] is None else window["end"]
+            keep = (t >= window["start"]) & (t < end)
+            rms = np.sqrt(np.mean(error[keep] ** 2, axis=0))
+            np.testing.assert_allclose(window["position_error"]["rms"], rms, rtol=1e-12)
+            np.testing.assert_allclose(window["position_error"]["max"],
+                                       np.abs(error[keep]).max(axis=0), rtol=1e-12)
+        assert run["message_counts"][topics.JOINT_STATES] == STEPS + 1
+        # every setting of the run is in the bag: the controller's parameters as declared
+        assert run["initial_parameters"]["/controller"]["kd"] == [100.0, 100.0]
+        assert run["initial_parameters"]["/plant"]["model"] == "tr_robot"
+
+
+def test_mid_run_param_set_is_in_the_bag_and_changes_the_efforts_after_it(experiment):
+    summary = json.loads((experiment / "summary.json").read_text())
+    changes = [c for c in summary["runs"]["retuned"]["parameter_changes"] if c["name"] == "kd"]
+    assert len(changes) == 1 and changes[0]["value"] == [400.0, 400.0]
+    t_change = changes[0]["stamp"]
+    assert 0.0 < t_change < DURATION
+    fixed = read_bag(experiment / "fixed" / "bag").arrays(topics.CONTROLLER_STATE)
+    retuned = read_bag(experiment / "retuned" / "bag").arrays(topics.CONTROLLER_STATE)
+    np.testing.assert_array_equal(fixed.t, retuned.t)
+    # the event's sim time is that of the last state the recorder had when the event reached
+    # it; the controller applies the value at its next step: they may differ by a few steps
+    before = fixed.t <= t_change - 0.05
+    after = fixed.t > t_change + 0.05
+    # lockstep runs are deterministic: identical efforts up to the change, different after it
+    np.testing.assert_array_equal(fixed.fields["effort"][before], retuned.fields["effort"][before])
+    assert np.abs(fixed.fields["effort"][after] - retuned.fields["effort"][after]).max() > 1e-3

@@ -1,0 +1,708 @@
+"""Fault tests of issue 8 on the ROS graph (loopback-only namespace): malformed messages on every
+subscribed topic while a lockstep loop runs, refused parameters, a controller killed with
+SIGKILL (realtime and lockstep), a recorder stopped with SIGINT. docs/faults.md has the numbers.
+
+The experiment is the one of test_inprocess_equals_ros.py (TR-robot, composite law, payload
+circle); its in-process run is the oracle: a lockstep run that malformed messages or a
+controller restart must not perturb equals it bit for bit.
+"""
+from __future__ import annotations
+
+import math
+import re
+import signal
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from adaptive_control_ros.observer import JointObserver
+from adaptive_control_ros.observer_node import REPORT_POLE, observer_gain
+from adaptive_control_ros.runner import run_closed_loop
+from msgs_schema import qos, topics
+from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Layout, reference_layout
+from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until
+from plant_sim_ros.plant import MujocoPlant
+from test_inprocess_equals_ros import (
+    CONTROLLER_CONFIG, PLANT_CONFIG, TRAJECTORY_CONFIG, at_stamps, experiment, rows_by_stamp,
+)
+
+CONFIG = CONTROLLER_CONFIG.parent
+
+pytestmark = pytest.mark.ros
+NAN, INF = math.nan, math.inf
+PERIOD_NS = 1_000_000
+
+
+@pytest.fixture(scope="module")
+def ros():
+    require_isolated_network()
+    rclpy.init()
+    yield
+    rclpy.shutdown()
+
+
+# -- graph helpers ---------------------------------------------------------------------------
+class Graph:
+    """Node processes of one test, each logging to ``<tmp>/<name>.log``; SIGINT to all at exit."""
+
+    def __init__(self, tmp_path: Path):
+        self.tmp = tmp_path
+        self.procs: dict[str, NodeProcess] = {}
+
+    def start(self, name: str, package: str, executable: str, *args: str) -> NodeProcess:
+        proc = NodeProcess(package, executable, ["--ros-args", *args], log=self.tmp / f"{name}.log")
+        self.procs[name] = proc.__enter__()
+        return proc
+
+    def log(self, name: str) -> str:
+        return (self.tmp / f"{name}.log").read_text()
+
+    def logs(self) -> str:
+        return "\n".join(f"--- {name}\n{self.log(name)}" for name in self.procs)
+
+    def alive(self) -> dict[str, bool]:
+        return {name: p.proc.poll() is None for name, p in self.procs.items()}
+
+    def stop(self, name: str) -> int:
+        return self.procs[name].stop()
+
+    def __enter__(self) -> "Graph":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for proc in self.procs.values():
+            proc.stop()
+
+
+def plant_args(*extra: str) -> list[str]:
+    return ["--params-file", str(PLANT_CONFIG), *extra]
+
+
+def start_loop(graph: Graph, plant_extra=(), controller_args=("--params-file", str(CONTROLLER_CONFIG))):
+    """trajectory and controller (default: the experiment's parameter files), then the plant."""
+    graph.start("trajectory", "trajectory_ros", "trajectory_node",
+                "--params-file", str(TRAJECTORY_CONFIG))
+    graph.start("controller", "adaptive_control_ros", "controller_node", *controller_args)
+    graph.start("plant", "plant_sim_ros", "plant_node", *plant_args(*plant_extra))
+
+
+def stamp_ns(msg: JointState) -> int:
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+class Probe(Node):
+    """Records the loop's topics with their arrival (wall) times and publishes faults."""
+
+    def __init__(self, name: str):
+        super().__init__(name)
+        self.states: list[tuple[float, JointState]] = []
+        self.references: list[tuple[float, np.ndarray]] = []
+        self.commands: list[tuple[float, np.ndarray]] = []
+        self.controller_states: list[np.ndarray] = []
+        self.estimates: list[JointState] = []
+        self.status: list[dict] = []
+        self.received = Counter()
+        self.joint_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.LOOP)
+        self.reference_pub = self.create_publisher(Float64MultiArray, topics.REFERENCE, qos.LOOP)
+        self.command_pub = self.create_publisher(Float64MultiArray, topics.EFFORT_COMMANDS, qos.LOOP)
+        self.loop_stamp = -1
+        """The latest stamp of a whole period (the faults' stamps are not)."""
+        self._listen(JointState, topics.JOINT_STATES, self._on_state)
+        self._listen(Float64MultiArray, topics.REFERENCE,
+                     lambda m: self.references.append((time.time(), np.array(m.data))))
+        self._listen(Float64MultiArray, topics.EFFORT_COMMANDS,
+                     lambda m: self.commands.append((time.time(), np.array(m.data))))
+        self._listen(Float64MultiArray, topics.CONTROLLER_STATE,
+                     lambda m: self.controller_states.append(np.array(m.data)))
+        self._listen(JointState, topics.OBSERVER_JOINT_STATES, self.estimates.append)
+        self._listen(Float64MultiArray, topics.PLANT_STATUS,
+                     lambda m: self.status.append(PLANT_STATUS_LAYOUT.decode(m)))
+        self.spinner = EventsExecutor()  # keeps up with the loop (a lagging reader slows it)
+        self.spinner.add_node(self)
+
+    def _on_state(self, msg: JointState) -> None:
+        self.states.append((time.time(), msg))
+        stamp = stamp_ns(msg)
+        if stamp % PERIOD_NS == 0:
+            self.loop_stamp = max(self.loop_stamp, stamp)
+
+    def _listen(self, kind, topic, record):
+        def callback(msg):
+            self.received[topic] += 1
+            record(msg)
+
+        self.create_subscription(kind, topic, callback, qos.LOOP)
+
+    def spin_until(self, condition, timeout: float) -> bool:
+        return spin_until(self, condition, timeout, self.spinner)
+
+    def wait(self, seconds: float) -> None:
+        self.spin_until(lambda: False, seconds)
+
+
+    def status_value(self, field: str) -> float:
+        return float(self.status[-1][field][0]) if self.status else math.nan
+
+    def close(self) -> None:
+        self.spinner.shutdown()
+        self.destroy_node()
+
+
+def last_count(text: str, pattern: str) -> int:
+    """The number in the last line of a log that matches ``pattern`` (one group), or 0."""
+    found = re.findall(pattern, text)
+    return int(found[-1]) if found else 0
+
+
+def last_log_time(text: str, words: str) -> float:
+    """Wall time (s) of the last log line holding ``words`` (rcutils stamps lines with it)."""
+    found = re.findall(r"\[(\d+\.\d+)\] \[\w+\]: [^\n]*" + re.escape(words), text)
+    return float(found[-1]) if found else 0.0
+
+
+def oracle_states(steps: int, restart_at: int | None = None):
+    """(q, q') at stamps 0..steps of the in-process run (reference at the nodes' stamps);
+    ``restart_at``: a fresh law takes over at that step (a controller restarted there)."""
+    plant, law, reference = experiment()
+    reference = at_stamps(reference, plant.control_period)
+    q, dq = [], []
+    for start, stop in ((0, restart_at), (restart_at, steps)) if restart_at else ((0, steps),):
+        if start > 0:
+            law = experiment()[1]
+        log = run_closed_loop(plant, law, reference, (stop - start) * plant.control_period)
+        q.append(log.q)
+        dq.append(log.dq)
+    q.append(plant.position[None].copy())
+    dq.append(plant.velocity[None].copy())
+    return np.vstack(q), np.vstack(dq)
+
+
+# -- malformed messages ----------------------------------------------------------------------
+def _joint_state(stamp: int, names, position, velocity, effort) -> JointState:
+    msg = JointState(name=list(names), position=list(position), velocity=list(velocity),
+                     effort=list(effort))
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, 1_000_000_000)
+    return msg
+
+
+XP = ("x", "phi")
+BAD_STATES = {
+    # kind: (names, position, velocity, effort), which nodes drop it
+    "joint names wrong": (("a", "b"), [0.1, 0.2], [0.0, 0.0], [0.0, 0.0]),
+    "a joint missing": (("x",), [0.1], [0.0], [0.0]),
+    "no names": ((), [], [], []),
+    "position short": (XP, [0.1], [0.0, 0.0], [0.0, 0.0]),
+    "position NaN": (XP, [NAN, 0.5], [0.0, 0.0], [0.0, 0.0]),
+    "position Inf": (XP, [0.1, INF], [0.0, 0.0], [0.0, 0.0]),
+    "no effort": (XP, [0.1, 0.5], [0.0, 0.0], []),
+    "effort NaN and 1e300": (XP, [0.1, 0.5], [0.0, 0.0], [NAN, 1e300]),
+    "effort -Inf": (XP, [0.1, 0.5], [0.0, 0.0], [0.0, -INF]),
+}
+NAME_FAULTS = {"joint names wrong", "a joint missing", "no names"}
+"""The faults trajectory_node checks: it reads only names and stamp, and answers any other
+state with the reference of its stamp."""
+
+
+def _reference(stamp: float, position=(0.0, 0.5), layout: Layout | None = None,
+               data_offset: int = 0, cut: int = 0) -> Float64MultiArray:
+    """A reference message: ``layout`` (default: the right one) with the values of a reference
+    at ``stamp`` padded to its size, ``cut`` values short."""
+    layout = reference_layout(2) if layout is None else layout
+    values = [stamp, *position, 0.0, 0.0, 0.0, 0.0]
+    values += [0.0] * (layout.size - len(values))
+    msg = layout.message()
+    msg.data = values[: len(values) - cut]
+    msg.layout.data_offset = data_offset
+    return msg
+
+
+def bad_references(stamp: float) -> dict[str, Float64MultiArray]:
+    renamed = Layout((("stamp", 1), ("q", 2), ("dq", 2), ("ddq", 2)))
+    bigger = Layout((("stamp", 1), ("position", 3), ("velocity", 2), ("acceleration", 2)))
+    return {
+        "labels wrong": _reference(stamp, layout=renamed),
+        "labels missing": _reference(stamp, layout=Layout(())),
+        "field size wrong": _reference(stamp, layout=bigger),
+        "data short": _reference(stamp, cut=2),
+        "data_offset 1": _reference(stamp, data_offset=1),
+        "position NaN": _reference(stamp, position=(NAN, 0.5)),
+        "position Inf, 1e300": _reference(stamp, position=(1e300, -INF)),
+    }
+
+
+FLOOD = 1000
+"""Malformed messages per topic."""
+FLOOD_RATE = 100.0
+"""Per topic and wall second. Each drop costs a node about 0.8 ms, most of it in rclpy's
+logger (even when the warning is throttled): at 300 per second and topic the loop fell from
+about 400 to 1 step per second."""
+
+BAD_COMMANDS = {
+    "empty": [],
+    "one value": [1.0],
+    "three values": [0.0, 0.0, 0.0],
+    "NaN": [NAN, 0.0],
+    "Inf": [0.0, INF],
+    "-Inf and 1e300": [-INF, 1e300],
+}
+
+
+def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
+    """>= 1000 malformed messages on each subscribed topic of each node while the lockstep loop
+    runs (stamps out of order: half a period before the loop's latest): every node lives and
+    exits 0 on SIGINT, each drop is counted (plant: /plant/status; controller, trajectory,
+    observer: their warnings), the plant steps on, and the loop's states and the observer's
+    estimates equal the in-process run bit for bit. Stale references (a well-formed layout, an
+    old stamp, 1e300 values) are discarded without a count."""
+    probe = Probe("fault_probe")
+    with Graph(tmp_path) as graph:
+        graph.start("recorder", "adaptive_control_ros", "bag_recorder",
+                    "-p", f"output:={tmp_path / 'bag'}")
+        graph.start("observer", "adaptive_control_ros", "observer_node",
+                    "-p", "model:=tr_robot", "-p", "control_period:=0.001")
+        # state 0 once trajectory, controller, observer, recorder and the probe subscribe
+        start_loop(graph, plant_extra=("-p", "wait_for_subscribers:=5"))
+        assert probe.spin_until(lambda: probe.loop_stamp >= 50 * PERIOD_NS, 90), graph.logs()
+
+        sent = Counter()
+        state_kinds, command_kinds = list(BAD_STATES), list(BAD_COMMANDS)
+        flood_start = time.time()
+        for k in range(FLOOD):
+            while time.time() < flood_start + k / FLOOD_RATE:  # paced
+                probe.spinner.spin_once(timeout_sec=0.001)
+            old = probe.loop_stamp - PERIOD_NS // 2  # never a loop stamp, before the latest
+            kind = state_kinds[k % len(state_kinds)]
+            probe.joint_pub.publish(_joint_state(old, *BAD_STATES[kind]))
+            sent["state: " + kind] += 1
+            references = bad_references(old * 1e-9)
+            kind = list(references)[k % len(references)]
+            probe.reference_pub.publish(references[kind])
+            sent["reference: " + kind] += 1
+            if k % 8 == 0:  # well-formed, 10 ms older than the latest stamp, 1e300 values
+                probe.reference_pub.publish(_reference(old * 1e-9 - 0.01, (1e300, 1e300)))
+                sent["reference: stale"] += 1
+            kind = command_kinds[k % len(command_kinds)]
+            probe.command_pub.publish(Float64MultiArray(data=BAD_COMMANDS[kind]))
+            sent["command: " + kind] += 1
+        flood_end = time.time()
+
+        n_names = sum(sent["state: " + k] for k in NAME_FAULTS)
+
+        # the controller and the trajectory warn at most once per 1 s and 5 s with their
+        # running count: one more of each, once the throttle has passed, shows the total
+        throttled = max(last_log_time(graph.log("trajectory"), "joint state dropped") + 5.0,
+                        last_log_time(graph.log("controller"), "dropped") + 1.0)
+        probe.spin_until(lambda: time.time() > throttled + 0.2, 10)
+        probe.joint_pub.publish(_joint_state(probe.loop_stamp - PERIOD_NS // 2,
+                                             *BAD_STATES["joint names wrong"]))
+        probe.reference_pub.publish(bad_references(0.0)["labels wrong"])
+        probe.command_pub.publish(Float64MultiArray(data=[NAN]))
+        expected = {
+            "plant": FLOOD + 1, "controller states": FLOOD + 1,
+            "controller references": FLOOD + 1, "trajectory": n_names + 1,
+            "observer": FLOOD + 1,
+        }
+
+        def counts():
+            return {
+                "plant": probe.status_value("dropped_commands"),
+                "controller states": last_count(graph.log("controller"),
+                                                r"joint state dropped \((\d+) so far\)"),
+                "controller references": last_count(graph.log("controller"),
+                                                    r"reference dropped \((\d+) so far\)"),
+                "trajectory": last_count(graph.log("trajectory"),
+                                         r"joint state dropped \((\d+) so far\)"),
+                "observer": last_count(graph.log("observer"), r"(\d+) dropped so far"),
+            }
+
+        assert probe.spin_until(lambda: counts() == expected, 30), (counts(), expected, sent)
+        alive = graph.alive()
+        loop_end = probe.loop_stamp
+        assert probe.spin_until(lambda: probe.loop_stamp >= loop_end + 100 * PERIOD_NS, 30)
+        codes = {name: graph.stop(name) for name in
+                 ("plant", "controller", "trajectory", "observer", "recorder")}
+        probe.wait(0.5)
+    probe.close()
+    assert all(alive.values()) and codes == dict.fromkeys(codes, 0), (alive, codes, graph.logs())
+
+    # the plant stepped all along: new stamps during the flood
+    loop = [(t, m) for t, m in probe.states if stamp_ns(m) % PERIOD_NS == 0]
+    arrivals = [t for t, m in loop if flood_start <= t <= flood_end]
+    flood_steps = len({stamp_ns(m) for t, m in loop if flood_start <= t <= flood_end})
+    gap = np.diff([flood_start, *arrivals, flood_end]).max()
+    assert flood_steps >= 50, (flood_steps, gap)
+    # ... and nothing of the loop changed: bit for bit the in-process run
+    stamps, q, dq, applied = rows_by_stamp([m for _, m in loop])
+    steps = len(stamps) - 1
+    np.testing.assert_array_equal(stamps, np.arange(steps + 1) * PERIOD_NS)
+    q_ref, dq_ref = oracle_states(steps)
+    assert np.array_equal(q, q_ref) and np.array_equal(dq, dq_ref)
+    # the observer: one estimate per loop stamp, equal to its core fed the loop's states
+    estimates = {stamp_ns(m): m for m in probe.estimates}
+    assert sorted(estimates) == list(stamps)
+    observer = replica_observer()
+    for k, stamp in enumerate(stamps):
+        q_hat, dq_hat = observer.update(q[k], applied[k])
+        assert list(estimates[stamp].position) == q_hat.tolist(), k
+        assert list(estimates[stamp].velocity) == dq_hat.tolist(), k
+    # the recorder kept everything, the malformed messages too
+    from adaptive_control_ros.bag_reader import read_bag
+
+    bag = read_bag(tmp_path / "bag")
+    for topic in (topics.JOINT_STATES, topics.REFERENCE, topics.EFFORT_COMMANDS):
+        assert bag.counts[topic] == probe.received[topic], (topic, bag.counts, probe.received)
+    print(f"flood: {dict(sent)}; counted {expected}; {flood_end - flood_start:.1f} s, "
+          f"{flood_steps} loop steps during it (longest wait {gap:.3f} s), {steps} in all")
+
+
+def replica_observer() -> JointObserver:
+    """The observer core observer_node builds with its defaults for tr_robot at T = 1 ms."""
+    plant = MujocoPlant("tr_robot")
+    values = {"gain_method": "poles", "filter_pole_real": [REPORT_POLE[0]] * 2,
+              "filter_pole_imag": [REPORT_POLE[1]] * 2}
+    inertia = np.diag(plant.mass_matrix())[plant.actuated]
+    return JointObserver(1e-3, observer_gain(1e-3, values), inertia,
+                         plant.model.dof_frictionloss[plant.actuated])
+
+
+# -- parameters ------------------------------------------------------------------------------
+def _param(name: str, value) -> Parameter:
+    return Parameter(name, value=value)
+
+
+REFUSALS = {
+    # node: (an accepted change, then [(refused parameter, words of the reason)])
+    "plant": (_param("command_timeout", 0.5), [
+        (_param("command_timeout", "fast"), "Wrong parameter type"),
+        (_param("command_timeout", -1.0), "out of range"),
+        (_param("command_timeout", NAN), "command_timeout"),
+        (_param("joint_damping", [1.0]), "joint_damping: 1 values given, 2 expected"),
+        (_param("effort_limit", [1.0, -5.0]), "effort_limit: -5.0 is below the minimum"),
+        (_param("timeout_action", "explode"), "'explode' is not one of zero, hold"),
+        (_param("mode", "realtime"), "read-only"),
+    ]),
+    "trajectory": (_param("time_scale", 0.5), [
+        (_param("radius", "big"), "Wrong parameter type"),
+        (_param("center", [0.0, 0.0, 0.0]), "center: 3 values given, 2 expected"),
+        (_param("radius", -0.1), "radius must be finite and >= 0"),
+        (_param("radius", 0.5), "out of the pendulum's reach"),
+        (_param("time_scale", -1.0), "time_scale must be finite and >= 0"),
+        (_param("omega", INF), "omega"),
+        (_param("trajectory", "xy_circle"), "read-only"),
+    ]),
+    "controller": (_param("kd", [150.0, 100.0]), [
+        (_param("kd", "stiff"), "Wrong parameter type"),
+        (_param("kd", [1.0, 2.0, 3.0]), "kd: 3 values given, 2"),
+        (_param("kd", [-5.0, 100.0]), "kd: -5.0 is below the minimum 0.0"),
+        (_param("kd", [1e6, 1e6]), "beyond the sampled-data stability limit"),
+        (_param("p0", [1.0, 1.0]), "p0: 2 values given, 3"),
+        (_param("lambda0", 2000.0), "lambda0: lambda0 T = 2 > 1"),
+        (_param("k1", NAN), "k1"),
+        (_param("controller", "direct"), "read-only"),
+    ]),
+    "observer": (_param("filter_pole_real", [-50.0, -50.0]), [
+        (_param("use_measured_velocity", "yes"), "Wrong parameter type"),
+        (_param("inertia", [1.0]), "inertia: 1 values given, 2 expected"),
+        (_param("filter_pole_real", [1.0, -37.0]), "must be < 0"),
+        (_param("filter_pole_imag", [5000.0, 37.0]), "must lie in [0, pi/T"),
+        (_param("measurement_variance", [0.0, 1e-7]), "must be > 0"),
+        (_param("gain_method", "magic"), "'magic' is not one of poles, riccati"),
+        (_param("model", "arm3"), "read-only"),
+    ]),
+}
+
+
+def test_bad_parameters_refused_with_reason_old_value_kept(ros, tmp_path):
+    """On each node, set_parameters with a wrong type, length or range (and a read-only one)
+    is refused with its reason and get_parameters still gives the value before; a good value
+    set first shows that the values read back are the node's own."""
+    from rclpy.parameter import parameter_value_to_python
+
+    probe = Probe("parameter_probe")
+    with Graph(tmp_path) as graph:
+        graph.start("plant", "plant_sim_ros", "plant_node", *plant_args())
+        graph.start("trajectory", "trajectory_ros", "trajectory_node",
+                    "--params-file", str(TRAJECTORY_CONFIG))
+        graph.start("controller", "adaptive_control_ros", "controller_node",
+                    "--params-file", str(CONTROLLER_CONFIG))
+        graph.start("observer", "adaptive_control_ros", "observer_node", "-p", "model:=tr_robot")
+
+        def call(future):
+            assert probe.spin_until(future.done, 30), graph.logs()
+            return future.result()
+
+        def values(client, names):
+            return [parameter_value_to_python(v) for v in call(client.get_parameters(names)).values]
+
+        refused = {}
+        for node, (accepted, bad) in REFUSALS.items():
+            client = AsyncParameterClient(probe, node)
+            assert client.wait_for_services(timeout_sec=60), graph.logs()
+            (result,) = call(client.set_parameters([accepted])).results
+            assert result.successful, (node, result.reason)
+            names = sorted({p.name for p, _ in bad} | {accepted.name})
+            before = values(client, names)
+            assert before[names.index(accepted.name)] == pytest.approx(accepted.value)
+            for param, reason in bad:
+                (result,) = call(client.set_parameters([param])).results
+                refused[(node, param.name, repr(param.value))] = result.reason
+                assert not result.successful and reason in result.reason, (node, param, result.reason)
+            after = values(client, names)
+            for name, old, new in zip(names, before, after):
+                assert new == old or (isinstance(old, float) and math.isnan(old) and math.isnan(new)), (
+                    node, name, old, new)
+        alive = graph.alive()
+    probe.close()
+    assert all(alive.values()), graph.logs()
+    for key, reason in refused.items():
+        print(key, "->", reason)
+
+
+# -- a controller killed ---------------------------------------------------------------------
+def tracking_error(probe: Probe, seconds: float) -> float:
+    """Largest |q - q_d| over the states received in the last ``seconds`` of wall time, q_d
+    from the /reference of the same stamp (inf when none pairs)."""
+    since = time.time() - seconds
+    references = {round(r[0] * 1e9): r[1:3] for t, r in probe.references[-2000:] if t >= since}
+    errors = [np.abs(np.asarray(m.position) - references[stamp_ns(m)]).max()
+              for t, m in probe.states[-2000:] if t >= since and stamp_ns(m) in references]
+    return float(max(errors)) if errors else math.inf
+
+
+def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tmp_path):
+    """Realtime plant (command_timeout 50 ms, timeout_action zero): after SIGKILL of the
+    controller the plant applies zero effort within the timeout and holds it; a new controller
+    takes over (commands non-zero again) and tracks the circle again.
+
+    T = 5 ms and the computed-torque law (tr_computed_torque.yaml): on this shared machine a
+    Python controller falls behind a 1 or 2 ms realtime plant and then answers states seconds
+    old; and the composite law of tr_composite.yaml, tuned at 1 ms, diverged at 5 ms after the
+    large error a late start or a restart leaves (docs/faults.md)."""
+    timeout, period = 0.05, 0.005
+    controller_args = ("--params-file", str(CONFIG / "tr_computed_torque.yaml"),
+                       "-p", f"control_period:={period}")
+    probe = Probe("realtime_probe")
+    with Graph(tmp_path) as graph:
+        start_loop(graph, plant_extra=("-p", "mode:=realtime", "-p", f"control_period:={period}",
+                                       "-p", f"command_timeout:={timeout}"),
+                   controller_args=controller_args)
+        controlled = lambda since: any(t > since and np.any(np.asarray(m.effort) != 0)  # noqa: E731
+                                       for t, m in probe.states[-50:])
+        assert probe.spin_until(lambda: controlled(0.0), 90), graph.logs()
+        assert probe.spin_until(lambda: tracking_error(probe, 0.5) < 0.01, 30), graph.logs()
+        error_before = tracking_error(probe, 0.5)
+        controller = graph.procs["controller"].proc
+        controller.send_signal(signal.SIGKILL)
+        assert controller.wait(10) == -signal.SIGKILL
+        t_kill = time.time()
+        probe.wait(1.0)
+        # restart: a fresh controller (fresh estimate) in the running loop
+        graph.start("controller2", "adaptive_control_ros", "controller_node", *controller_args)
+        assert probe.spin_until(lambda: controlled(t_kill + 1.0), 90), graph.logs()
+        t_back = min(t for t, m in probe.states if t > t_kill + 1.0 and np.any(np.asarray(m.effort) != 0))
+        tracking = probe.spin_until(lambda: tracking_error(probe, 0.5) < 0.01, 30)
+        error_after, t_tracking = tracking_error(probe, 0.5), time.time()
+        status = probe.status[-1]
+        alive = graph.alive()
+    probe.close()
+    assert alive == {"trajectory": True, "controller": False, "plant": True, "controller2": True}
+    first_commands = [t for t, _ in probe.commands if t < t_kill + 0.5]
+    assert first_commands, (len(probe.commands), t_kill)
+    last_command = first_commands[-1]
+    states = [(t, m) for t, m in probe.states if t < t_back]
+    k_zero = next(k for k, (t, m) in enumerate(states)
+                  if t > last_command and np.all(np.asarray(m.effort) == 0.0))
+    zero, held = states[k_zero][0], [m for _, m in states[k_zero:]]
+    latency = zero - last_command
+    # sim time from the first state holding the last command to the first at zero effort
+    effort = [np.asarray(m.effort) for _, m in states[: k_zero]]
+    k_held = k_zero - 1
+    while k_held > 0 and np.array_equal(effort[k_held - 1], effort[k_zero - 1]):
+        k_held -= 1
+    sim_latency = (stamp_ns(states[k_zero][1]) - stamp_ns(states[k_held][1])) * 1e-9
+    print(f"realtime: zero effort {latency:.3f} s (wall, at the probe) after the last command, "
+          f"{sim_latency:.3f} s of sim time after the last command was applied; {len(held)} states "
+          f"held at zero; commands back {t_back - t_kill:.1f} s after the kill, tracking "
+          f"{t_tracking - t_back:.1f} s after that; |q - q_d| {error_before:.2e} before, "
+          f"{error_after:.2e} after; status {status}")
+    # the timeout and a period or two (the plant's timer catches up after a late tick; at the
+    # probe the delivery under load comes on top)
+    assert sim_latency <= timeout + 0.05 and latency < timeout + 0.1
+    assert all(np.all(np.asarray(m.effort) == 0.0) for m in held) and len(held) > 50
+    assert status["watchdog_timeouts"][0] >= 2 and status["watchdog_active"][0] == 0.0
+    assert tracking
+
+
+def test_lockstep_controller_killed_time_freezes_restart_resumes(ros, tmp_path):
+    """Lockstep: after SIGKILL of the controller no new stamp comes (sim time frozen, the plant
+    re-announces its state); a new controller continues from that very stamp and the run
+    completes (stop_after), bit for bit the in-process run whose law restarts at that step."""
+    probe = Probe("lockstep_kill_probe")
+    steps = 800
+    with Graph(tmp_path) as graph:
+        start_loop(graph, plant_extra=("-p", "wait_for_subscribers:=3", "-p",
+                                       f"stop_after:={steps * 1e-3}"))
+        assert probe.spin_until(lambda: probe.loop_stamp >= 300 * PERIOD_NS, 90), graph.logs()
+        controller = graph.procs["controller"].proc
+        controller.send_signal(signal.SIGKILL)
+        assert controller.wait(10) == -signal.SIGKILL
+        probe.wait(0.5)
+        frozen, n_states = probe.loop_stamp, len(probe.states)
+        probe.wait(2.5)  # > resend_period: the plant re-announces the frozen state
+        frozen_states = {stamp_ns(m) for _, m in probe.states[n_states:]}
+        status = probe.status[-1]
+        graph.start("controller2", "adaptive_control_ros", "controller_node",
+                    "--params-file", str(CONTROLLER_CONFIG))
+        plant = graph.procs["plant"].proc
+        assert probe.spin_until(lambda: plant.poll() is not None, 120), graph.logs()
+        probe.wait(0.5)
+        code = plant.returncode
+    probe.close()
+    print(f"lockstep: frozen at {frozen * 1e-9:.3f} s, re-announced {sorted(frozen_states)}, "
+          f"status {status}")
+    assert code == 0, graph.logs()
+    assert frozen_states == {frozen}  # nothing but the frozen state, re-announced
+    assert status["watchdog_active"][0] == 1.0 and status["steps"][0] == frozen // PERIOD_NS
+    stamps, q, dq, _ = rows_by_stamp([m for _, m in probe.states])
+    np.testing.assert_array_equal(stamps, np.arange(steps + 1) * PERIOD_NS)
+    q_ref, dq_ref = oracle_states(steps, restart_at=frozen // PERIOD_NS)
+    assert np.array_equal(q, q_ref) and np.array_equal(dq, dq_ref)
+
+
+# -- a recorder stopped ----------------------------------------------------------------------
+def test_recorder_sigint_bag_holds_every_message_up_to_the_stop(ros, tmp_path):
+    """SIGINT to the recorder while the lockstep loop runs: it exits 0, the bag opens with the
+    rosbags Reader, and per loop topic it holds exactly the stream the probe received, from the
+    first message to one at or after the stop, nothing missing."""
+    from rosbags.rosbag2 import Reader
+
+    from adaptive_control_ros.bag_reader import read_bag
+
+    bag_dir = tmp_path / "bag"
+    probe = Probe("recorder_probe")
+    with Graph(tmp_path) as graph:
+        graph.start("recorder", "adaptive_control_ros", "bag_recorder", "-p", f"output:={bag_dir}")
+        start_loop(graph, plant_extra=("-p", "wait_for_subscribers:=4", "-p", "stop_after:=3.0"))
+        assert probe.spin_until(lambda: probe.loop_stamp >= 500 * PERIOD_NS, 90), graph.logs()
+        at_stop = {topic: probe.received[topic] for topic in
+                   (topics.JOINT_STATES, topics.REFERENCE, topics.EFFORT_COMMANDS)}
+        code = graph.stop("recorder")
+        stopped_at = probe.loop_stamp
+        plant = graph.procs["plant"].proc
+        assert probe.spin_until(lambda: plant.poll() is not None, 120), graph.logs()
+        probe.wait(0.5)
+    probe.close()
+    assert code == 0, graph.log("recorder")
+    with Reader(bag_dir) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        assert reader.message_count == sum(counts.values())
+    bag = read_bag(bag_dir)
+    recorded = {
+        topics.JOINT_STATES: [(stamp_ns(m), list(m.position)) for _, m in probe.states],
+        topics.REFERENCE: [r.tolist() for _, r in probe.references],
+        topics.EFFORT_COMMANDS: [c.tolist() for _, c in probe.commands],
+    }
+    in_bag = {
+        topics.JOINT_STATES: [(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec,
+                               m.position.tolist()) for _, m in bag.decoded(topics.JOINT_STATES)],
+        topics.REFERENCE: [m.data.tolist() for _, m in bag.decoded(topics.REFERENCE)],
+        topics.EFFORT_COMMANDS: [m.data.tolist() for _, m in bag.decoded(topics.EFFORT_COMMANDS)],
+    }
+    for topic, seen in recorded.items():
+        n = len(in_bag[topic])
+        assert counts[topic] == n >= at_stop[topic], (topic, n, at_stop[topic])
+        assert in_bag[topic] == seen[:n], topic
+    last = in_bag[topics.JOINT_STATES][-1][0]
+    print(f"recorder: SIGINT at stamp {stopped_at * 1e-9:.3f} s, bag up to {last * 1e-9:.3f} s, "
+          f"{ {t: len(v) for t, v in in_bag.items()} } messages, of "
+          f"{ {t: len(v) for t, v in recorded.items()} } in the run")
+    assert last >= stopped_at
+
+
+# -- huge values -----------------------------------------------------------------------------
+def test_huge_command_clipped_to_the_effort_limit_and_counted(ros, tmp_path):
+    """1e300 is a finite command of the right size: the plant clips it to effort_limit (the
+    model has no ctrlrange: 1e9), applies that, counts it in /plant/status and steps on.
+    1e9 N on the TR-robot makes MuJoCo diverge: it resets the state to qpos0 and prints a
+    warning, the only trace of it (docs/faults.md)."""
+    probe = Probe("huge_command_probe")
+    answered: set[int] = set()
+    huge = [1e300, -1e300]
+
+    def answer(msg):
+        stamp = stamp_ns(msg)
+        if stamp % PERIOD_NS == 0 and stamp not in answered and len(answered) < 6:
+            answered.add(stamp)
+            probe.command_pub.publish(Float64MultiArray(data=huge if len(answered) <= 3 else [0.0, 0.0]))
+
+    probe.create_subscription(JointState, topics.JOINT_STATES, answer, qos.LOOP)
+    with Graph(tmp_path) as graph:
+        graph.start("plant", "plant_sim_ros", "plant_node", *plant_args("-p", "wait_for_subscribers:=2"))
+        assert probe.spin_until(lambda: probe.loop_stamp == 6 * PERIOD_NS
+                                and probe.status_value("clipped_commands") == 3, 60), graph.logs()
+        alive = graph.alive()
+    probe.close()
+    assert all(alive.values())
+    stamps, q, dq, applied = rows_by_stamp([m for _, m in probe.states])
+    np.testing.assert_array_equal(stamps, np.arange(7) * PERIOD_NS)
+    np.testing.assert_array_equal(applied[1:4], [[1e9, -1e9]] * 3)
+    np.testing.assert_array_equal(applied[4:], [[0.0, 0.0]] * 3)
+    assert "The simulation is unstable" in graph.log("plant")
+    print(f"1e300 command: applied {applied[1].tolist()}; q = {q.tolist()}")
+
+
+@pytest.mark.xfail(strict=True, reason="controller_node and observer_node accept a finite "
+                   "1e300 joint state: the composite estimate a^ is ruined (measured: +-1.7e299 "
+                   "after one step, NaN commands after), the observer's estimate stays above "
+                   "1e266 for 2 s. Needs a magnitude bound on inputs (docs/faults.md).")
+def test_huge_joint_state_dropped_and_counted(ros, tmp_path):
+    """The probe plays plant and trajectory for controller and observer: states 0, 1, 2 with
+    their references, state 1 once more first with q = 1e300 (a stamp not yet answered).
+    Wanted: the 1e300 state dropped and counted by both, every command and estimate the one
+    of the undisturbed run."""
+    plant, law, reference = experiment()
+    observer = replica_observer()
+    probe = Probe("huge_state_probe")
+    with Graph(tmp_path) as graph:
+        graph.start("controller", "adaptive_control_ros", "controller_node",
+                    "--params-file", str(CONTROLLER_CONFIG))
+        graph.start("observer", "adaptive_control_ros", "observer_node", "-p", "model:=tr_robot")
+        assert probe.spin_until(lambda: probe.joint_pub.get_subscription_count() >= 3
+                                and probe.reference_pub.get_subscription_count() >= 2
+                                and probe.count_publishers(topics.OBSERVER_JOINT_STATES) >= 1
+                                and probe.count_publishers(topics.CONTROLLER_STATE) >= 1, 60)
+        probe.wait(1.0)
+        expected_commands, expected_estimates = [], []
+        for k in range(3):
+            t = k * PERIOD_NS
+            q_d, dq_d, ddq_d = reference(t * 1e-9)
+            probe.reference_pub.publish(reference_layout(2).encode(
+                {"stamp": t * 1e-9, "position": q_d, "velocity": dq_d, "acceleration": ddq_d}))
+            q, dq, u = plant.position.copy(), plant.velocity.copy(), plant.applied_effort.copy()
+            if k == 1:
+                probe.joint_pub.publish(_joint_state(t, XP, [1e300, q[1]], dq, u))
+                probe.wait(0.3)
+            probe.joint_pub.publish(_joint_state(t, XP, q, dq, u))
+            command = law.compute(q, dq, q_d, dq_d, ddq_d, u).copy()
+            expected_commands.append(command)
+            expected_estimates.append(observer.update(q, u)[0].copy())
+            assert probe.spin_until(lambda: len(probe.controller_states) >= k + 1, 10)
+            plant.step(command)
+        probe.wait(0.5)
+        log = graph.log("controller") + graph.log("observer")
+    probe.close()
+    commands = [c for _, c in probe.commands]
+    estimates = [np.array(m.position) for m in probe.estimates]
+    assert len(commands) == 3 and np.allclose(commands, expected_commands, rtol=1e-12), commands
+    assert np.allclose(estimates, expected_estimates, rtol=1e-12), estimates
+    assert "dropped (1 so far)" in log and "1 dropped so far" in log
