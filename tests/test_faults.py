@@ -706,3 +706,27 @@ def test_huge_joint_state_dropped_and_counted(ros, tmp_path):
     assert len(commands) == 3 and np.allclose(commands, expected_commands, rtol=1e-12), commands
     assert np.allclose(estimates, expected_estimates, rtol=1e-12), estimates
     assert "dropped (1 so far)" in log and "1 dropped so far" in log
+
+
+@pytest.mark.xfail(strict=True, reason="trajectory_node answers a malformed joint state with a "
+                   "reference of its stamp; controller_node keeps 16 references and evicts the "
+                   "earliest stamp, which is the one the loop waits for: 16 such states with "
+                   "later stamps stop the lockstep loop for good (15 do not; docs/faults.md).")
+def test_malformed_states_with_later_stamps_do_not_stop_the_loop(ros, tmp_path):
+    """16 joint states with a NaN position and stamps 100 s ahead: controller and observer drop
+    them, the loop must go on (another 200 steps)."""
+    probe = Probe("later_stamps_probe")
+    with Graph(tmp_path) as graph:
+        start_loop(graph, plant_extra=("-p", "wait_for_subscribers:=3"))
+        assert probe.spin_until(lambda: probe.loop_stamp >= 100 * PERIOD_NS, 90), graph.logs()
+        ahead = 100 * 10**9
+        for k in range(16):
+            probe.joint_pub.publish(_joint_state(ahead + k * PERIOD_NS, *BAD_STATES["position NaN"]))
+        probe.wait(0.5)
+        loop = lambda: max(stamp_ns(m) for _, m in probe.states if stamp_ns(m) < ahead)  # noqa: E731
+        reached = loop()
+        going_on = probe.spin_until(lambda: loop() >= reached + 200 * PERIOD_NS, 15)
+        print(f"16 states 100 s ahead: the loop stood at {reached * 1e-9:.3f} s, "
+              f"{loop() * 1e-9:.3f} s after 15 s")
+    probe.close()
+    assert going_on
