@@ -725,8 +725,8 @@ def test_malformed_states_with_later_stamps_do_not_stop_the_loop(ros, tmp_path):
         probe.wait(0.5)
         loop = lambda: max(stamp_ns(m) for _, m in probe.states if stamp_ns(m) < ahead)  # noqa: E731
         reached = loop()
-        going_on = probe.spin_until(lambda: loop() >= reached + 200 * PERIOD_NS, 15)
+        going_on = probe.spin_until(lambda: loop() >= reached + 200 * PERIOD_NS, 6)
         print(f"16 states 100 s ahead: the loop stood at {reached * 1e-9:.3f} s, "
-              f"{loop() * 1e-9:.3f} s after 15 s")
+              f"{loop() * 1e-9:.3f} s 6 s later (5 re-announcements)")
     probe.close()
     assert going_on

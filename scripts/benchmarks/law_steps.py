@@ -103,6 +103,84 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
             "compute": total}
 
 
+def call_costs() -> dict:
+    """Median wall time of one numpy call on 3 values, one Pinocchio regressor evaluation
+    (arm3) and LAPACK's dsyev on a 16 x 16 gain matrix: the units a Python step is made of."""
+    import pinocchio as pin
+    from adaptive_control_ros.estimators import spectral_norm
+    from adaptive_control_ros.robot_model import RobotModel
+    robot = RobotModel("arm3")
+    data = robot.model.createData()
+    q, v, out = np.full(3, 0.1), np.full(3, 0.2), np.zeros(3)
+    P = np.random.default_rng(0).normal(size=(16, 16))
+    P = P @ P.T + np.eye(16)
+
+    def median(f, n=5000):
+        t = []
+        for _ in range(n):
+            t0 = time.perf_counter()
+            f()
+            t.append(time.perf_counter() - t0)
+        return float(np.median(t) * 1e6)
+
+    return {"numpy_add_3_us": median(lambda: np.add(q, v, out=out)),
+            "pinocchio_regressor_us": median(
+                lambda: pin.computeJointTorqueRegressor(robot.model, data, q, v, v)),
+            "dsyev_16_us": median(lambda: spectral_norm(P))}
+
+
+def norm_alternatives(robot: str = "arm3", duration: float = 2.0) -> dict:
+    """||P|| without an eigenvalue problem, tried on the gain matrices of a composite run:
+    a warm-started power iteration (k iterations per step) and one inverse iteration with a
+    shift sigma = theta (1 + 1e-8) + 2 r above the Rayleigh quotient theta of the last vector
+    (r its residual; a successful Cholesky of sigma I - P proves sigma > ||P||). Reported: the
+    share of steps within 1e-12 of LAPACK's value and the largest relative error."""
+    from scipy.linalg import lapack
+    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.runner import run_closed_loop
+    law_type, gains, _ = law_gains("composite", robot)
+    law = law_type(RobotModel(robot), gains, DT)
+    matrices = []
+
+    class Keep(TimedLaw):
+        def compute(self, *args):
+            u = self.law.compute(*args)
+            matrices.append(self.law.gain_matrix.P.copy())
+            return u
+
+    plant, reference = closed_loop_case(robot)
+    run_closed_loop(plant, Keep(law), reference, duration)
+    p = matrices[0].shape[0]
+    exact = np.array([lapack.dsyev(P, compute_v=0)[0][-1] for P in matrices])
+    out = {"parameters": p, "steps": len(matrices)}
+    for k in (1, 3):
+        v, est = np.ones(p) / np.sqrt(p), []
+        for P in matrices:
+            for _ in range(k):
+                w = P @ v
+                v = w / np.sqrt(w @ w)
+            est.append(v @ P @ v)
+        err = (exact - np.array(est)) / exact
+        out[f"power_{k}"] = {"within_1e-12": float(np.mean(np.abs(err) <= 1e-12)),
+                             "max_error": float(np.abs(err).max())}
+    v, est, certified = np.ones(p) / np.sqrt(p), [], 0
+    for P in matrices:
+        w = P @ v
+        theta = v @ w
+        sigma = theta * (1 + 1e-8) + 2 * np.sqrt(max(w @ w - theta * theta, 0.0))
+        _, x, info = lapack.dposv(sigma * np.eye(p) - P, v)
+        if info == 0:
+            certified += 1
+            v = x / np.sqrt(x @ x)
+        est.append(v @ P @ v)
+    err = (exact - np.array(est)) / exact
+    out["inverse_iteration"] = {"within_1e-12": float(np.mean(np.abs(err) <= 1e-12)),
+                                "max_error": float(np.abs(err).max()),
+                                "median_error": float(np.median(np.abs(err))),
+                                "shift_certified": certified / len(matrices)}
+    return out
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=2.0, help="sim seconds per law")
@@ -112,6 +190,8 @@ def main() -> None:
     result = {"steps": step_times(args.duration)}
     if args.breakdown:
         result["composite_breakdown"] = [composite_breakdown(r) for r in ("arm3", "tr_robot")]
+        result["call_costs"] = call_costs()
+        result["norm_alternatives"] = norm_alternatives()
     emit(result)
 
 

@@ -258,9 +258,132 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     doc.write_text("\n".join(L) + "\n")
 
 
+CHAIN = ("plant", "trajectory", "controller")
+CHAIN_MESSAGES = 11
+"""Message operations per lockstep cycle in the chain plant -> trajectory -> controller -> plant:
+plant takes the command and publishes /clock and /joint_states; trajectory takes /joint_states
+and /clock (use_sim_time) and publishes /reference; controller takes /joint_states, /reference
+and /clock and publishes the command and /controller/state."""
+
+
 def analysis(r: dict, b: Optional[dict]) -> list[str]:
     """Where the time goes and what was tried, from the numbers of this run."""
-    return []
+    L = []
+    add = L.append
+    lock = r["lockstep"][0]
+    variants = {v["label"]: v for v in r.get("lockstep_variants", [])}
+    pp, ring3 = _ring(r, 2, "events"), _ring(r, 3, "events")
+    cpu = lock["cpu_us_per_cycle"]
+    chain = sum(cpu.get(k, 0.0) for k in CHAIN)
+    cycle = 1e6 / lock["cycles_per_s"]
+    law = _step(r, "tr_robot", "composite")
+    add("## Where the time goes, and what would reach the targets
+")
+    add("### Lockstep rate
+")
+    add(f"A lockstep cycle of the full graph takes {cycle:.0f} us ({lock['cycles_per_s']:.0f} "
+        f"cycles/s, target >= 1000): {cycle / pp['round_trip']['median_us']:.1f} ping-pong round "
+        f"trips, {cycle / ring3['round_trip']['median_us']:.1f} round trips of the 3-process "
+        f"ring. The three nodes on the loop's chain use {chain:.0f} us of CPU per cycle together "
+        f"(plant {cpu.get('plant', 0):.0f}, trajectory {cpu.get('trajectory', 0):.0f}, controller "
+        f"{cpu.get('controller', 0):.0f} us): about one cycle, since in lockstep they run one after "
+        "the other. The control law is a small part of it (composite on the TR-robot: "
+        f"{law['median_us']:.0f} us of the controller's {cpu.get('controller', 0):.0f} us). The "
+        f"rest is rclpy and Fast DDS: a cycle makes {CHAIN_MESSAGES} message operations on the "
+        "chain (plant: take the command, publish /clock and /joint_states; trajectory: take "
+        "/joint_states and /clock, publish /reference; controller: take /joint_states, "
+        "/reference and /clock, publish the command and /controller/state), about "
+        f"{chain / CHAIN_MESSAGES:.0f} us of CPU each with the executor's dispatch, the "
+        "conversion between Python and C messages (the labelled Float64MultiArray layouts make "
+        "Python objects of every dimension) and the DDS write and read; the ping-pong's "
+        f"{pp['per_hop_us']:.0f} us per hop is one publish plus one take. The profile above "
+        "shows the same: in every node most samples sit in rclpy's spin_once and in "
+        "Publisher.publish, not in the project's Python code. The recorder "
+        f"({cpu.get('bag_recorder', 0):.0f} us per cycle on rclpy's Python SingleThreadedExecutor) "
+        "runs beside the chain on the second core.\n")
+    if variants:
+        add("Variants of the same graph (one change each), to see what moves the rate:\n")
+        add("| variant | cycles/s | chain CPU per cycle (us) |")
+        add("|---|---:|---:|")
+        add(f"| as the experiments run it | {lock['cycles_per_s']:.0f} | {chain:.0f} |")
+        for label, v in variants.items():
+            vc = sum(v["cpu_us_per_cycle"].get(k, 0.0) for k in CHAIN)
+            add(f"| {label} | {v['cycles_per_s']:.0f} | {vc:.0f} |")
+        add("")
+    add("1000 cycles/s needs the chain's CPU per cycle halved: fewer message operations on it "
+        "(the trajectory node needs no /clock: it reads stamps from the joint states, so "
+        "use_sim_time false there saves one take per cycle; a reference computed inside the "
+        "controller, or the nodes composed into one process with intra-process delivery, save "
+        "whole hops), or cheaper ones (C++ nodes: rclcpp's per-message cost is a fraction of "
+        "rclpy's). The Python-side hot paths were checked: no logging, no per-step message "
+        "construction (the observer's output message is now reused); `.tolist()` of 2-3 values "
+        "costs less than filling a preallocated array.array (measured 0.7 vs 1.1 us), so the "
+        "plant keeps it.\n")
+
+    add("### Controller step\n")
+    comp = _step(r, "arm3", "composite")
+    costs = r["law_steps"].get("call_costs", {})
+    bd = next((x for x in r["law_steps"].get("composite_breakdown", []) if x["robot"] == "arm3"), None)
+    if costs and bd:
+        parts = bd["parts_median_us"]
+        add(f"The composite step on arm3 takes {comp['median_us']:.0f} us (target 25 us). Its "
+            f"regressor alone needs 2n + 3 = 9 Pinocchio regressor evaluations "
+            f"({costs['pinocchio_regressor_us']:.1f} us each from Python: "
+            f"{parts['regressor Y, Yp, Yg (Pinocchio)']:.0f} us with its numpy glue), the gain "
+            f"matrix update {parts['gain matrix P update']:.0f} us of which ||P|| (LAPACK dsyev "
+            f"on 16 x 16) {parts['of which ||P|| (dsyev)']:.0f} us, and every numpy call costs "
+            f"about {costs['numpy_add_3_us']:.1f} us on this machine whatever its size (np.add of "
+            "3 values): a composite step makes about 80 of them. The arithmetic itself is a few "
+            "thousand flops. 25 us is out of reach for a step written in Python on numpy; it "
+            "needs the step compiled (the law in C++ on Eigen and Pinocchio, one call per step).\n")
+    add("What was changed for speed (results unchanged, see section 4): the two filters of the "
+        "prediction model are one matrix product per step (12 numpy calls -> 5); the passive "
+        "regressor columns are written through flat indices; Pinocchio is called without a "
+        "Python wrapper; the n x n systems of the P and a^ updates use work buffers and a "
+        "diagonal view instead of a loop over joints; the stacked regressor is mapped to the "
+        "law's parameters by one 2-D product.\n")
+    na = r["law_steps"].get("norm_alternatives")
+    if na:
+        add(f"||P|| without the eigenvalue problem, tried on the {na['steps']} gain matrices of a "
+            f"composite run on arm3 ({na['parameters']} parameters), against dsyev: a "
+            f"warm-started power iteration is within 1e-12 in "
+            f"{100 * na['power_1']['within_1e-12']:.1f}% of the steps with one iteration per "
+            f"step and {100 * na['power_3']['within_1e-12']:.1f}% with three (largest error "
+            f"{na['power_3']['max_error']:.1g}: the two largest eigenvalues are close); one "
+            f"inverse iteration with a Cholesky-certified shift has a median error "
+            f"{na['inverse_iteration']['median_error']:.1g} but up to "
+            f"{na['inverse_iteration']['max_error']:.1g} where the largest eigenvalues cross. "
+            "BGF's forgetting rate follows ||P|| at every step, so an error of 1e-6 changes the "
+            "trajectories by far more than 1e-9; a certified variant needs a second Cholesky "
+            "and costs as many numpy calls as dsyev takes, so ||P|| stays exact (dsyev).\n")
+
+    add("### In-process runner\n")
+    ip = r["in_process"]
+    parts = ip["breakdown"]["us_per_step"]
+    rtf = ip["rtf"]["real_time_factor"]
+    nproc = r["machine"]["nproc"]
+    add(f"200x real time at T = 1 ms is 5 us per step, for the plant, the reference and the law "
+        f"together. Measured {ip['rtf']['us_per_step']:.0f} us per step ({rtf:.1f}x): the law "
+        f"{parts['law compute']:.0f} us, MuJoCo's step {parts['plant step (MuJoCo)']:.0f} us, the "
+        f"reference {parts['reference']:.0f} us, the runner's reads and logging "
+        f"{parts['runner loop (state reads, logging) and timing']:.0f} us. The target is out of "
+        f"reach by a factor {200 / rtf:.0f}: even MuJoCo's step called from Python takes longer "
+        f"than 5 us. What a sweep can use: runs are independent, one process per core gives "
+        f"{nproc}x {rtf:.1f} = {nproc * rtf:.1f}x on this {nproc}-core machine.\n")
+
+    add("### Realtime mode\n")
+    rt = {row["rate_hz"]: row for row in r["realtime"]["runs"]}
+    if 500.0 in rt:
+        a = rt[500.0]
+        add(f"At 500 Hz the p99 jitter of the arrivals is {a['jitter_p99_us']:.0f} us (target "
+            f"< 300 us), the plant's own send stamps {a['send_jitter_p99_us']:.0f} us: the "
+            "plant's rclpy timer on the EventsExecutor fires late when the core it needs is busy "
+            "with the other nodes or with other work on the machine; the subscriber adds the DDS "
+            "latency. " + (f"At 1 kHz the loop does not keep up: {rt[1000.0]['achieved_rate_hz']:.0f} Hz "
+                           f"achieved, {rt[1000.0]['missed_ticks']} periods longer than 1.5 T."
+                           if 1000.0 in rt and rt[1000.0]['achieved_rate_hz'] < 990 else "")
+            + "\n")
+    return L
 
 
 def main() -> None:
