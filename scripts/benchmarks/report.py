@@ -277,10 +277,8 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
     chain = sum(cpu.get(k, 0.0) for k in CHAIN)
     cycle = 1e6 / lock["cycles_per_s"]
     law = _step(r, "tr_robot", "composite")
-    add("## Where the time goes, and what would reach the targets
-")
-    add("### Lockstep rate
-")
+    add("## Where the time goes, and what would reach the targets\n")
+    add("### Lockstep rate\n")
     add(f"A lockstep cycle of the full graph takes {cycle:.0f} us ({lock['cycles_per_s']:.0f} "
         f"cycles/s, target >= 1000): {cycle / pp['round_trip']['median_us']:.1f} ping-pong round "
         f"trips, {cycle / ring3['round_trip']['median_us']:.1f} round trips of the 3-process "
@@ -337,7 +335,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             "thousand flops. 25 us is out of reach for a step written in Python on numpy; it "
             "needs the step compiled (the law in C++ on Eigen and Pinocchio, one call per step).\n")
     add("What was changed for speed (results unchanged, see section 4): the two filters of the "
-        "prediction model are one matrix product per step (12 numpy calls -> 5); the passive "
+        "prediction model are one matrix product per step (12 numpy calls -> 7); the passive "
         "regressor columns are written through flat indices; Pinocchio is called without a "
         "Python wrapper; the n x n systems of the P and a^ updates use work buffers and a "
         "diagonal view instead of a loop over joints; the stacked regressor is mapped to the "

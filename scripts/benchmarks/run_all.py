@@ -92,6 +92,14 @@ def main() -> None:
         runner.run("lockstep_observer", "lockstep_graph.py", "--duration", duration, "--observer",
                    "--workdir", str(out / "lockstep_observer")),
     ]
+    results["lockstep_variants"] = [
+        dict(runner.run("lockstep_" + key, "lockstep_graph.py", "--duration", duration, flag,
+                        "--workdir", str(out / f"lockstep_{key}")), label=label)
+        for key, flag, label in (
+            ("trajectory_wall_time", "--trajectory-wall-time",
+             "trajectory_node with use_sim_time false (no /clock take)"),
+            ("no_recorder", "--no-recorder", "no bag_recorder (a /joint_states probe instead)"),
+        )]
     results["lockstep_profile"] = runner.run(
         "lockstep_profile", "lockstep_graph.py", "--duration", "8" if q else "16", "--profile",
         "3" if q else "6", "--workdir", str(out / "lockstep_profile"))
@@ -110,7 +118,7 @@ def main() -> None:
     results["machine"]["loadavg_end"] = list(os.getloadavg())
     if args.host_processes and args.host_processes.is_file():
         results["host_processes"] = args.host_processes.read_text()
-    for path in (out / "lockstep", out / "lockstep_observer", out / "lockstep_profile"):
+    for path in out.glob("lockstep*"):
         subprocess.run(["rm", "-rf", str(path / "bag")], check=False)  # bags are large
     (out / "results.json").write_text(json.dumps(results, indent=1))
     log(f"results in {out / 'results.json'}")
