@@ -156,15 +156,20 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
     controller = NodeProcess("adaptive_control_ros", "controller_node",
                              ["--ros-args", "--params-file", str(CONTROLLER_CONFIG)],
                              log=logs["controller"])
-    # state 0 goes out once trajectory, controller and this listener subscribe /joint_states
+    # state 0 goes out once trajectory, controller and this listener subscribe /joint_states;
+    # the plant starts once the listener sees the other publishers and discovery has settled
     plant = NodeProcess("plant_sim_ros", "plant_node",
                         ["--ros-args", "--params-file", str(PLANT_CONFIG),
                          "-p", f"stop_after:={DURATION}", "-p", "wait_for_subscribers:=3"],
                         log=logs["plant"])
     try:
-        with trajectory, controller, plant:
-            finished = spin_until(node, lambda: plant.proc.poll() is not None, 120, executor)
-            spin_until(node, lambda: len(node.commands) > steps, 10, executor)
+        with trajectory, controller:
+            assert spin_until(node, lambda: node.count_publishers(topics.REFERENCE) > 0
+                              and node.count_publishers(topics.EFFORT_COMMANDS) > 0, 90, executor)
+            spin_until(node, lambda: False, 1.0, executor)
+            with plant:
+                finished = spin_until(node, lambda: plant.proc.poll() is not None, 120, executor)
+                spin_until(node, lambda: len(node.commands) > steps, 10, executor)
             codes = (plant.proc.returncode, controller.stop(), trajectory.stop())
     finally:
         executor.shutdown()
@@ -187,6 +192,7 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
         np.testing.assert_array_equal(stamps[:steps], np.rint(log.t * 1e9).astype(np.int64))
         deviation = deviations(log, q_end, dq_end, q, dq, applied, node.commands)
         deviation["reference"] = float(np.abs(references[:steps, 1:3] - log.q_d).max())
+        print(("reference at the stamps: " if stamped else "runner: ") + str(deviation))
         assert all(d <= bound for d in deviation.values()), (stamped, deviation)
     # a real experiment: the payload tracks the circle, the adaptation moves the estimate
     assert np.abs(log.position_error).max() < 5e-3

@@ -8,7 +8,9 @@ The rate comes from the bag: the recorder stamps each /joint_states with its arr
 and the last, with no extra subscriber on the graph. Each node's CPU share over the same window
 comes from /proc (user + system time). ``--profile S`` also samples every node with py-spy for
 S wall seconds mid-run (a separate run; py-spy slows what it samples) and reports the functions
-where each process spends its time.
+where each process spends its time. Variants, to see what moves the rate: ``--no-recorder``
+(a /joint_states probe in this process takes the arrival stamps instead) and
+``--trajectory-wall-time`` (trajectory_node with use_sim_time false: it takes no /clock).
 
 Run inside scripts/ns.sh (scripts/bench.sh does).
 """
@@ -27,7 +29,7 @@ import numpy as np
 from benchlib import Graph, config, emit, log, require_namespace, stats_us
 
 ROBOTS = {
-    # robot: (plant config, trajectory config, controller config prefix, observer model)
+    # robot: (plant config, trajectory config, controller config prefix)
     "tr_robot": ("tr_robot", "tr_circle", "tr"),
     "xy_table": ("xy_table", "xy_circle", "xy"),
 }

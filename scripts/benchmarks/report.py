@@ -78,6 +78,13 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         + ("; where two are given, `before -> after` are the same benchmarks on the sources of "
            f"`{b['source']}` (before) and the working tree (after), run one after the other."
            if b else ".") + "\n")
+    add("Run: `bash scripts/bench.sh` (about 6 minutes; `--quick` for a 3-minute smoke run, "
+        "`--out DIR` for the results directory, default results/bench). For a before/after "
+        "comparison: `git archive <commit> msgs_schema plant_sim_ros trajectory_ros "
+        "adaptive_control_ros | tar -x -C /tmp/before`, then `bash scripts/bench.sh --source "
+        "/tmp/before --out results/bench-before --no-doc` and `bash scripts/bench.sh --before "
+        "results/bench-before/results.json`. Each program of scripts/benchmarks also runs alone "
+        "(`--help`); those that start ROS processes only inside `scripts/ns.sh`.\n")
     add("## Machine\n")
     add(f"- date: {m['date']}; {m['nproc']} cores ({m['cpu']}), Linux {m['kernel']}")
     add(f"- Python {m['python']}, rclpy {m['rclpy']} ({m['rmw']}), numpy {m['numpy']}, scipy "
@@ -103,6 +110,10 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add("## Figures against the targets of issue 8\n")
     add("| figure | target | measured | met |")
     add("|---|---|---|---|")
+    if pp:
+        add(f"| ping-pong round trip of a JointState between two rclpy processes (EventsExecutor): "
+            f"the limit | - | {_ba(pp['round_trip']['median_us'], _get(_ring(b, 2, 'events'), 'round_trip', 'median_us'), 0, ' us')} "
+            f"median ({pp['cycles_per_s']:.0f} round trips/s) | - |")
     add(f"| lockstep cycles per wall second, full graph (recorder, trajectory, controller, plant), "
         f"TR-robot, composite, T = 1 ms | >= {TARGETS['lockstep']:.0f} | "
         f"{_ba(lock['cycles_per_s'], _get(b, 'lockstep', 0, 'cycles_per_s'))} | "
@@ -158,14 +169,13 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add("\nCPU time per cycle of each process (user + system, steady part of the run; two cores "
         "serve the whole graph, so the sum bounds the rate as much as the chain plant -> "
         "trajectory -> controller -> plant does):\n")
-    procs = list(lock["cpu_us_per_cycle"])
+    procs = list(dict.fromkeys([*lock["cpu_us_per_cycle"], *lock_obs["cpu_us_per_cycle"]]))
     add("| graph | " + " | ".join(procs) + " | sum | 2 cores / sum (cycles/s) |")
     add("|---|" + "---:|" * (len(procs) + 2))
     for label, row in (("full graph", lock), ("+ observer", lock_obs)):
         cpu = row["cpu_us_per_cycle"]
         total = sum(cpu.values())
-        add(f"| {label} | " + " | ".join(f"{cpu.get(p, 0):.0f}" for p in procs)
-            + (f" | {cpu['observer']:.0f}" if "observer" in cpu and "observer" not in procs else "")
+        add(f"| {label} | " + " | ".join(f"{cpu[p]:.0f}" if p in cpu else "-" for p in procs)
             + f" | {total:.0f} | {2e6 / total:.0f} |")
     prof = r.get("lockstep_profile", {}).get("profile")
     if prof:
@@ -284,8 +294,9 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         f"trips, {cycle / ring3['round_trip']['median_us']:.1f} round trips of the 3-process "
         f"ring. The three nodes on the loop's chain use {chain:.0f} us of CPU per cycle together "
         f"(plant {cpu.get('plant', 0):.0f}, trajectory {cpu.get('trajectory', 0):.0f}, controller "
-        f"{cpu.get('controller', 0):.0f} us): about one cycle, since in lockstep they run one after "
-        "the other. The control law is a small part of it (composite on the TR-robot: "
+        f"{cpu.get('controller', 0):.0f} us), {100 * chain / cycle:.0f}% of the cycle: in lockstep "
+        "they run one after the other, so the cycle is this sum plus the time a node waits for a "
+        "core (the recorder, other work on the machine) or for a delivery. The control law is a small part of it (composite on the TR-robot: "
         f"{law['median_us']:.0f} us of the controller's {cpu.get('controller', 0):.0f} us). The "
         f"rest is rclpy and Fast DDS: a cycle makes {CHAIN_MESSAGES} message operations on the "
         "chain (plant: take the command, publish /clock and /joint_states; trajectory: take "

@@ -23,6 +23,7 @@ from benchlib import ROOT, log, machine, require_namespace
 
 HERE = Path(__file__).resolve().parent
 PACKAGES = ("adaptive_control_ros", "trajectory_ros", "plant_sim_ros", "msgs_schema")
+GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "realtime")
 
 
 def _busy_jiffies() -> tuple[int, int]:
@@ -65,6 +66,8 @@ def main() -> None:
     parser.add_argument("--source", type=Path, help="source tree to benchmark instead of this one")
     parser.add_argument("--before", type=Path, help="results.json of an earlier (--source) run")
     parser.add_argument("--quick", action="store_true", help="shorter runs (a smoke test)")
+    parser.add_argument("--only", nargs="+", choices=GROUPS, default=GROUPS,
+                        help="run only these groups (a partial run writes no doc)")
     parser.add_argument("--no-doc", action="store_true")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "performance.md")
     parser.add_argument("--host-processes", type=Path,
@@ -82,38 +85,46 @@ def main() -> None:
     results = {"machine": machine(), "source": str(args.source.resolve()) if args.source else "working tree",
                "quick": q}
     log(f"benchmarks of {results['source']} -> {out}")
-    results["ping_pong"] = [runner.run(f"ring{n}_{e}", "ping_pong.py", "--processes", str(n),
+    only = set(args.only)
+    if "ping" in only:
+        results["ping_pong"] = [runner.run(f"ring{n}_{e}", "ping_pong.py", "--processes", str(n),
                                        "--executor", e, "--messages", "500" if q else "3000")
-                            for n in (2, 3) for e in ("events", "single")]
+                                for n in (2, 3) for e in ("events", "single")]
     duration = "3" if q else "10"
-    results["lockstep"] = [
-        runner.run("lockstep", "lockstep_graph.py", "--duration", duration,
-                   "--workdir", str(out / "lockstep")),
-        runner.run("lockstep_observer", "lockstep_graph.py", "--duration", duration, "--observer",
-                   "--workdir", str(out / "lockstep_observer")),
-    ]
-    results["lockstep_variants"] = [
-        dict(runner.run("lockstep_" + key, "lockstep_graph.py", "--duration", duration, flag,
-                        "--workdir", str(out / f"lockstep_{key}")), label=label)
-        for key, flag, label in (
-            ("trajectory_wall_time", "--trajectory-wall-time",
-             "trajectory_node with use_sim_time false (no /clock take)"),
-            ("no_recorder", "--no-recorder", "no bag_recorder (a /joint_states probe instead)"),
-        )]
-    results["lockstep_profile"] = runner.run(
-        "lockstep_profile", "lockstep_graph.py", "--duration", "8" if q else "16", "--profile",
-        "3" if q else "6", "--workdir", str(out / "lockstep_profile"))
-    results["law_steps"] = runner.run("law_steps", "law_steps.py", "--duration", "0.5" if q else "2",
-                                      "--breakdown")
+    if "lockstep" in only:
+        results["lockstep"] = [
+            runner.run("lockstep", "lockstep_graph.py", "--duration", duration,
+                       "--workdir", str(out / "lockstep")),
+            runner.run("lockstep_observer", "lockstep_graph.py", "--duration", duration,
+                       "--observer", "--workdir", str(out / "lockstep_observer")),
+        ]
+    if "variants" in only:
+        results["lockstep_variants"] = [
+            dict(runner.run("lockstep_" + key, "lockstep_graph.py", "--duration", duration, flag,
+                            "--workdir", str(out / f"lockstep_{key}")), label=label)
+            for key, flag, label in (
+                ("trajectory_wall_time", "--trajectory-wall-time",
+                 "trajectory_node with use_sim_time false (no /clock take)"),
+                ("no_recorder", "--no-recorder", "no bag_recorder (a /joint_states probe instead)"),
+            )]
+    if "profile" in only:
+        results["lockstep_profile"] = runner.run(
+            "lockstep_profile", "lockstep_graph.py", "--duration", "8" if q else "16", "--profile",
+            "3" if q else "6", "--workdir", str(out / "lockstep_profile"))
+    if "laws" in only:
+        results["law_steps"] = runner.run("law_steps", "law_steps.py", "--duration",
+                                          "0.5" if q else "2", "--breakdown")
     in_process = ["--duration", "2" if q else "6", "--repeats", "1" if q else "3"]
     trajectories = out / "trajectories.npz"
-    if args.source:
-        runner.run("trajectories", "in_process.py", "--save", str(trajectories))
-    elif args.before and (args.before.parent / "trajectories.npz").is_file():
-        in_process += ["--compare", str(args.before.parent / "trajectories.npz")]
-    results["in_process"] = runner.run("in_process", "in_process.py", *in_process)
-    results["realtime"] = runner.run("realtime", "realtime.py", "--duration", "3" if q else "8",
-                                     "--workdir", str(out / "realtime"))
+    if "inprocess" in only:
+        if args.source:
+            runner.run("trajectories", "in_process.py", "--save", str(trajectories))
+        elif args.before and (args.before.parent / "trajectories.npz").is_file():
+            in_process += ["--compare", str(args.before.parent / "trajectories.npz")]
+        results["in_process"] = runner.run("in_process", "in_process.py", *in_process)
+    if "realtime" in only:
+        results["realtime"] = runner.run("realtime", "realtime.py", "--duration",
+                                         "3" if q else "8", "--workdir", str(out / "realtime"))
     results["load"] = runner.load
     results["machine"]["loadavg_end"] = list(os.getloadavg())
     if args.host_processes and args.host_processes.is_file():
@@ -122,7 +133,7 @@ def main() -> None:
         subprocess.run(["rm", "-rf", str(path / "bag")], check=False)  # bags are large
     (out / "results.json").write_text(json.dumps(results, indent=1))
     log(f"results in {out / 'results.json'}")
-    if not args.no_doc:
+    if not args.no_doc and only == set(GROUPS):
         before = json.loads(args.before.read_text()) if args.before else None
         from report import write_report
         write_report(results, before, args.doc)
