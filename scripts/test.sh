@@ -10,6 +10,9 @@ bash scripts/setup.sh
 source scripts/env.sh
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 set +e
+# scripts/ns.sh: unshare -rnmpf --mount-proc --kill-child with only loopback up, a private
+# /dev/shm, LOCALHOST discovery and this ROS_DOMAIN_ID: no packet leaves the machine, no
+# process outlives the run
 scripts/ns.sh python -m pytest "$@"
 rc=$?
 set -e

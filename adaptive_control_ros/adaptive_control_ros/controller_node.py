@@ -39,7 +39,7 @@ from msgs_schema.layouts import (
 )
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
-from plant_sim_ros.models import model_path
+from plant_sim_ros.models import model_error
 
 from .adaptive import ADAPTIVE_LAWS
 from .pid_family import PID_LAWS
@@ -53,19 +53,12 @@ BUFFERED = 16
 
 
 def _structure_specs() -> list[ParameterSpec]:
-    def check_model(value):
-        try:
-            model_path(value)
-        except FileNotFoundError as err:
-            return str(err)
-        return None
-
     return [
         ParameterSpec("controller", "string", "composite", "control law (read-only: a change "
                       "needs a restart)", choices=tuple(LAWS), read_only=True),
         ParameterSpec("model", "string", "tr_robot", "robot: arm3, tr_robot, xy_table or a path "
                       "to an MJCF file (the file the plant simulates)", read_only=True,
-                      check=check_model),
+                      check=model_error),
         ParameterSpec("control_period", "double", 0.001, "control period T (s) the law is "
                       "discretised at", low=1e-5, high=1.0, read_only=True),
     ]

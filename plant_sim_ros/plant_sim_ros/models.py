@@ -18,3 +18,12 @@ def model_path(name_or_path: str | Path) -> Path:
     raise FileNotFoundError(
         f"model {text!r} is neither one of {', '.join(MODEL_NAMES)} nor an existing MJCF file"
     )
+
+
+def model_error(name_or_path: str) -> str | None:
+    """Why ``name_or_path`` names no model, or None: the check of every node's ``model``."""
+    try:
+        model_path(name_or_path)
+    except FileNotFoundError as err:
+        return str(err)
+    return None

@@ -30,32 +30,25 @@ from std_srvs.srv import Trigger
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Encoder, SchemaError, decode_effort_command
-from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
+from msgs_schema.runtime import run_node
 
-from .models import model_path
+from .models import model_error
+from .plant import MassSchedule, MujocoPlant
 
 LOCKSTEP_POLL_S = 0.05
 """Lockstep: wall seconds between checks of the start gate, re-announcement and watchdog."""
 START_SETTLE_S = 1.0
 """Lockstep start gate: wall seconds between the subscriber count being reached and state 0."""
-from .plant import MassSchedule, MujocoPlant
 
 
 def _structure_specs() -> list[ParameterSpec]:
     """Parameters fixed for the node's life (a change needs a restart: read-only)."""
 
-    def check_model(value):
-        try:
-            model_path(value)
-        except FileNotFoundError as err:
-            return str(err)
-        return None
-
     return [
         ParameterSpec("model", "string", "tr_robot",
                       "robot: arm3, tr_robot, xy_table, xy_table_flexible or a path to an MJCF file",
-                      read_only=True, check=check_model),
+                      read_only=True, check=model_error),
         ParameterSpec("mode", "string", "lockstep", "lockstep (one period per command) or realtime",
                       read_only=True, choices=("lockstep", "realtime")),
         ParameterSpec("control_period", "double", 0.001, "control period T (s)",
