@@ -123,6 +123,7 @@ def main() -> None:
     if args.save:
         np.savez(args.save, **trajectories(args.check_duration))
         log(f"trajectories stored in {args.save}")
+        emit({"saved": str(args.save)})
         return
     result = {}
     if args.compare:
