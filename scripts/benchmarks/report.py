@@ -90,20 +90,24 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add(f"- Python {m['python']}, rclpy {m['rclpy']} ({m['rmw']}), numpy {m['numpy']}, scipy "
         f"{m['scipy']}, Pinocchio {m['pinocchio']}, MuJoCo {m['mujoco']}")
     add(f"- load average at start {m['loadavg'][0]:.2f}, at the end {m['loadavg_end'][0]:.2f}. "
-        "Machine CPU use while each benchmark ran (cores busy in total / by this benchmark / by "
-        "other work):")
+        "The machine is a VM whose vCPUs the hypervisor also gives to other guests (steal "
+        "time): a benchmark's figures move with it. Machine CPU use while each benchmark ran, "
+        "in cores (of the 2): busy in total, of which this benchmark's processes and other "
+        "work on the machine; stolen by the hypervisor:")
     add("")
-    add("| benchmark | wall (s) | busy cores | benchmark | others |")
-    add("|---|---:|---:|---:|---:|")
+    add("| benchmark | wall (s) | busy | this benchmark | others | stolen |")
+    add("|---|---:|---:|---:|---:|---:|")
     for name, v in r["load"].items():
         add(f"| {name} | {v['wall_s']:.0f} | {v['busy_cores']:.2f} | {v['benchmark_cores']:.2f} | "
-            f"{v['other_cores']:.2f} |")
+            f"{v['other_cores']:.2f} | {v.get('steal_cores', float('nan')):.2f} |")
     if r.get("host_processes"):
         add("\nProcesses using CPU on the host when the run started (`ps`, top 8):\n")
         add("```\n" + r["host_processes"].strip() + "\n```")
     if b:
-        add(f"\nThe before run: {b['machine']['date']}, load average {b['machine']['loadavg'][0]:.2f} "
-            f"-> {b['machine']['loadavg_end'][0]:.2f}.")
+        stolen = [v.get("steal_cores", 0.0) for v in b.get("load", {}).values()]
+        add(f"\nThe before run ({', '.join(b.get('load', {}))}): {b['machine']['date']}, load "
+            f"average {b['machine']['loadavg'][0]:.2f} -> {b['machine']['loadavg_end'][0]:.2f}"
+            + (f", stolen {min(stolen):.2f} to {max(stolen):.2f} cores." if stolen else "."))
     add("")
 
     # -- summary ------------------------------------------------------------------------------

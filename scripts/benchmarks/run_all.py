@@ -26,11 +26,13 @@ PACKAGES = ("adaptive_control_ros", "trajectory_ros", "plant_sim_ros", "msgs_sch
 GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "realtime")
 
 
-def _busy_jiffies() -> tuple[int, int]:
-    """(busy, total) CPU jiffies of the whole machine (/proc/stat is not namespaced)."""
+def _jiffies() -> tuple[int, int, int]:
+    """(busy, steal, total) CPU jiffies of the whole machine (/proc/stat is not namespaced);
+    steal: time the hypervisor gave this VM's vCPUs to other guests."""
     values = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
-    idle = values[3] + values[4]
-    return sum(values) - idle, sum(values)
+    total = sum(values[:8])  # guest time is counted in user already
+    steal = values[7]
+    return total - values[3] - values[4] - steal, steal, total
 
 
 class Runner:
@@ -40,7 +42,7 @@ class Runner:
     def run(self, name: str, script: str, *args: str) -> dict:
         """One benchmark program; its JSON, with the machine's CPU use while it ran (busy
         cores, of which this benchmark's processes)."""
-        busy0, total0 = _busy_jiffies()
+        busy0, steal0, total0 = _jiffies()
         own0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.monotonic()
         proc = subprocess.run([sys.executable, str(HERE / script), *args], env=self.env,
@@ -48,15 +50,18 @@ class Runner:
         wall = time.monotonic() - t0
         if proc.returncode != 0:
             raise RuntimeError(f"{script} {' '.join(args)} failed ({proc.returncode})")
-        busy1, total1 = _busy_jiffies()
+        busy1, steal1, total1 = _jiffies()
         own1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cores = os.cpu_count() or 1
-        busy = (busy1 - busy0) / max(1, total1 - total0) * cores
+        span = max(1, total1 - total0)
+        busy = (busy1 - busy0) / span * cores
+        steal = (steal1 - steal0) / span * cores
         own = (own1.ru_utime + own1.ru_stime - own0.ru_utime - own0.ru_stime) / wall
         self.load[name] = {"wall_s": wall, "busy_cores": busy, "benchmark_cores": own,
-                           "other_cores": max(0.0, busy - own), "loadavg": os.getloadavg()[0]}
+                           "other_cores": max(0.0, busy - own), "steal_cores": steal,
+                           "loadavg": os.getloadavg()[0]}
         log(f"  [{name}: {wall:.0f} s, machine busy {busy:.2f} cores, of which others "
-            f"{max(0.0, busy - own):.2f}]")
+            f"{max(0.0, busy - own):.2f}; stolen by the hypervisor {steal:.2f}]")
         return json.loads(proc.stdout)
 
 
