@@ -1,6 +1,6 @@
 """The in-process runner's real-time factor (adaptive_control_ros.runner.run_closed_loop, no
 ROS) on the TR-robot with the composite law of tr_composite.yaml, the tr_circle reference and
-the plant of tr_robot.yaml; and where one step's time goes (law, MuJoCo plant, reference,
+the plant of tr_robot.yaml (the fastest of ``--repeats`` runs, and their median); and where one step's time goes (law, MuJoCo plant, reference,
 the runner's logging), each timed alone on the same run.
 
 ``--save FILE.npz`` stores the trajectories of every adaptive law on every robot (2 s each);
@@ -33,8 +33,8 @@ def real_time_factor(duration: float, repeats: int) -> dict:
         walls.append(time.perf_counter() - t0)
     best, median = min(walls), float(np.median(walls))
     return {"duration_sim_s": duration, "gains": source, "wall_s": walls,
-            "real_time_factor": duration / median, "real_time_factor_best": duration / best,
-            "us_per_step": median / duration * DT * 1e6}
+            "real_time_factor": duration / best, "real_time_factor_median": duration / median,
+            "us_per_step": best / duration * DT * 1e6}
 
 
 class Timed:

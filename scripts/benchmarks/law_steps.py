@@ -3,7 +3,9 @@
 
 Each law runs in closed loop with the MuJoCo plant on the robot's package reference (arm3:
 arm_lines, tr_robot: tr_circle, xy_table: xy_circle) for ``--duration`` sim seconds; only the
-calls of ``compute`` are timed, the first 100 left out. Gains: the package config file of the law
+calls of ``compute`` are timed, the first 100 left out. The law is then reset and fed the same
+states ``--repeats`` - 1 more times (it computes the same steps again); the repeat with the
+lowest median is reported, which keeps out most of what other work on the machine adds. Gains: the package config file of the law
 and robot, else the defaults (benchlib.law_gains). ``--breakdown`` also times the parts of the
 composite step on arm3 (regressor, filters, gain matrix, estimate update) on recorded states.
 """
@@ -37,7 +39,7 @@ class TimedLaw:
         return u
 
 
-def step_times(duration: float) -> list[dict]:
+def step_times(duration: float, repeats: int) -> list[dict]:
     from adaptive_control_ros.controller_node import LAWS
     from adaptive_control_ros.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
@@ -47,12 +49,21 @@ def step_times(duration: float) -> list[dict]:
         for name in LAWS:
             law_type, gains, source = law_gains(name, robot)
             plant, reference = closed_loop_case(robot)
-            law = TimedLaw(law_type(model, gains, DT))
+            law = TimedLaw(law_type(model, gains, DT), record=True)
             log_ = run_closed_loop(plant, law, reference, duration)
             finite = bool(np.all(np.isfinite(log_.effort)))
+            best = stats_us(law.times[100:])
+            for _ in range(repeats - 1):
+                law.law.reset()
+                law.times, law.record = [], False
+                for args in law.inputs:
+                    law.compute(*args)
+                again = stats_us(law.times[100:])
+                if again["median_us"] < best["median_us"]:
+                    best = again
             rows.append({"robot": robot, "law": name, "gains": source,
                          "parameters": int(law.parameter_estimate.size), "finite": finite,
-                         **stats_us(law.times[100:])})
+                         "repeats": repeats, **best})
             log(f"  {robot:9s} {name:16s} median {rows[-1]['median_us']:6.1f} us  "
                 f"p99 {rows[-1]['p99_us']:6.1f} us")
     return rows
@@ -184,10 +195,11 @@ def norm_alternatives(robot: str = "arm3", duration: float = 2.0) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=2.0, help="sim seconds per law")
+    parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--breakdown", action="store_true")
     args = parser.parse_args()
     log("controller step times (law.compute, in closed loop)")
-    result = {"steps": step_times(args.duration)}
+    result = {"steps": step_times(args.duration, args.repeats)}
     if args.breakdown:
         result["composite_breakdown"] = [composite_breakdown(r) for r in ("arm3", "tr_robot")]
         result["call_costs"] = call_costs()
