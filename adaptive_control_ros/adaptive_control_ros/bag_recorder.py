@@ -13,6 +13,12 @@ subscribed as soon as discovery sees them. Each topic's
 connection (definition from the rosbags ROS 2 Jazzy typestore, RIHS01 hash, the publishers'
 offered QoS) is registered at its first message; a topic that never carried one is listed with
 0 messages. On SIGINT or SIGTERM the recorder takes what has already arrived, then finalises.
+
+The recorder spins on rclpy's EventsExecutor (C++ dispatch: rclpy's Python executors rebuild a
+wait set of every entity for each message, which cost 2.2 ms of CPU per lockstep cycle). That
+executor passes a raw subscription's message info only to a callback registered as taking it;
+rclpy 7.1 hands it as one ``(data, info)`` tuple where the Python executors pass two arguments,
+so ``on_message`` takes either.
 """
 from __future__ import annotations
 
@@ -27,12 +33,13 @@ from typing import Iterable, Optional
 import rclpy
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterEvent
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -227,11 +234,14 @@ class BagRecorder(Node):
             return
         record = self._recorder(topic)
 
-        def on_message(data: bytes, info: dict) -> None:
+        def on_message(data, info: Optional[dict] = None) -> None:
+            if info is None:  # EventsExecutor: one (data, info) tuple
+                data, info = data
             record(data, info)
-            self._take_all()
 
         sub = self.create_subscription(msg_class, topic, on_message, profile, raw=True)
+        # with its message info (received_timestamp); see the module docstring
+        sub._callback_type = Subscription.CallbackType.WithMessageInfo
         self._recording.append((sub, record))
         self._types[topic] = msgtype
 
@@ -245,18 +255,6 @@ class BagRecorder(Node):
             self.received += 1
 
         return record
-
-    def _take_all(self) -> None:
-        """Write every message waiting in any subscription's queue.
-
-        The executor hands over one message per wait (about 0.5 ms each in rclpy); taking the
-        queues directly, as the executor itself does (``Subscription.handle.take_message``),
-        records ten times faster, so the recorder keeps up with a lockstep loop.
-        """
-        for sub, record in self._recording:
-            with sub.handle:
-                while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-                    record(*taken)
 
     def _register(self, topic: str) -> None:
         """Add ``topic`` to the bag with the QoS its publishers offer."""
@@ -391,7 +389,7 @@ def main(args: Optional[list[str]] = None) -> int:
         rclpy.logging.get_logger("bag_recorder").error(str(exc))
         rclpy.shutdown()
         return 1
-    executor = SingleThreadedExecutor()
+    executor = EventsExecutor()
     executor.add_node(recorder)
     try:
         while not stop:
@@ -399,8 +397,9 @@ def main(args: Optional[list[str]] = None) -> int:
         recorder.drain(executor)
     finally:
         recorder.finish()
-        executor.shutdown()
+        # the node before its executor: waking a shut-down EventsExecutor can spin forever
         recorder.destroy_node()
+        executor.shutdown()
         rclpy.try_shutdown()
     return 0
 
