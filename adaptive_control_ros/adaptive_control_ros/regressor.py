@@ -246,9 +246,14 @@ class StandardRegressor:
         self._zero, self._vp, self._vm = np.zeros(n), np.zeros(n), np.zeros(n)
         self._tmp = np.zeros((n, ni))
         self._G = np.zeros((n, n, ni))
-        self._Gw = np.zeros(n * ni)
-        self._quarter = 0.25 * np.eye(n)  # c(q' + e_i/4) - c(q' - e_i/4) = Gamma(q', e_i)
-        self._Vp, self._Vm = np.zeros((n, n)), np.zeros((n, n))
+        self._G_rows = self._G.reshape(n, n * ni)
+        self._Gw = np.zeros((n, ni))
+        self._Gw_flat = self._Gw.reshape(-1)
+        # rows q' + e_i/4 (i < n), then q' - e_i/4: c(q' + e_i/4) - c(q' - e_i/4) = Gamma(q', e_i)
+        self._shifts = np.vstack([0.25 * np.eye(n), -0.25 * np.eye(n)])
+        self._V = np.zeros((2 * n, n))
+        self._pairs = tuple((self._V[i], self._V[n + i], self._G[i]) for i in range(n))
+        self._inertial = tuple(Y[:, :ni] for Y in self.stack)  # Y, Yp, Yg: Pinocchio's columns
         # Armature, friction and joint-spring columns (after the inertial ones, in the order of
         # Columns.names) hold one value in their joint's row: Y[rows, cols] = source[picks],
         # source = [q_r'' | q' | sign(q') | q - q0].
@@ -305,39 +310,37 @@ class StandardRegressor:
                 Yg[joints, col] = Y[joints, col]
 
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
-        """Y_SL = Y(q, 0, q_r'') + [Y(q, q' + q_r', 0) - Y(q, q' - q_r', 0)] / 4 plus armature,
-        friction and spring columns (3 Pinocchio evaluations); returns ``stack[0]``."""
-        Y, ni, tmp, zero = self.stack[0], self.columns.n_inertial, self._tmp, self._zero
+        """Y_SL = Y(q, 0, q_r'') + Y(q, q' + q_r'/4, 0) - Y(q, q' - q_r'/4, 0) plus armature,
+        friction and spring columns (3 Pinocchio evaluations; c(v + w) - c(v - w) = 4 Gamma(v, w)
+        with w = q_r'/4); returns ``stack[0]``."""
+        tmp, zero, vp, vm = self._tmp, self._zero, self._vp, self._vm
         regressor, model, data = self._regressor, self._model, self._data
-        np.add(dq, dq_r, out=self._vp)
-        np.subtract(dq, dq_r, out=self._vm)
-        np.subtract(regressor(model, data, q, self._vp, zero),
-                    regressor(model, data, q, self._vm, zero), out=tmp)
-        tmp *= 0.25
-        np.add(regressor(model, data, q, zero, ddq_r), tmp, out=Y[:, :ni])
-        self._fill_passive(Y, q, dq, ddq_r)
-        return Y
+        np.multiply(dq_r, 0.25, out=vm)
+        np.add(dq, vm, out=vp)
+        np.subtract(dq, vm, out=vm)
+        np.subtract(regressor(model, data, q, vp, zero), regressor(model, data, q, vm, zero), out=tmp)
+        np.add(regressor(model, data, q, zero, ddq_r), tmp, out=self._inertial[0])
+        self._fill_passive(self.stack[0], q, dq, ddq_r)
+        return self.stack[0]
 
     def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """``stack`` = (Y_SL, Yp, Yg) from 2n + 3 Pinocchio evaluations: with
         G_i = Gamma(q', e_i) = c(q' + e_i/4) - c(q' - e_i/4), C(q, q') q_r' = sum_i q_r'_i G_i and
         (C^T q')_i = q' . G_i."""
-        n, ni = self.n, self.columns.n_inertial
-        Y, Yp, Yg = self.stack
-        G, zero, Vp, Vm = self._G, self._zero, self._Vp, self._Vm
+        Y, Yp, Yg = self._inertial
+        G, zero = self._G, self._zero
         regressor, model, data = self._regressor, self._model, self._data
-        np.add(dq, self._quarter, out=Vp)
-        np.subtract(dq, self._quarter, out=Vm)
-        for i in range(n):
-            np.subtract(regressor(model, data, q, Vp[i], zero),
-                        regressor(model, data, q, Vm[i], zero), out=G[i])
+        np.add(dq, self._shifts, out=self._V)
+        for v_plus, v_minus, G_i in self._pairs:
+            np.subtract(regressor(model, data, q, v_plus, zero),
+                        regressor(model, data, q, v_minus, zero), out=G_i)
         gravity = regressor(model, data, q, zero, zero)
-        np.matmul(dq_r, G.reshape(n, n * ni), out=self._Gw)
-        np.add(regressor(model, data, q, zero, ddq_r), self._Gw.reshape(n, ni), out=Y[:, :ni])
-        np.subtract(regressor(model, data, q, zero, dq), gravity, out=Yp[:, :ni])
+        np.matmul(dq_r, self._G_rows, out=self._Gw_flat)
+        np.add(regressor(model, data, q, zero, ddq_r), self._Gw, out=Y)
+        np.subtract(regressor(model, data, q, zero, dq), gravity, out=Yp)
         np.matmul(dq, G, out=self._tmp)
-        np.subtract(gravity, self._tmp, out=Yg[:, :ni])
-        self._fill_passive(Y, q, dq, ddq_r, Yg)
+        np.subtract(gravity, self._tmp, out=Yg)
+        self._fill_passive(self.stack[0], q, dq, ddq_r, self.stack[2])
         if self._armature is not None:
             flat, rows = self._armature
             self._Yp_flat[flat] = dq[rows]
