@@ -15,7 +15,8 @@ filtered applied effort) and P from ``estimators.GainMatrix``.
 
 Discretisation at the control period T: the effort is held over the period; a^ and P are
 advanced once per sample after the effort is computed (direct: forward Euler; indirect and
-composite: ``estimators.prediction_update``).
+composite: ``estimators.prediction_update``, the composite drift ``k1 T P Y^T s`` subtracted
+from a^ first).
 
 Array gains take one value per joint (per parameter), or one value for all; Gamma, P0 and R
 also take a full symmetric matrix (row-major). Setting a0 (P0) at run time restarts the estimate
@@ -28,7 +29,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from .estimators import ESTIMATORS, GainMatrix, prediction_update
+from scipy.linalg import blas
+
+from .estimators import ESTIMATORS, GainMatrix, PredictionUpdate
 from .laws import ControlLaw
 from .regressor import FRICTION_CHOICES, PARAMETERISATIONS, FilteredRegressor, Regressor, parameter_names
 from .robot_model import RobotModel
@@ -212,7 +215,7 @@ class ComputedTorqueLaw(ControlLaw):
 
     def _apply_gains(self, gains, old) -> None:
         n, p = self.n, self.regressor.p
-        self._kd = _vector("kd", gains.kd, n)
+        self._minus_kd = -_vector("kd", gains.kd, n)
         self._lam = _vector("lam", gains.lam, n)
         self.regressor.coulomb_band = gains.coulomb_band
         if old is None or _changed(gains.a0, old.a0):
@@ -249,8 +252,8 @@ class ComputedTorqueLaw(ControlLaw):
     def _effort(self, Y: np.ndarray) -> np.ndarray:
         """tau = Y a^ - KD s, with a^ recorded as this sample's estimate."""
         self.parameter_estimate[:] = self._a
-        np.matmul(Y, self._a, out=self.effort)
-        self.effort -= self._kd * self.sliding_variable
+        np.multiply(self._minus_kd, self.sliding_variable, out=self.effort)
+        blas.dgemv(1.0, Y.T, self._a, 1.0, self.effort, trans=1, overwrite_y=1)  # += Y a^
         return self.effort
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
@@ -332,9 +335,10 @@ class IndirectLaw(_BoundedLaw):
         self._h = gains.k1 * self.dt
         self._hR = self._h * (_matrix("r", gains.r, n) if hasattr(gains, "r") else np.eye(n))
         self._PWt = np.zeros((p, n))
-        self._drift = np.zeros(p)
         if self.filter is None:
             self.filter = FilteredRegressor(n, p, gains.lambda_f, self.dt)
+            self._Wt = self.filter.W.T
+            self._prediction_update = PredictionUpdate(n, p)
         elif gains.lambda_f != old.lambda_f:
             self.filter.set_bandwidth(gains.lambda_f)
         P0 = _matrix("p0", gains.p0, p)
@@ -363,14 +367,11 @@ class IndirectLaw(_BoundedLaw):
         self.prediction_error -= y
         gm = self.gain_matrix
         self.gain_matrix_norm = gm.norm
-        np.matmul(gm.P, W.T, out=self._PWt)
-        drift = None
-        if self.uses_tracking_error:  # k1 T P Y^T s
+        np.matmul(gm.P, self._Wt, out=self._PWt)
+        if self.uses_tracking_error:  # a^ <- a^ - k1 T P Y^T s (P symmetric: P^T in Fortran order)
             np.matmul(self.sliding_variable, Y, out=self._Ys)
-            np.matmul(gm.P, self._Ys, out=self._drift)
-            self._drift *= self._h
-            drift = self._drift
-        self._a[:] = prediction_update(self._a, self._PWt, self._hR, W, y, drift)
+            blas.dgemv(-self._h, gm.P.T, self._Ys, 1.0, self._a, overwrite_y=1)
+        self._prediction_update(self._a, self._PWt, self._hR, W, y)
         gm.step(W, self._PWt)
         self._project()
         return tau

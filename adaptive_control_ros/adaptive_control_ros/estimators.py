@@ -13,24 +13,37 @@ lambda = 0). In P, by the matrix inversion lemma (an n x n solve):
 BGF, lambda is taken from ||P|| at the start of the period and clipped at 0; with
 ``lambda0 T <= 1`` this keeps ||P|| <= k0 (over a period ||P|| grows at most by exp(lambda T),
 and x exp(lambda0 T (1 - x)) <= 1 for x = ||P||/k0 <= 1 when lambda0 T <= 1).
+
+Speed (the step is a sequence of small calls, each costing microseconds from Python): ||P|| by
+Eigen's self-adjoint eigenvalue solver (through eigenpy, Pinocchio's binding; the same largest
+eigenvalue as LAPACK dsyev to a few 1e-15 relative, in 16 us instead of 20 on 16 x 16), the
+n x n Cholesky by Eigen's LLT, and products that accumulate into a buffer by BLAS dgemm/dgemv
+(``y <- alpha A x + beta y`` in one call) on transposed views, so that nothing is copied.
 """
 from __future__ import annotations
 
 import math
 from typing import Optional
 
+import eigenpy
 import numpy as np
-from scipy.linalg import lapack
+from scipy.linalg import blas, lapack
 
 ESTIMATORS = ("gradient", "sls", "efls", "bgf")
+_EIGENVALUES_ONLY = eigenpy.DecompositionOptions.EigenvaluesOnly
+_SUCCESS = eigenpy.ComputationInfo.Success
 
 
-def spectral_norm(P: np.ndarray) -> float:
-    """||P||: the largest eigenvalue of a symmetric positive semi-definite P (LAPACK dsyev)."""
-    eigenvalues, _, info = lapack.dsyev(P, compute_v=0)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"eigenvalues of P failed (LAPACK info {info})")
-    return float(eigenvalues[-1])
+def spectral_norm(P: np.ndarray, solver: Optional[eigenpy.SelfAdjointEigenSolver] = None) -> float:
+    """||P||: the largest eigenvalue of a symmetric positive semi-definite P (Eigen's
+    SelfAdjointEigenSolver: Householder tridiagonalisation, implicit symmetric QR); ``solver``
+    (one of P's size) is reused where given."""
+    if solver is None:
+        solver = eigenpy.SelfAdjointEigenSolver(P.shape[0])
+    solver.compute(P, _EIGENVALUES_ONLY)
+    if solver.info() != _SUCCESS:
+        raise np.linalg.LinAlgError(f"eigenvalues of P failed ({solver.info()})")
+    return float(solver.eigenvalues()[-1])
 
 
 class GainMatrix:
@@ -44,18 +57,20 @@ class GainMatrix:
         self.forgetting, self.k0 = forgetting, k0
         self.P0 = np.array(P0, dtype=float)
         self.P = self.P0.copy()
-        self.norm = spectral_norm(self.P)
+        self._P_transposed = self.P.T  # P in Fortran order (P is symmetric): dgemm's output
+        self._eigen = eigenpy.SelfAdjointEigenSolver(self.P.shape[0])
+        self.norm = spectral_norm(self.P, self._eigen)
         self.rate = 0.0  # lambda of the last period
         self._tmp = np.zeros_like(self.P)
-        self._S = self._S_diagonal = None  # n x n work matrix, allocated for the n of W
+        self._S = self._S_diagonal = self._cholesky = None  # n x n, allocated for the n of W
 
     def reset(self) -> None:
         self.P[:] = self.P0
-        self.norm = spectral_norm(self.P)
+        self.norm = spectral_norm(self.P, self._eigen)
         self.rate = 0.0
 
     def step(self, W: np.ndarray, PWt: np.ndarray) -> None:
-        """P at the next sample from P, W at this one and ``PWt = P W^T``."""
+        """P at the next sample from P, W at this one and ``PWt = P W^T`` (C order)."""
         if self.kind == "gradient":
             return
         if self.kind == "sls":
@@ -74,19 +89,48 @@ class GainMatrix:
         if self._S is None or self._S.shape[0] != n:
             self._S = np.zeros((n, n))
             self._S_diagonal = self._S.reshape(-1)[::n + 1]
-        S = self._S
+            self._cholesky = eigenpy.LLT(n)
+        S, cholesky = self._S, self._cholesky
         np.matmul(W, PWt, out=S)
         self._S_diagonal += mu / c
-        _, K, info = lapack.dposv(S, PWt.T)  # S^-1 W P
-        if info != 0:
-            raise np.linalg.LinAlgError(f"mu/c I + W P W^T not positive definite (LAPACK info {info})")
-        P, tmp = self.P, self._tmp
-        np.matmul(PWt, K, out=tmp)
-        P -= tmp
+        cholesky.compute(S)
+        if cholesky.info() != _SUCCESS:
+            raise np.linalg.LinAlgError(f"mu/c I + W P W^T not positive definite ({cholesky.info()})")
+        K = cholesky.solve(PWt.T)  # S^-1 W P (n x p)
+        # P^T <- P^T - PWt K, i.e. P <- P - (P W^T S^-1 W P)^T, on Fortran views (no copies)
+        blas.dgemm(-1.0, PWt.T, K.T, 1.0, self._P_transposed, trans_a=1, trans_b=1, overwrite_c=1)
         # symmetric by construction: remove the rounding asymmetry, and divide by mu
+        P, tmp = self.P, self._tmp
         np.add(P, P.T, out=tmp)
         np.multiply(tmp, 0.5 / mu, out=P)
-        self.norm = spectral_norm(P)
+        self.norm = spectral_norm(P, self._eigen)
+
+
+class PredictionUpdate:
+    """The a^ update of ``prediction_update`` for n joints and p parameters, on work buffers;
+    ``a`` (a contiguous float vector) is updated in place."""
+
+    def __init__(self, n: int, p: int):
+        self._U = np.zeros((p, n))
+        self._Ut = self._U.T
+        self._St = np.zeros((n, n))  # (I + W U)^T: its Fortran view is I + W U
+        self._St_diagonal = self._St.reshape(-1)[::n + 1]
+        self._Wb = np.zeros(n)
+
+    def __call__(self, a: np.ndarray, PWt: np.ndarray, hR: np.ndarray, W: np.ndarray,
+                 y: np.ndarray) -> None:
+        """a <- a+ = b - U (I + W U)^-1 W b with b = a + U y and U = P W^T hR."""
+        U, Ut, St = self._U, self._Ut, self._St
+        np.matmul(PWt, hR, out=U)
+        if blas.dgemv(1.0, Ut, y, 1.0, a, trans=1, overwrite_y=1) is not a:  # a <- b
+            raise ValueError("the estimate must be a contiguous float64 vector (updated in place)")
+        np.matmul(Ut, W.T, out=St)
+        self._St_diagonal += 1.0
+        np.matmul(W, a, out=self._Wb)
+        _, _, x, info = lapack.dgesv(St.T, self._Wb, overwrite_a=1, overwrite_b=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"I + W U singular (LAPACK info {info})")
+        blas.dgemv(-1.0, Ut, x, 1.0, a, trans=1, overwrite_y=1)
 
 
 def prediction_update(a: np.ndarray, PWt: np.ndarray, hR: np.ndarray, W: np.ndarray,
@@ -99,16 +143,8 @@ def prediction_update(a: np.ndarray, PWt: np.ndarray, hR: np.ndarray, W: np.ndar
     ``k1 T P W^T R W`` (the sampled form of recursive least squares), where forward Euler needs
     ``k1 T ||P W^T R W|| < 2``: ``(I + U W) a+ = b`` with ``U = P W^T hR`` and
     ``b = a - drift + U y``, solved as ``a+ = b - U (I + W U)^-1 W b`` (an n x n solve).
+    The laws call ``PredictionUpdate`` (the same on kept buffers, the drift subtracted before).
     """
-    U = PWt @ hR
-    b = U @ y
-    b += a
-    if drift is not None:
-        b -= drift
-    S = W @ U
-    S.reshape(-1)[::S.shape[0] + 1] += 1.0
-    _, _, x, info = lapack.dgesv(S, W @ b)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"I + W U singular (LAPACK info {info})")
-    b -= U @ x
-    return b
+    a_next = np.array(a, dtype=float) if drift is None else a - drift
+    PredictionUpdate(W.shape[0], a_next.size)(a_next, PWt, hR, W, y)
+    return a_next
