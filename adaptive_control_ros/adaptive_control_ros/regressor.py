@@ -413,24 +413,30 @@ class FilteredRegressor:
     """``y = F[tau]`` and ``W = lambda_f (Yp - F[Yp]) + F[Yg] = lambda_f Yp + F[Yg - lambda_f Yp]``
     with ``F = lambda_f/(p + lambda_f)`` (report eq. 2.10-2.12), sampled at the period ``dt``.
 
-    The applied effort is held over each period, so ``y`` is filtered exactly (zero-order hold);
-    ``X = Yg - lambda_f Yp`` varies continuously and is filtered with a first-order (triangle)
-    hold: ``Z+ = mu Z + b X_prev + (c - b) X``. The first sample starts the filters consistently
-    from any state (``F[Yp] = Yp``, ``F[Yg] = 0``, ``y = 0``), so that ``W a = y`` holds from the
-    start for the true ``a``.
+    The applied effort is held over each period, so ``y`` is filtered exactly (zero-order hold):
+    ``y+ = mu y + c u``; ``X = Yg - lambda_f Yp`` varies continuously and is filtered with a
+    first-order (triangle) hold: ``Z+ = mu Z + b X_prev + (c - b) X``. The first sample starts the
+    filters consistently from any state (``F[Yp] = Yp``, ``F[Yg] = 0``, ``y = 0``), so that
+    ``W a = y`` holds from the start for the true ``a``.
 
-    One step is one matrix product: the rows (Z, X_prev, Yp, Yg) of ``_inputs`` times the
-    coefficients ``_mix`` give (Z+, X, W) at once.
+    One step is one matrix product: the rows (Z, X_prev, Yp, Yg, U) of ``_inputs`` times the
+    coefficients ``_mix`` give (Z+, X, W) at once. Each row is n p regressor values and n more
+    columns, which carry y (in the Z row) and the effort u (in the U row, zero elsewhere), so
+    that the same product gives y+ in the Z+ row.
     """
 
     def __init__(self, n: int, p: int, lambda_f: float, dt: float):
         self.dt = dt
-        self.y = np.zeros(n)
-        self._inputs = np.zeros((4, n, p))  # Z = F[Yg - lambda_f Yp], X_prev, Yp, Yg
-        self._outputs = np.zeros((3, n, p))  # Z+, X, W
-        self.W = self._outputs[2]
-        self._mix = np.zeros((3, 4))
-        self._cu = np.zeros(n)
+        n_p = n * p
+        self._inputs = np.zeros((5, n_p + n))  # Z = F[Yg - lambda_f Yp] | y, X_prev, Yp, Yg, 0 | u
+        self._outputs = np.zeros((3, n_p + n))  # Z+ | y+, X, W
+        self._Yp_in, self._Yg_in = (self._inputs[k, :n_p].reshape(n, p) for k in (2, 3))
+        self._Z_in, self._X_prev_in = (self._inputs[k, :n_p].reshape(n, p) for k in (0, 1))
+        self._y_in, self._u_in = self._inputs[0, n_p:], self._inputs[4, n_p:]
+        self._state_in, self._state_out = self._inputs[:2], self._outputs[:2]
+        self.W = self._outputs[2, :n_p].reshape(n, p)
+        self.y = self._outputs[0, n_p:]
+        self._mix = np.zeros((3, 5))
         self.set_bandwidth(lambda_f)
         self.reset()
 
@@ -440,33 +446,26 @@ class FilteredRegressor:
         self._mu = np.exp(-h)
         self._c = -np.expm1(-h)  # weight of a held input
         self._b = (self._c - self._mu * h) / h  # triangle hold: weight of the previous sample
-        mu, b, d = self._mu, self._b, self._c - self._b
-        self._mix[:] = [[mu, b, -d * lambda_f, d],  # Z+ = mu Z + b X_prev + d X
-                        [0.0, 0.0, -lambda_f, 1.0],  # X = Yg - lambda_f Yp
-                        [mu, b, lambda_f - d * lambda_f, d]]  # W = lambda_f Yp + Z+
+        mu, b, c, d = self._mu, self._b, self._c, self._c - self._b
+        self._mix[:] = [[mu, b, -d * lambda_f, d, c],  # Z+ = mu Z + b X_prev + d X; y+ = mu y + c u
+                        [0.0, 0.0, -lambda_f, 1.0, 0.0],  # X = Yg - lambda_f Yp
+                        [mu, b, lambda_f - d * lambda_f, d, 0.0]]  # W = lambda_f Yp + Z+
 
     def reset(self) -> None:
         self._started = False
-        self.W[:] = 0.0
-        self.y[:] = 0.0
+        self._inputs[:] = 0.0
+        self._outputs[:] = 0.0
 
     def update(self, Yp: np.ndarray, Yg: np.ndarray, applied_effort: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(W, y) at this sample from Yp, Yg at this sample and the effort held since the last."""
-        inputs, outputs = self._inputs, self._outputs
-        inputs[2] = Yp
-        inputs[3] = Yg
-        if not self._started:  # Z = -lambda_f Yp, X_prev = X, so that W = 0 and Z+ = Z
-            np.multiply(Yp, -self.lambda_f, out=inputs[0])
-            np.multiply(Yp, -self.lambda_f, out=inputs[1])
-            inputs[1] += Yg
-            self.W[:] = 0.0
-            self.y[:] = 0.0
+        np.copyto(self._Yp_in, Yp)
+        np.copyto(self._Yg_in, Yg)
+        if not self._started:  # Z = -lambda_f Yp, X_prev = X, so that W = 0 and Z+ = Z; y = 0
+            np.multiply(Yp, -self.lambda_f, out=self._Z_in)
+            np.add(self._Z_in, Yg, out=self._X_prev_in)
             self._started = True
             return self.W, self.y
-        n_p = inputs[0].size
-        np.matmul(self._mix, inputs.reshape(4, n_p), out=outputs.reshape(3, n_p))
-        inputs[:2] = outputs[:2]  # Z+, X become Z, X_prev
-        self.y *= self._mu
-        np.multiply(applied_effort, self._c, out=self._cu)
-        self.y += self._cu
+        np.copyto(self._u_in, applied_effort)
+        np.matmul(self._mix, self._inputs, out=self._outputs)
+        np.copyto(self._state_in, self._state_out)  # Z+ | y+, X become Z | y, X_prev
         return self.W, self.y
