@@ -72,7 +72,8 @@ def step_times(duration: float, repeats: int) -> list[dict]:
 def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     """Median time of each part of CompositeLaw.compute, each part timed alone on the states
     of a closed-loop run, in the order compute() calls them."""
-    from adaptive_control_ros.estimators import prediction_update, spectral_norm
+    from scipy.linalg import blas
+    from adaptive_control_ros.estimators import spectral_norm
     from adaptive_control_ros.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     law_type, gains, _ = law_gains("composite", robot)
@@ -82,7 +83,8 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     law, clock = timed.law, time.perf_counter
     parts: dict[str, list] = {k: [] for k in (
         "errors and s", "regressor Y, Yp, Yg (Pinocchio)", "filters W, y", "effort Y a - KD s",
-        "P W^T, P Y^T s", "estimate update a^", "gain matrix P update", "of which ||P|| (dsyev)")}
+        "prediction error e", "P W^T, a^ -= k1 T P Y^T s", "estimate update a^",
+        "gain matrix P update", "of which ||P|| (dsyev)")}  # report.py's key; now Eigen's solver
     law.reset()
     for q, dq, q_d, dq_d, ddq_d, effort in timed.inputs:
         t = [clock()]
@@ -94,17 +96,19 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
         t.append(clock())
         law._effort(Y)
         t.append(clock())
-        gm = law.gain_matrix
-        np.matmul(gm.P, W.T, out=law._PWt)
-        np.matmul(law.sliding_variable, Y, out=law._Ys)
-        np.matmul(gm.P, law._Ys, out=law._drift)
-        law._drift *= law._h
+        np.matmul(W, law._a, out=law.prediction_error)
+        law.prediction_error -= y
         t.append(clock())
-        law._a[:] = prediction_update(law._a, law._PWt, law._hR, W, y, law._drift)
+        gm = law.gain_matrix
+        np.matmul(gm.P, law._Wt, out=law._PWt)
+        np.matmul(law.sliding_variable, Y, out=law._Ys)
+        blas.dgemv(-law._h, gm.P.T, law._Ys, 1.0, law._a, overwrite_y=1)
+        t.append(clock())
+        law._prediction_update(law._a, law._PWt, law._hR, W, y)
         t.append(clock())
         gm.step(W, law._PWt)
         t.append(clock())
-        spectral_norm(gm.P)  # inside the update already: timed again alone
+        spectral_norm(gm.P, gm._eigen)  # inside the update already: timed again alone
         t.append(clock())
         for (name, samples), a, b in zip(parts.items(), t[:-1], t[1:]):
             samples.append(b - a)
@@ -116,7 +120,8 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
 
 def call_costs() -> dict:
     """Median wall time of one numpy call on 3 values, one Pinocchio regressor evaluation
-    (arm3) and LAPACK's dsyev on a 16 x 16 gain matrix: the units a Python step is made of."""
+    (arm3), a 3 x 16 by 16 x 16 product, and the largest eigenvalue of a 16 x 16 gain matrix
+    (LAPACK dsyev and Eigen, the law's): the units a Python step is made of."""
     import pinocchio as pin
     from adaptive_control_ros.estimators import spectral_norm
     from adaptive_control_ros.robot_model import RobotModel
@@ -134,10 +139,14 @@ def call_costs() -> dict:
             t.append(time.perf_counter() - t0)
         return float(np.median(t) * 1e6)
 
+    from scipy.linalg import lapack
+    W, WP = np.ones((3, 16)), np.zeros((3, 16))
     return {"numpy_add_3_us": median(lambda: np.add(q, v, out=out)),
+            "matmul_3x16_16x16_us": median(lambda: np.matmul(W, P, out=WP)),
+            "dsyev_16_us": median(lambda: lapack.dsyev(P, compute_v=0)),
             "pinocchio_regressor_us": median(
                 lambda: pin.computeJointTorqueRegressor(robot.model, data, q, v, v)),
-            "dsyev_16_us": median(lambda: spectral_norm(P))}
+            "eigen_16_us": median(lambda: spectral_norm(P))}
 
 
 def norm_alternatives(robot: str = "arm3", duration: float = 2.0) -> dict:
