@@ -59,7 +59,9 @@ def test_bag_holds_every_topic_and_one_message_per_step(experiment):
         assert counts[topics.EFFORT_COMMANDS] >= STEPS + 1
         # the recorder's snapshot of every other node's parameters
         snapshots = {e.node for e in bag.parameter_events() if e.kind == "new"}
-        assert snapshots == {"/plant", "/trajectory", "/controller"}
+        # (param.sh's client too when it lived long enough to be snapshotted: a slow machine)
+        assert {"/plant", "/trajectory", "/controller"} <= snapshots
+        assert snapshots <= {"/plant", "/trajectory", "/controller", "/param_client"}, snapshots
         js = bag.joint_states()
         assert np.all(np.diff(js.t) >= 0)
         np.testing.assert_allclose(np.unique(js.t), np.arange(STEPS + 1) * 1e-3, atol=1e-12)

@@ -14,11 +14,14 @@ are picked by name; for laws with an estimator the effort field is the applied e
 joint of the model, in its joint order) and ``/controller/state``.
 
 Lockstep: exactly one command per state stamp, computed once the reference with that stamp has
-arrived (a few of each are buffered and matched by stamp). A state re-announced with the stamp
+arrived (a few of each are buffered and matched by stamp; when a buffer is full, the entry of
+the latest stamp goes: the loop waits for the earliest). A state re-announced with the stamp
 already answered gets the same command again, without advancing the law, only when the first
 answer found no matched subscriber (start-up); an answer that was delivered is never doubled; a stamp earlier than
 the last answered one means the plant was reset: the law restarts from its initial estimates.
-Malformed joint states and references are dropped, counted and warned about.
+Malformed joint states and references (wrong names or sizes, values NaN, Inf or beyond
+``MAX_ABS_VALUE``) are dropped and counted; the counts are logged with the last reason at most
+once per ``DROP_REPORT_S`` (a log line costs more than the check).
 """
 from __future__ import annotations
 
@@ -27,6 +30,7 @@ from dataclasses import MISSING, fields
 from typing import Any, Optional
 
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -35,10 +39,11 @@ from std_srvs.srv import Trigger
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import (
-    Encoder, SchemaError, controller_state_layout, reference_layout, stamp_seconds,
+    MAX_ABS_VALUE, Encoder, SchemaError, controller_state_layout, reference_layout, stamp_seconds,
 )
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
+from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from plant_sim_ros.models import model_error
 
 from .adaptive import ADAPTIVE_LAWS
@@ -133,14 +138,19 @@ class ControllerNode(Node):
         self._pending = False
 
         self.steps = self.repeated = self.restarts = 0
-        self.dropped_states = self.dropped_references = self.failed = 0
+        self.failed = 0
+        warn = self.get_logger().warning
+        self.dropped_states = DropCounter(warn, "joint states")
+        self.dropped_references = DropCounter(warn, "references")
+        self.unmatched = DropCounter(warn, "unmatched states or references (buffer full)")
+        self.create_timer(DROP_REPORT_S, self._report_drops, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._last_stamp: Optional[float] = None
         self._answer_delivered = False
         self._states: dict[float, tuple] = {}
         self._references: dict[float, tuple] = {}
-        self._names: Optional[list[str]] = None
-        self._index = np.zeros(n, dtype=int)
-        self._zero_effort = np.zeros(n)
+        self._reader = JointStateReader(
+            self.robot.joint_names, ("position", "velocity", "effort") if self.law.has_estimator
+            else ("position", "velocity"), optional=() if self.law.has_estimator else ("effort",))
         self._reference_layout = reference_layout(n)
         law = self.law
         self._state_encoder = Encoder(controller_state_layout(
@@ -195,41 +205,22 @@ class ControllerNode(Node):
         self.get_logger().info(f"gains {', '.join(sorted(changed))} accepted: applied at the next step")
 
     # -- inputs ------------------------------------------------------------------------------
-    def _drop_state(self, reason: str) -> None:
-        self.dropped_states += 1
-        self.get_logger().warning(f"joint state dropped ({self.dropped_states} so far): {reason}",
-                                  throttle_duration_sec=1.0)
+    def _report_drops(self) -> None:
+        for counter in (self.dropped_states, self.dropped_references, self.unmatched):
+            counter.flush()
+
+    def destroy_node(self):
+        self._report_drops()  # the final counts
+        return super().destroy_node()
 
     def _parse_state(self, msg: JointState) -> Optional[tuple]:
-        names = msg.name
-        if names != self._names:
-            try:
-                self._index[:] = [names.index(j) for j in self.robot.joint_names]
-            except ValueError:
-                self._names = None
-                self._drop_state(f"its joints {list(names)} lack some of {self.robot.joint_names}")
-                return None
-            self._names = list(names)
-        m = len(names)
-        if len(msg.position) != m or len(msg.velocity) != m:
-            self._drop_state(f"{m} names, {len(msg.position)} positions, {len(msg.velocity)} velocities")
+        try:
+            values = self._reader.read(msg)
+        except SchemaError as err:
+            self.dropped_states.drop(str(err))
             return None
-        idx = self._index
-        q = np.asarray(msg.position)[idx]
-        dq = np.asarray(msg.velocity)[idx]
-        if len(msg.effort) == m:
-            effort = np.asarray(msg.effort)[idx]
-        elif len(msg.effort) == 0 and not self.law.has_estimator:
-            effort = self._zero_effort
-        else:
-            self._drop_state(f"{len(msg.effort)} efforts for {m} joints (the {self.law_name} law "
-                             "needs the applied effort)" if self.law.has_estimator else
-                             f"{len(msg.effort)} efforts for {m} joints")
-            return None
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(dq)) and np.all(np.isfinite(effort))):
-            self._drop_state("NaN or Inf in position, velocity or effort")
-            return None
-        return q, dq, effort
+        return values["position"].copy(), values["velocity"].copy(), (
+            values["effort"].copy() if "effort" in values else np.zeros(self.robot.n))
 
     def _on_joint_state(self, msg: JointState) -> None:
         state = self._parse_state(msg)
@@ -254,11 +245,9 @@ class ControllerNode(Node):
 
     def _on_reference(self, msg: Float64MultiArray) -> None:
         try:
-            fields_ = self._reference_layout.decode(msg)
+            fields_ = self._reference_layout.decode(msg, MAX_ABS_VALUE)
         except SchemaError as err:
-            self.dropped_references += 1
-            self.get_logger().warning(f"reference dropped ({self.dropped_references} so far): {err}",
-                                      throttle_duration_sec=1.0)
+            self.dropped_references.drop(str(err))
             return
         stamp = float(fields_["stamp"][0])
         if stamp == self._last_stamp:
@@ -267,11 +256,12 @@ class ControllerNode(Node):
                    (fields_["position"], fields_["velocity"], fields_["acceleration"]))
         self._try_step(stamp)
 
-    @staticmethod
-    def _keep(buffer: dict, stamp: float, value) -> None:
+    def _keep(self, buffer: dict, stamp: float, value) -> None:
         buffer[stamp] = value
         if len(buffer) > BUFFERED:
-            del buffer[min(buffer)]
+            latest = max(buffer)
+            del buffer[latest]
+            self.unmatched.drop(f"stamp {latest:.6f} s, {BUFFERED} others waiting")
 
     def _restart(self, stamp: float) -> None:
         """The plant went back in time (reset): start the law again."""

@@ -15,7 +15,8 @@ reference of stamp t_k as it would the plant's state.
 
 A state re-announced with the stamp already estimated (a lockstep plant waiting for its
 command) gets the same estimate again, without a second update. Malformed joint states (a joint
-missing, wrong lengths, NaN/Inf) are dropped and counted with a warning. A stamp earlier than
+missing, wrong lengths, values NaN, Inf or beyond ``MAX_ABS_VALUE``) are dropped and counted,
+the count logged at most once per ``DROP_REPORT_S``. A stamp earlier than
 the last one means the plant was reset: the observer restarts from that measurement.
 """
 from __future__ import annotations
@@ -23,10 +24,13 @@ from __future__ import annotations
 import sys
 
 import numpy as np
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from msgs_schema import qos, topics
+from msgs_schema.layouts import SchemaError
+from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from plant_sim_ros.plant import MujocoPlant
@@ -107,13 +111,16 @@ class ObserverNode(Node):
         self.observer = JointObserver(
             self.period, observer_gain(self.period, values), values["inertia"], values["friction"]
         )
-        self._y, self._u, self._dq = np.zeros(n), np.zeros(n), np.zeros(n)
-        self._names: list[str] = []
-        self._index = np.zeros(n, dtype=int)
+        # one reader per choice of use_measured_velocity (a run-time parameter)
+        self._readers = {measured: JointStateReader(
+            self.joints, ("position", "velocity", "effort") if measured else ("position", "effort"))
+            for measured in (False, True)}
         self._last_stamp: int | None = None
         self._period_warned = False
         self._out: JointState | None = None
-        self.dropped = 0
+        self.dropped = DropCounter(self.get_logger().warning, "joint states")
+        self.create_timer(DROP_REPORT_S, self.dropped.flush,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.published = 0
         self.pub = self.create_publisher(JointState, topics.OBSERVER_JOINT_STATES, qos.LOOP)
         self.sub = self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos.LOOP)
@@ -136,39 +143,16 @@ class ObserverNode(Node):
         self.observer.set_model(values["inertia"], values["friction"])
 
     # -- measurements ----------------------------------------------------------------------------
-    def _drop(self, reason: str) -> None:
-        self.dropped += 1
-        self.get_logger().warning(f"dropped joint state ({reason}); {self.dropped} dropped so far")
-
-    def _read(self, msg: JointState) -> str | None:
-        """Fill the position, effort (and velocity) buffers; the reason if malformed."""
-        names = msg.name
-        if names != self._names:
-            missing = [j for j in self.joints if j not in names]
-            if missing:
-                return f"joints {missing} missing"
-            self._index[:] = [names.index(j) for j in self.joints]
-            self._names = list(names)
-        fields = [("position", self._y), ("effort", self._u)]
-        if self.params["use_measured_velocity"]:
-            fields.append(("velocity", self._dq))
-        for field, buffer in fields:
-            values = getattr(msg, field)
-            if len(values) != len(names):
-                return f"{field} has {len(values)} values for {len(names)} names"
-            np.take(np.asarray(values, dtype=float), self._index, out=buffer)
-            if not np.all(np.isfinite(buffer)):
-                return f"non-finite {field}"
-        return None
-
     def _on_state(self, msg: JointState) -> None:
+        measured = self.params["use_measured_velocity"]
+        try:
+            values = self._readers[measured].read(msg)
+        except SchemaError as err:
+            return self.dropped.drop(str(err))
         stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         if stamp == self._last_stamp and self._out is not None:
             self.pub.publish(self._out)  # re-announced: the estimate of that stamp again
             return None
-        reason = self._read(msg)
-        if reason:
-            return self._drop(reason)
         if self._last_stamp is not None and stamp < self._last_stamp:
             self.get_logger().info("stamp went back: plant reset, observer restarted")
             self.observer.reset()
@@ -181,8 +165,9 @@ class ObserverNode(Node):
                     " assumes control_period"
                 )
         self._last_stamp = stamp
-        dq = self._dq if self.params["use_measured_velocity"] else None
-        q_hat, dq_hat = self.observer.update(self._y, self._u, dq)
+        effort = values["effort"]
+        q_hat, dq_hat = self.observer.update(values["position"], effort,
+                                             values["velocity"] if measured else None)
         out = self._out
         if out is None:  # one message, refilled at each estimate
             out = self._out = JointState()
@@ -190,9 +175,13 @@ class ObserverNode(Node):
         out.header = msg.header
         out.position = q_hat.tolist()
         out.velocity = dq_hat.tolist()
-        out.effort = self._u.tolist()
+        out.effort = effort.tolist()
         self.pub.publish(out)
         self.published += 1
+
+    def destroy_node(self):
+        self.dropped.flush()  # the final count
+        return super().destroy_node()
 
 
 def main(args=None) -> int:

@@ -99,9 +99,9 @@ def test_one_estimate_per_state_with_its_stamp_equal_to_the_core(ros, tmp_path):
         assert np.all(np.abs(dq_hat) > 0.1)  # it moved: the comparison is not of zeros
         assert proc.proc.poll() is None
     text = log.read_text()
-    for reason in ("joints ['phi1'] missing", "non-finite position", "effort has 1 values for 3 names"):
+    for reason in ("lack ['phi1']", "position holds a non-finite value", "effort has 1 values for 3 names"):
         assert reason in text, text
-    assert "3 dropped so far" in text and "4 dropped" not in text
+    assert "3 joint states dropped" in text and "4 joint states dropped" not in text
 
 
 def test_bad_parameters_are_refused_with_the_reason(ros, tmp_path):

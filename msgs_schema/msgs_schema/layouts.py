@@ -21,6 +21,22 @@ class SchemaError(ValueError):
     """A message does not match the layout it should have."""
 
 
+MAX_ABS_VALUE = 1e6
+"""Largest magnitude accepted in any state, reference or command value (SI units): no position
+(rad, m), velocity, acceleration or effort (N m, N) of the project's robots comes near it, while
+a corrupt or runaway value (1e300, a wrapped integer) would ruin a law's estimate or make the
+simulation diverge."""
+
+
+def check_values(values: np.ndarray, what: str, max_abs: float = MAX_ABS_VALUE) -> None:
+    """Raise SchemaError unless every value is finite and within ``max_abs``."""
+    within = np.abs(values) <= max_abs  # False for NaN too
+    if not within.all():
+        bad = float(values[~within][0])
+        raise SchemaError(f"{what} holds a non-finite value ({bad})" if not np.isfinite(bad)
+                          else f"{what} holds {bad:g}, beyond +-{max_abs:g}")
+
+
 @dataclass(frozen=True)
 class Layout:
     """Ordered fields ``(label, size)`` of a Float64MultiArray."""
@@ -59,8 +75,9 @@ class Layout:
         """A message with every field of the layout taken from ``values`` (sizes checked)."""
         return Encoder(self).encode(values)
 
-    def decode(self, msg: Float64MultiArray) -> dict[str, np.ndarray]:
-        """Fields of ``msg`` as arrays; raises SchemaError when labels, sizes or values are wrong."""
+    def decode(self, msg: Float64MultiArray, max_abs: float = np.inf) -> dict[str, np.ndarray]:
+        """Fields of ``msg`` as arrays; raises SchemaError when labels or sizes are wrong or a
+        value is not finite or beyond ``max_abs`` (a loop input: ``MAX_ABS_VALUE``)."""
         dims = msg.layout.dim
         got = tuple((d.label, int(d.size)) for d in dims)
         if got != self.fields:
@@ -70,8 +87,7 @@ class Layout:
         data = np.asarray(msg.data, dtype=float)
         if data.size != self.size:
             raise SchemaError(f"{data.size} values where the layout has {self.size}")
-        if not np.all(np.isfinite(data)):
-            raise SchemaError("non-finite value in message")
+        check_values(data, "the message", max_abs)
         return {label: data[sl] for label, sl in self.slices().items()}
 
     @staticmethod
@@ -145,12 +161,12 @@ def controller_state_layout(
 
 
 def decode_effort_command(msg: Float64MultiArray, n_actuators: int) -> np.ndarray:
-    """Effort command of JointGroupEffortController: exactly ``n_actuators`` finite values."""
+    """Effort command of JointGroupEffortController: exactly ``n_actuators`` values, each finite
+    and within ``MAX_ABS_VALUE``."""
     data = np.asarray(msg.data, dtype=float)
     if data.size != n_actuators:
         raise SchemaError(f"effort command has {data.size} values, expected {n_actuators}")
-    if not np.all(np.isfinite(data)):
-        raise SchemaError("effort command holds NaN or Inf")
+    check_values(data, "effort command")
     return data
 
 
@@ -163,9 +179,12 @@ PLANT_STATUS_LAYOUT = Layout(
         ("watchdog_timeouts", 1),
         ("watchdog_active", 1),
         ("reannounced", 1),
+        ("divergences", 1),
     )
 )
-"""/plant/status: counters of the plant node since start (published once per wall second)."""
+"""/plant/status: counters of the plant node since start (published once per wall second);
+``divergences``: steps on which MuJoCo's integration diverged (the step was redone with zero
+effort from the last good state)."""
 
 
 def stamp_seconds(stamp) -> float:

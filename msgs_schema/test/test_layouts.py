@@ -4,7 +4,7 @@ import pytest
 from std_msgs.msg import Float64MultiArray
 
 from msgs_schema.layouts import (
-    Encoder, Layout, SchemaError, controller_state_layout, decode_effort_command, reference_layout,
+    MAX_ABS_VALUE, Encoder, Layout, SchemaError, controller_state_layout, decode_effort_command, reference_layout,
 )
 
 
@@ -62,6 +62,24 @@ def test_effort_command_validation():
     np.testing.assert_array_equal(decode_effort_command(Float64MultiArray(data=[1.0, 2.0]), 2),
                                   [1.0, 2.0])
     for data, reason in (([1.0], "1 values, expected 2"), ([], "0 values"),
-                         ([np.inf, 0.0], "NaN or Inf")):
+                         ([np.inf, 0.0], r"non-finite value \(inf\)"),
+                         ([0.0, np.nan], r"non-finite value \(nan\)"),
+                         ([1e300, 0.0], r"1e\+300, beyond \+-1e\+06"),
+                         ([0.0, -1.000001e6], "beyond")):
         with pytest.raises(SchemaError, match=reason):
             decode_effort_command(Float64MultiArray(data=data), 2)
+
+
+def test_effort_at_the_bound_accepted():
+    np.testing.assert_array_equal(
+        decode_effort_command(Float64MultiArray(data=[MAX_ABS_VALUE, -MAX_ABS_VALUE]), 2),
+        [MAX_ABS_VALUE, -MAX_ABS_VALUE])
+
+
+def test_layout_bound_only_where_asked():
+    """Status counters may grow past the loop bound; a loop input may not."""
+    layout = reference_layout(1)
+    msg = layout.encode({"stamp": 2e6, "position": [0], "velocity": [0], "acceleration": [0]})
+    assert layout.decode(msg)["stamp"][0] == 2e6
+    with pytest.raises(SchemaError, match="2e\\+06, beyond"):
+        layout.decode(msg, MAX_ABS_VALUE)

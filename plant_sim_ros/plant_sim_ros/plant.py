@@ -40,6 +40,16 @@ class MassSchedule:
         return self.mean + self.amplitude * np.sin(self.omega * t)
 
 
+_DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
+                        mujoco.mjtWarning.mjWARN_BADQACC)
+
+
+class SimulationDiverged(RuntimeError):
+    """MuJoCo's integration diverged within a step (a position, velocity or acceleration NaN
+    or beyond ``mjMAXVAL``). MuJoCo then resets the data to qpos0 and t = 0 and steps on; the
+    plant instead restores the state before the step, so that time stays monotonic."""
+
+
 class MujocoPlant:
     """One robot, stepped by control periods with a held effort."""
 
@@ -106,6 +116,8 @@ class MujocoPlant:
         self.applied_effort = np.zeros(self.n)
         self.clip_count = 0
         self.steps = 0
+        self._saved = (np.zeros(m.nq), np.zeros(m.nv), np.zeros(m.na))
+        self._warning_count = np.zeros(len(_DIVERGENCE_WARNINGS), dtype=int)
         self.reset()
 
     def _per_joint(self, values, default, name) -> np.ndarray:
@@ -204,7 +216,10 @@ class MujocoPlant:
 
     # -- stepping ----------------------------------------------------------------------------
     def step(self, effort: Sequence[float]) -> None:
-        """Hold ``effort`` (one value per actuator, clipped to the limits) for one period."""
+        """Hold ``effort`` (one value per actuator, clipped to the limits) for one period.
+
+        Raises SimulationDiverged, with the state of before the step restored, when MuJoCo's
+        integration diverges."""
         effort = np.asarray(effort, dtype=float)
         if effort.shape != (self.n_actuators,) or not np.all(np.isfinite(effort)):
             raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
@@ -217,8 +232,21 @@ class MujocoPlant:
         d.qfrc_applied[:] = self.disturbance
         self.applied_effort[:] = 0.0
         self.applied_effort[self.actuated] = clipped * self._gear
+        qpos, qvel, act = self._saved
+        qpos[:], qvel[:], act[:] = d.qpos, d.qvel, d.act
+        time_before, warnings = d.time, self._warning_count
+        for k, w in enumerate(_DIVERGENCE_WARNINGS):
+            warnings[k] = d.warning[w].number
         for _ in range(self.substeps):
             mujoco.mj_step(self.model, d)
+        diverged = [w.name for k, w in enumerate(_DIVERGENCE_WARNINGS)
+                    if d.warning[w].number != warnings[k]]
+        if diverged:
+            d.qpos[:], d.qvel[:], d.act[:], d.time = qpos, qvel, act, time_before
+            mujoco.mj_forward(self.model, d)
+            raise SimulationDiverged(
+                f"MuJoCo diverged ({', '.join(diverged)}) in the step from t = {time_before:.6f} s"
+                f" with effort {clipped.tolist()}; state of t = {time_before:.6f} s restored")
         self.steps += 1
         self._apply_schedule()
 

@@ -13,8 +13,11 @@ is frozen while it waits, so a missing controller moves nothing.
 (zero-order hold); with no command for ``command_timeout`` s the watchdog applies zero or the
 last effort (``timeout_action``) and warns once per outage.
 
-A malformed command (wrong length, NaN/Inf, empty) is dropped, counted and warned about;
-``/plant/status`` reports the counters.
+A malformed command (wrong length, empty, a value NaN, Inf or beyond ``MAX_ABS_VALUE``) is
+dropped and counted, the count logged at most once per ``DROP_REPORT_S``. A step on which
+MuJoCo's integration diverges (``SimulationDiverged``) is redone with zero effort from the
+state before it and counted; should that diverge too, the plant stops (its last state stays the
+last good one). ``/plant/status`` reports the counters.
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ import sys
 import time
 
 import numpy as np
+from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -32,9 +36,10 @@ from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Encoder, SchemaError, decode_effort_command
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.runtime import run_node
+from msgs_schema.validation import DROP_REPORT_S, DropCounter
 
 from .models import model_error
-from .plant import MassSchedule, MujocoPlant
+from .plant import MassSchedule, MujocoPlant, SimulationDiverged
 
 LOCKSTEP_POLL_S = 0.05
 """Lockstep: wall seconds between checks of the start gate, re-announcement and watchdog."""
@@ -136,7 +141,8 @@ class PlantNode(Node):
 
         self.lockstep = s["mode"] == "lockstep"
         self.period_ns = int(round(s["control_period"] * 1e9))
-        self.dropped = 0
+        self.dropped = DropCounter(self.get_logger().warning, "commands")
+        self.divergences = 0
         self.watchdog_timeouts = 0
         self.reannounced = 0
         self.watchdog_active = False
@@ -159,6 +165,8 @@ class PlantNode(Node):
         else:
             self.create_timer(s["control_period"], self._on_realtime_tick)
         self.create_timer(1.0, self._publish_status)
+        self.create_timer(DROP_REPORT_S, self.dropped.flush,
+                          clock=RosClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f"{self.plant.path.name}: joints {self.plant.joint_names}, actuated "
             f"{self.plant.actuated_names}, {s['mode']} at T = {s['control_period']} s"
@@ -226,19 +234,34 @@ class PlantNode(Node):
         try:
             effort = decode_effort_command(msg, self.plant.n_actuators)
         except SchemaError as err:
-            self.dropped += 1
-            self.get_logger().warning(f"dropped command #{self.dropped}: {err}",
-                                      throttle_duration_sec=1.0)
+            self.dropped.drop(str(err))
             return
         self._last_command_wall = time.monotonic()
         if self.watchdog_active:
             self.watchdog_active = False
             self.get_logger().info("commands are back: watchdog released")
         self._command[:] = effort
-        if self.lockstep:
-            self.plant.step(effort)
+        if self.lockstep and self._step(effort):
             self._publish_state()
             self._check_finished()
+
+    def _step(self, effort: np.ndarray) -> bool:
+        """One period with ``effort``; on divergence once more with zero effort (counted), and
+        if that diverges too the plant stops. False when it stopped."""
+        try:
+            self.plant.step(effort)
+            return True
+        except SimulationDiverged as err:
+            self.divergences += 1
+            self.get_logger().error(f"{err}: stepping with zero effort instead")
+        try:
+            self.plant.step(np.zeros(self.plant.n_actuators))
+            return True
+        except SimulationDiverged as err:
+            self.get_logger().fatal(f"{err}: diverged with zero effort too, the plant stops")
+            self.finished = True
+            self._publish_status()
+            return False
 
     def _check_finished(self) -> None:
         stop = self.structure["stop_after"]
@@ -283,19 +306,20 @@ class PlantNode(Node):
                 self._command[:] = 0.0
             else:
                 self._command[:] = self.plant.effort
-        self.plant.step(self._command)
-        self._publish_state()
-        self._check_finished()
+        if self._step(self._command):
+            self._publish_state()
+            self._check_finished()
 
     def _publish_status(self) -> None:
         self.status_pub.publish(self.status.encode({
             "stamp": self.plant.time,
             "steps": self.plant.steps,
-            "dropped_commands": self.dropped,
+            "dropped_commands": self.dropped.count,
             "clipped_commands": self.plant.clip_count,
             "watchdog_timeouts": self.watchdog_timeouts,
             "watchdog_active": float(self.watchdog_active),
             "reannounced": self.reannounced,
+            "divergences": self.divergences,
         }))
 
     def _on_reset(self, request, response):
@@ -305,6 +329,10 @@ class PlantNode(Node):
         response.success = True
         response.message = f"reset to t = 0, q = {self.plant.position.tolist()}"
         return response
+
+    def destroy_node(self):
+        self.dropped.flush()  # the final count
+        return super().destroy_node()
 
 
 def main(args=None) -> int:

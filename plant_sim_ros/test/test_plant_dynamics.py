@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from plant_sim_ros.models import MODEL_NAMES, model_path
-from plant_sim_ros.plant import MassSchedule, MujocoPlant
+from plant_sim_ros.plant import MassSchedule, MujocoPlant, SimulationDiverged
 
 L = 0.75
 A_TR = np.array([5.0, 2.5, 2.0 + 1.0 / 3.0])  # a1 = m1+m2+m3, a2 = m2+m3/2, a3 = m2+m3/3
@@ -134,3 +134,23 @@ def test_control_period_holds_effort_over_substeps():
             b.step(u)
     np.testing.assert_array_equal(a.position, b.position)
     assert a.time == pytest.approx(0.1) and b.time == pytest.approx(0.1)
+
+
+def test_divergence_raises_and_restores_the_state_before_the_step():
+    """1e6 N held on the TR-robot's slide (no effort limit) sends MuJoCo past mjMAXVAL within a
+    few steps; MuJoCo alone would reset to qpos0 and t = 0 and step on. The plant raises with
+    the state of before the step restored, and steps on from it."""
+    plant = MujocoPlant("tr_robot", effort_limit=[np.inf, np.inf])
+    states = []
+    with pytest.raises(SimulationDiverged, match="diverged .*mjWARN_BAD"):
+        for _ in range(100):
+            states.append((plant.time, plant.steps, plant.position.copy(), plant.velocity.copy()))
+            plant.step([1e6, 1e6])
+    t, steps, q, dq = states[-1]
+    assert 1 < len(states) < 100
+    assert plant.time == t and plant.steps == steps
+    np.testing.assert_array_equal(plant.position, q)
+    np.testing.assert_array_equal(plant.velocity, dq)
+    assert np.all(np.isfinite(plant.velocity)) and np.abs(plant.velocity).max() < 1e10
+    plant.step([0.0, 0.0])  # zero effort from the restored state steps on
+    assert plant.steps == steps + 1 and plant.time == pytest.approx(t + plant.control_period)

@@ -70,7 +70,9 @@ def run_lockstep(name, steps, policy, extra=()):
 
 
 def test_lockstep_publishes_every_period_no_step_lost_or_doubled(ros):
-    node = run_lockstep("lockstep_a", 1000, pd_policy)
+    # the start gate, so that /clock 0 (sent once: re-announcements leave /clock alone) finds
+    # the commander's subscription matched
+    node = run_lockstep("lockstep_a", 1000, pd_policy, ("-p", "wait_for_subscribers:=1"))
     stamps = [s[0] for s in node.states]
     unique = sorted(set(stamps))
     # Re-announced states repeat a stamp; apart from those, stamps go up by exactly 1 ms.

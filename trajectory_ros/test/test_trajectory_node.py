@@ -44,6 +44,11 @@ class LockstepPlant:
             Float64MultiArray, topics.REFERENCE, lambda m: self.references.append(self.layout.decode(m)), qos.LOOP
         )
 
+    @staticmethod
+    def stamp(k: int) -> float:
+        """Stamp of state k in seconds, converted as the nodes convert stamps."""
+        return k // 1000 + (k % 1000) * 1_000_000 * 1e-9
+
     def publish(self, k: int, names=None) -> float:
         """Joint state k of a 1 kHz plant; returns its stamp in seconds."""
         msg = JointState(name=self.names if names is None else names)
@@ -63,12 +68,17 @@ class LockstepPlant:
         raise AssertionError("no reference within the timeout")
 
     def step(self, k: int, timeout=5.0) -> float:
-        """Publish state k and wait for the reference carrying its stamp."""
+        """Publish state k, wait for the node's answer (the reference of its stamp, or with
+        publish_ahead that of the next stamp) and check that the reference of stamp k is in."""
         count = len(self.references)
         stamp = self.publish(k)
         answered = spin_until(self.node, lambda: len(self.references) > count, timeout)
-        assert answered and self.references[-1]["stamp"][0] == stamp, f"no answer to state {k}"
+        assert answered and self.reference_at(stamp) is not None, f"no answer to state {k}"
         return stamp
+
+    def reference_at(self, stamp: float):
+        """The latest reference received with ``stamp``, or None."""
+        return next((r for r in reversed(self.references) if r["stamp"][0] == stamp), None)
 
     def set(self, **values):
         client = AsyncParameterClient(self.node, "trajectory")
@@ -78,28 +88,34 @@ class LockstepPlant:
         return future.result().results
 
 
-def test_one_reference_per_state_stamp_over_1000_ticks(ros, tmp_path):
+@pytest.mark.parametrize("ahead", [True, False])
+def test_one_reference_per_state_stamp_over_1000_ticks(ros, tmp_path, ahead):
+    """One reference per state: of its stamp, or (publish_ahead) of the next stamp, whose own
+    reference came with the state before; a re-announced state gets its reference again."""
     g = make_trajectory("tr_circle", "tr_robot")
     log = tmp_path / "trajectory_node.log"
     with NodeProcess("trajectory_ros", "trajectory_node", ["--ros-args", "--params-file",
-                     str(CONFIG / "tr_circle.yaml")], log=log):
+                     str(CONFIG / "tr_circle.yaml"), "-p", f"publish_ahead:={ahead}"], log=log):
         plant = LockstepPlant(g.joint_names)
         plant.connect()
         announced = len(plant.references)
         stamps = [0.0] + [plant.step(k) for k in range(1, 1000)]
         repeat = plant.step(999)  # a re-announced state gets the same reference again
+        spin_until(plant.node, lambda: False, 0.3)  # what is still in flight
         plant.node.destroy_node()
     refs = plant.references
     # every re-announcement of state 0 answered with the same reference
     assert all(np.array_equal(r["position"], refs[0]["position"]) for r in refs[:announced])
     got = [float(r["stamp"][0]) for r in refs[announced - 1:]]
-    assert got == stamps + [repeat]
+    # the stamp of state 1000, had it come, converted as the nodes convert stamps
+    assert got == (stamps + [1.0] if ahead else stamps) + [repeat]
     for stamp, ref in zip(got, refs[announced - 1:]):
         q, dq, ddq = g(stamp)
         np.testing.assert_array_equal(ref["position"], q)
         np.testing.assert_array_equal(ref["velocity"], dq)
         np.testing.assert_array_equal(ref["acceleration"], ddq)
-    assert np.array_equal(refs[-1]["position"], refs[-2]["position"])
+    first = next(r for r in refs[:-1] if r["stamp"][0] == repeat)
+    assert np.array_equal(refs[-1]["position"], first["position"])
 
 
 def test_parameter_changes_rephased_or_refused(ros, tmp_path):
@@ -111,11 +127,11 @@ def test_parameter_changes_rephased_or_refused(ros, tmp_path):
         plant.connect()
         for k in range(1, 201):
             plant.step(k)
-        jump = np.abs(make_trajectory("tr_circle", "tr_robot", center=[0.0, 0.3])(0.2)[0] - g(0.2)[0])
+        jump = np.abs(make_trajectory("tr_circle", "tr_robot", center=[0.0, 0.3])(0.201)[0] - g(0.201)[0])
         joint = g.joint_names[int(np.argmax(jump))]
         refused = {
             "radius": (0.5, "out of the pendulum's reach: |yM| + r = 0.875 m"),
-            "center": ([0.0, 0.3], f"q_d of joint {joint!r} jump by {jump.max():.3g} at t = 0.200000 s"),
+            "center": ([0.0, 0.3], f"q_d of joint {joint!r} jump by {jump.max():.3g} at t = 0.201000 s"),
             "time_scale": (-1.0, "time_scale must be finite and >= 0"),
             "trajectory": ("sines", "read-only"),
         }
@@ -124,17 +140,22 @@ def test_parameter_changes_rephased_or_refused(ros, tmp_path):
             assert not result.successful and reason in result.reason, (name, result.reason)
         # the running reference is unchanged
         plant.step(201)
-        np.testing.assert_array_equal(plant.references[-1]["position"], g(0.201)[0])
-        # a new angular speed is re-phased: the position goes on from where it was
+        np.testing.assert_array_equal(plant.reference_at(plant.stamp(202))["position"],
+                                      g(plant.stamp(202))[0])
+        # a new angular speed is re-phased: the position goes on from where it was (from the
+        # reference after the one published ahead, 0.202 s)
         (result,) = plant.set(omega=2.0)
         assert result.successful, result.reason
         faster = make_trajectory("tr_circle", "tr_robot", omega=2.0)
-        expected = Schedule(g).replaced(faster, 0.0, 1.0, 0.201)
+        expected = Schedule(g).replaced(faster, 0.0, 1.0, 0.202)
         for k in range(202, 400):
             plant.step(k)
-            np.testing.assert_allclose(plant.references[-1]["position"], expected(k * 1e-3)[0], atol=1e-12)
-            np.testing.assert_allclose(plant.references[-1]["velocity"], expected(k * 1e-3)[1], atol=1e-12)
-        before, after = plant.references[-199]["position"], plant.references[-198]["position"]
+        for k in range(203, 401):
+            reference = plant.reference_at(plant.stamp(k))
+            np.testing.assert_allclose(reference["position"], expected(k * 1e-3)[0], atol=1e-12)
+            np.testing.assert_allclose(reference["velocity"], expected(k * 1e-3)[1], atol=1e-12)
+        before = plant.reference_at(plant.stamp(202))["position"]
+        after = plant.reference_at(plant.stamp(203))["position"]
         jump = np.abs(after - before).max()  # one 1 ms step at the new speed: a few mm, no jump
         assert jump < 1.01e-3 * np.abs(expected(0.202)[1]).max()
         assert np.abs(faster(0.202)[0] - before).max() > 0.05  # without re-phasing it would jump
@@ -147,7 +168,8 @@ def test_parameter_changes_rephased_or_refused(ros, tmp_path):
         assert process.proc.poll() is None
         plant.node.destroy_node()
     text = log.read_text()
-    assert "joint state dropped (1 so far): its joints ['q1', 'q2'] lack ['phi', 'x']" in text
+    assert ("1 joint states dropped (1 since the last report): 1 x its joints ['q1', 'q2'] "
+            "lack ['x', 'phi']") in text
     assert "parameter refused: circle out of the pendulum's reach" in text
 
 
@@ -162,7 +184,7 @@ def test_parameter_files_drive_their_generators(ros, tmp_path, config):
         plant.connect()
         stamp = plant.step(123)
         plant.node.destroy_node()
-    np.testing.assert_array_equal(plant.references[-1]["position"], g(stamp)[0])
+    np.testing.assert_array_equal(plant.reference_at(stamp)["position"], g(stamp)[0])
 
 
 def test_invalid_start_up_parameters_stop_the_node_with_the_reason(ros, tmp_path):

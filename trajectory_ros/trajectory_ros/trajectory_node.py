@@ -6,9 +6,17 @@ not by a timer or /clock: for each joint state it evaluates the generator (``gen
 the state's stamp and publishes the reference carrying that stamp; a re-announced state gets the
 same reference again. It reads no clock of its own, so ``use_sim_time`` does not matter to it.
 
+``publish_ahead`` (default on): with state k it also publishes the reference of the next stamp
+t_k + (t_k - t_{k-1}), so that it waits at the controller when state k+1 arrives and the
+trajectory leaves the loop's critical path (plant -> controller -> plant); state k+1 then gets
+no second copy. A state whose stamp was not foreseen (the first, a reset, a changed period) is
+answered as without look-ahead. Malformed states (joints missing, positions not one per name,
+values NaN, Inf or beyond ``MAX_ABS_VALUE``) get no reference; they are counted and the count
+logged at most once per ``DROP_REPORT_S``.
+
 Parameters: ``trajectory`` and ``model`` (read-only), the generator's data (declared from its
 defaults for that model), ``start_time`` and ``time_scale``. A run-time change is applied from
-the next state on when the reference position stays continuous (``Schedule.replaced``
+the next reference published on when the reference position stays continuous (``Schedule.replaced``
 re-phases it), otherwise refused with the reason and the running reference kept.
 """
 from __future__ import annotations
@@ -16,12 +24,15 @@ from __future__ import annotations
 import sys
 from typing import Any, Mapping, Optional
 
+from builtin_interfaces.msg import Time
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
-from msgs_schema.layouts import Encoder, reference_layout, stamp_seconds
+from msgs_schema.layouts import Encoder, SchemaError, reference_layout, stamp_seconds
+from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from plant_sim_ros.models import model_path
@@ -58,6 +69,9 @@ TIMING = [
     ParameterSpec("start_time", "double", 0.0,
                   "stamp (s) at which the generator's clock starts; before it the reference holds "
                   "the start point at rest"),
+    ParameterSpec("publish_ahead", "bool", True,
+                  "also publish the reference of the next stamp with each state (takes the "
+                  "trajectory off the loop's critical path)"),
     ParameterSpec("time_scale", "double", 1.0,
                   "generator time per second of stamp, >= 0 (0 pauses, 0.5 runs at half speed)"),
 ]
@@ -79,16 +93,20 @@ class TrajectoryNode(Node):
         self.schedule: Optional[Schedule] = None
         self._data: Optional[dict] = None
         self._pending: Optional[tuple[Schedule, dict]] = None
-        self.last_stamp: Optional[float] = None
-        self.dropped = 0
+        self.last_stamp: Optional[float] = None  # of the latest reference published
+        self._last_state_ns: Optional[int] = None
+        self._ahead_ns: Optional[int] = None  # stamp of the reference published ahead
+        self.dropped = DropCounter(self.get_logger().warning, "joint states")
+        self.create_timer(DROP_REPORT_S, self.dropped.flush,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.published = 0
         self.parameters = ParameterSet(
             self, specs + TIMING, check_all=self._prepare, on_change=self._apply
         )
         self.schedule, self._data = self._pending
         self.joint_names = self.schedule.trajectory.joint_names
-        self._joints = set(self.joint_names)
-        self._accepted_names: Optional[list[str]] = None
+        self._reader = JointStateReader(self.joint_names, ("position",),
+                                        optional=("velocity", "effort"))
         self._encoder = Encoder(reference_layout(len(self.joint_names)))
         self._publisher = self.create_publisher(Float64MultiArray, topics.REFERENCE, qos.LOOP)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, qos.LOOP)
@@ -124,28 +142,39 @@ class TrajectoryNode(Node):
         )
 
     def _on_joint_state(self, msg: JointState) -> None:
-        if msg.name != self._accepted_names:
-            if not self._joints <= set(msg.name):
-                self._drop(f"its joints {list(msg.name)} lack {sorted(self._joints - set(msg.name))}")
-                return
-            self._accepted_names = list(msg.name)
-        stamp = stamp_seconds(msg.header.stamp)
+        try:
+            self._reader.read(msg)
+        except SchemaError as error:
+            self.dropped.drop(str(error))
+            return
+        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        last_ns, self._last_state_ns = self._last_state_ns, stamp_ns
+        if stamp_ns != self._ahead_ns and not self._publish(stamp_ns):
+            return
+        if self.parameters["publish_ahead"] and last_ns is not None and stamp_ns > last_ns:
+            self._ahead_ns = 2 * stamp_ns - last_ns
+            self._publish(self._ahead_ns, count_failure=False)
+
+    def _publish(self, stamp_ns: int, count_failure: bool = True) -> bool:
+        """The reference of ``stamp_ns``, its stamp converted as every node converts it."""
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+        stamp = stamp_seconds(Time(sec=sec, nanosec=nanosec))
         try:
             q, dq, ddq = self.schedule(stamp)
         except ValueError as error:
-            self._drop(f"no reference at t = {stamp:.6f} s: {error}")
-            return
+            if count_failure:
+                self.dropped.drop(f"no reference at t = {stamp:.6f} s: {error}")
+            return False
         self._publisher.publish(
             self._encoder.encode({"stamp": stamp, "position": q, "velocity": dq, "acceleration": ddq})
         )
         self.last_stamp = stamp
         self.published += 1
+        return True
 
-    def _drop(self, reason: str) -> None:
-        self.dropped += 1
-        self.get_logger().warning(
-            f"joint state dropped ({self.dropped} so far): {reason}", throttle_duration_sec=5.0
-        )
+    def destroy_node(self):
+        self.dropped.flush()  # the final count
+        return super().destroy_node()
 
 
 def main(args=None) -> int:
