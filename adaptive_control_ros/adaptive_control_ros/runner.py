@@ -59,19 +59,24 @@ def run_closed_loop(
         q_d=np.zeros((steps, n)), dq_d=np.zeros((steps, n)), effort=np.zeros((steps, n)),
         parameter_estimate=np.zeros((steps, p)), gain=np.zeros((steps, g)),
     )
+    # The plant's state is read once per sample, into the log's rows; the law gets those rows
+    # (fresh arrays, written once), and the step's bound methods are looked up once.
+    take, compute, step = np.take, law.compute, plant.step
+    measured, update = (None, None) if observer is None else (plant.measured_position, observer.update)
+    has_estimate, has_gain = p > 0, g > 0
     for k in range(steps):
         t = plant.time
         applied = plant.applied_effort[idx]
-        if observer is None:
-            q, dq = plant.position[idx], plant.velocity[idx]
-        else:
-            q, dq = observer.update(plant.measured_position()[idx], applied)
+        q, dq = take(plant.position, idx, out=log.q[k]), take(plant.velocity, idx, out=log.dq[k])
+        if update is not None:
+            q, dq = update(measured()[idx], applied)
         q_d, dq_d, ddq_d = reference(t)
-        u = law.compute(q, dq, q_d, dq_d, ddq_d, applied)
+        u = compute(q, dq, q_d, dq_d, ddq_d, applied)
         log.t[k] = t
-        log.q[k], log.dq[k] = plant.position[idx], plant.velocity[idx]
         log.q_d[k], log.dq_d[k], log.effort[k] = q_d, dq_d, u
-        log.parameter_estimate[k] = law.parameter_estimate
-        log.gain[k] = law.gain
-        plant.step(u)
+        if has_estimate:
+            log.parameter_estimate[k] = law.parameter_estimate
+        if has_gain:
+            log.gain[k] = law.gain
+        step(u)
     return log
