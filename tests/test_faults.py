@@ -193,12 +193,6 @@ def last_count(text: str, pattern: str) -> int:
     return int(found[-1]) if found else 0
 
 
-def last_log_time(text: str, words: str) -> float:
-    """Wall time (s) of the last log line holding ``words`` (rcutils stamps lines with it)."""
-    found = re.findall(r"\[(\d+\.\d+)\] \[\w+\]: [^\n]*" + re.escape(words), text)
-    return float(found[-1]) if found else 0.0
-
-
 def oracle_states(steps: int, restart_at: int | None = None):
     """(q, q') at stamps 0..steps of the in-process run (reference at the nodes' stamps);
     ``restart_at``: a fresh law takes over at that step (a controller restarted there)."""
@@ -247,9 +241,9 @@ BAD_STATES = {
     "effort NaN and 1e300": (XP, [0.1, 0.5], [0.0, 0.0], [NAN, 1e300]),
     "effort -Inf": (XP, [0.1, 0.5], [0.0, 0.0], [0.0, -INF]),
 }
-NAME_FAULTS = {"joint names wrong", "a joint missing", "no names"}
-"""The faults trajectory_node checks: it reads only names and stamp, and answers any other
-state with the reference of its stamp."""
+TRAJECTORY_ACCEPTS = {"no effort"}
+"""trajectory_node needs names and positions (velocity and effort may be empty, but are checked
+when given): the one bad state it answers with a reference (dropped by the controller)."""
 
 
 def _reference(stamp: float, position=(0.0, 0.5), layout: Layout | None = None,
@@ -281,10 +275,11 @@ def bad_references(stamp: float) -> dict[str, Float64MultiArray]:
 
 FLOOD = 1000
 """Malformed messages per topic."""
-FLOOD_RATE = 100.0
-"""Per topic and wall second. Each drop costs a node 0.5 to 0.8 ms, most of it in rclpy's
-logger, even when the warning is throttled: at 300 per second on each of the three topics the
-loop fell from about 400 steps per second to about 1 (docs/faults.md)."""
+FLOOD_RATE = 300.0
+"""Per topic and wall second. A drop costs a node a check and a counter (msgs_schema.validation
+DropCounter logs once per 2 s): with a log line per drop, 0.5 to 0.8 ms each in rclpy's
+logger even when throttled, this flood took the loop from about 400 steps per second to about 1
+(docs/faults.md)."""
 
 def recorded_only(k: int, stamp: int) -> dict:
     """Faults on the topics no loop node subscribes to: a controller state of the wrong layout,
@@ -313,10 +308,9 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
     """>= 1000 malformed messages on each subscribed topic of each node while the lockstep loop
     runs (stamps out of order: half a period before the loop's latest): every node lives and
     exits 0 on SIGINT, each drop is counted (plant: /plant/status; controller, trajectory,
-    observer: their warnings), the plant steps on, and the loop's states and the observer's
-    estimates equal the in-process run bit for bit. Stale references (a well-formed layout, an
-    old stamp, 1e300 values) are discarded without a count. The recorder, which also gets
-    1000 faults on each topic only it subscribes to, stores every message."""
+    observer: their drop reports), the plant steps on, and the loop's states and the observer's
+    estimates equal the in-process run bit for bit. The recorder, which also gets 1000 faults
+    on each topic only it subscribes to, stores every message."""
     probe = Probe("fault_probe")
     with Graph(tmp_path) as graph:
         graph.start("recorder", "adaptive_control_ros", "bag_recorder",
@@ -359,7 +353,8 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
                 sent["recorded only: " + topic] += 1
         flood_end = time.time()
 
-        n_names = sum(sent["state: " + k] for k in NAME_FAULTS)
+        n_trajectory = sum(n for k, n in sent.items()
+                           if k.startswith("state: ") and k[7:] not in TRAJECTORY_ACCEPTS)
 
         def caught_up(stamp: int):
             """The loop and the observer went 50 steps past ``stamp``: trajectory, controller
@@ -367,32 +362,21 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
             return lambda: (probe.loop_stamp >= stamp + 50 * PERIOD_NS and probe.estimates
                             and stamp_ns(probe.estimates[-1]) >= stamp + 50 * PERIOD_NS)
 
-        assert probe.spin_until(caught_up(probe.loop_stamp), 120), graph.logs()
-        # the controller and the trajectory warn at most once per 1 s and 5 s with their
-        # running count: one more of each, once the throttle has passed, shows the total
-        throttled = max(last_log_time(graph.log("trajectory"), "joint state dropped") + 5.0,
-                        last_log_time(graph.log("controller"), "dropped") + 1.0)
-        probe.spin_until(lambda: time.time() > throttled + 0.2, 10)
-        probe.joint_pub.publish(_joint_state(probe.loop_stamp - PERIOD_NS // 2,
-                                             *BAD_STATES["joint names wrong"]))
-        probe.reference_pub.publish(bad_references(0.0)["labels wrong"])
-        probe.command_pub.publish(Float64MultiArray(data=[NAN]))
         expected = {
-            "plant": FLOOD + 1, "controller states": FLOOD + 1,
-            "controller references": FLOOD + 1, "trajectory": n_names + 1,
-            "observer": FLOOD + 1,
+            "plant": FLOOD, "controller states": FLOOD,
+            "controller references": sum(n for k, n in sent.items() if k.startswith("reference")),
+            "trajectory": n_trajectory, "observer": FLOOD,
         }
 
-        def counts():
+        def counts():  # the nodes report their counts at most 2 s after the last drop
             return {
                 "plant": probe.status_value("dropped_commands"),
                 "controller states": last_count(graph.log("controller"),
-                                                r"joint state dropped \((\d+) so far\)"),
+                                                r"(\d+) joint states dropped"),
                 "controller references": last_count(graph.log("controller"),
-                                                    r"reference dropped \((\d+) so far\)"),
-                "trajectory": last_count(graph.log("trajectory"),
-                                         r"joint state dropped \((\d+) so far\)"),
-                "observer": last_count(graph.log("observer"), r"(\d+) dropped so far"),
+                                                    r"(\d+) references dropped"),
+                "trajectory": last_count(graph.log("trajectory"), r"(\d+) joint states dropped"),
+                "observer": last_count(graph.log("observer"), r"(\d+) joint states dropped"),
             }
 
         assert probe.spin_until(caught_up(probe.loop_stamp), 120), graph.logs()
@@ -711,44 +695,46 @@ def test_recorder_sigint_bag_holds_every_message_up_to_the_stop(ros, tmp_path):
 
 
 # -- huge values -----------------------------------------------------------------------------
-def test_huge_command_clipped_to_the_effort_limit_and_counted(ros, tmp_path):
-    """1e300 is a finite command of the right size: the plant clips it to effort_limit (the
-    model has no ctrlrange: 1e9), applies that, counts it in /plant/status and steps on.
-    1e9 N on the TR-robot makes MuJoCo diverge: it resets the state to qpos0 and prints a
-    warning, the only trace of it (docs/faults.md)."""
+def test_huge_command_dropped_and_divergence_reported(ros, tmp_path):
+    """Commands of 1e300 (beyond MAX_ABS_VALUE) are dropped and counted: the lockstep plant
+    waits on. 1e6 N is accepted (the TR-robot has no ctrlrange: effort_limit 1e9) and makes
+    MuJoCo diverge within a few steps, which alone would reset the state to qpos0 and t = 0.
+    The plant restores the state before that step, steps with zero effort instead, counts the
+    divergence in /plant/status and logs it; its stamps go on by exactly one period."""
     probe = Probe("huge_command_probe")
     answered: set[int] = set()
-    huge = [1e300, -1e300]
 
     def answer(msg):
         stamp = stamp_ns(msg)
-        if stamp % PERIOD_NS == 0 and stamp not in answered and len(answered) < 6:
-            answered.add(stamp)
-            command = huge if len(answered) <= 3 else [0.0, 0.0]
-            probe.command_pub.publish(Float64MultiArray(data=command))
+        if stamp % PERIOD_NS or stamp in answered or len(answered) >= 40:
+            return
+        answered.add(stamp)
+        if len(answered) <= 3:
+            probe.command_pub.publish(Float64MultiArray(data=[1e300, -1e300]))
+        probe.command_pub.publish(Float64MultiArray(data=[1e6, 1e6]))
 
     probe.create_subscription(JointState, topics.JOINT_STATES, answer, qos.LOOP)
     with Graph(tmp_path) as graph:
         graph.start("plant", "plant_sim_ros", "plant_node",
                     *plant_args("-p", "wait_for_subscribers:=2"))
-        assert probe.spin_until(lambda: probe.loop_stamp == 6 * PERIOD_NS
-                                and probe.status_value("clipped_commands") == 3, 60), graph.logs()
+        assert probe.spin_until(lambda: probe.loop_stamp == 40 * PERIOD_NS
+                                and probe.status_value("divergences") >= 1
+                                and probe.status_value("dropped_commands") == 3, 60), graph.logs()
         alive = graph.alive()
+        log = graph.log("plant")
     probe.close()
     assert all(alive.values())
     stamps, q, dq, applied = rows_by_stamp([m for _, m in probe.states])
-    np.testing.assert_array_equal(stamps, np.arange(7) * PERIOD_NS)
-    np.testing.assert_array_equal(applied[1:4], [[1e9, -1e9]] * 3)
-    np.testing.assert_array_equal(applied[4:], [[0.0, 0.0]] * 3)
-    assert "The simulation is unstable" in graph.log("plant")
-    print(f"1e300 command: applied {applied[1].tolist()}; q = {q.tolist()}")
+    np.testing.assert_array_equal(stamps, np.arange(41) * PERIOD_NS)  # no reset to t = 0
+    assert np.all(np.abs(dq) < 1e10) and np.all(np.isfinite(q))
+    diverged = np.flatnonzero(np.all(applied == 0.0, axis=1)[1:]) + 1  # zero effort instead
+    assert len(diverged) == probe.status_value("divergences") >= 1
+    assert np.all(applied[1:diverged[0]] == 1e6)
+    assert "MuJoCo diverged (mjWARN_BAD" in log and "stepping with zero effort instead" in log
+    assert "3 commands dropped" in log or "1 commands dropped" in log
+    print(f"1e6 N: divergences at steps {diverged.tolist()}, |q'| up to {np.abs(dq).max():.3g}")
 
 
-@pytest.mark.xfail(strict=True, reason="controller_node and observer_node accept a finite "
-                   "1e300 joint state: the controller answers it with -1e303 N and the next "
-                   "state with -4.8e299 N (its estimate is ruined), the observer's estimate "
-                   "stays above 1e266 for 2 s. Needs a magnitude bound on inputs "
-                   "(docs/faults.md).")
 def test_huge_joint_state_dropped_and_counted(ros, tmp_path):
     """The probe plays plant and trajectory for controller and observer: states 0, 1, 2 with
     their references, state 1 once more first with q = 1e300 (a stamp not yet answered).
@@ -783,19 +769,17 @@ def test_huge_joint_state_dropped_and_counted(ros, tmp_path):
             assert probe.spin_until(lambda: len(probe.controller_states) >= k + 1, 10)
             plant.step(command)
         probe.wait(0.5)
-        log = graph.log("controller") + graph.log("observer")
+        graph_logs = {node: graph.log(node) for node in ("controller", "observer")}
     probe.close()
     commands = [c for _, c in probe.commands]
     estimates = [np.array(m.position) for m in probe.estimates]
     assert len(commands) == 3 and np.allclose(commands, expected_commands, rtol=1e-12), commands
     assert np.allclose(estimates, expected_estimates, rtol=1e-12), estimates
-    assert "dropped (1 so far)" in log and "1 dropped so far" in log
+    for node in ("controller", "observer"):
+        assert "1 joint states dropped (1 since the last report): 1 x position holds 1e+300, " \
+               "beyond +-1e+06" in graph_logs[node], graph_logs[node]
 
 
-@pytest.mark.xfail(strict=True, reason="trajectory_node answers a malformed joint state with a "
-                   "reference of its stamp; controller_node keeps 16 references and evicts the "
-                   "earliest stamp, which is the one the loop waits for: 16 such states with "
-                   "later stamps stop the lockstep loop for good (docs/faults.md).")
 def test_malformed_states_with_later_stamps_do_not_stop_the_loop(ros, tmp_path):
     """64 joint states with a NaN position and stamps 100 s ahead (more than the controller's
     buffer of 16; measured: 15 leave the loop running, 16 stop it): controller and observer

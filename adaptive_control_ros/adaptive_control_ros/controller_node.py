@@ -259,9 +259,8 @@ class ControllerNode(Node):
     def _keep(self, buffer: dict, stamp: float, value) -> None:
         buffer[stamp] = value
         if len(buffer) > BUFFERED:
-            latest = max(buffer)
-            del buffer[latest]
-            self.unmatched.drop(f"stamp {latest:.6f} s, {BUFFERED} others waiting")
+            del buffer[max(buffer)]
+            self.unmatched.drop(f"{BUFFERED} waiting: the latest stamp dropped")
 
     def _restart(self, stamp: float) -> None:
         """The plant went back in time (reset): start the law again."""
