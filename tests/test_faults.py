@@ -781,9 +781,11 @@ def test_huge_joint_state_dropped_and_counted(ros, tmp_path):
 
 
 def test_malformed_states_with_later_stamps_do_not_stop_the_loop(ros, tmp_path):
-    """64 joint states with a NaN position and stamps 100 s ahead (more than the controller's
-    buffer of 16; measured: 15 leave the loop running, 16 stop it): controller and observer
-    drop them, the loop must go on (another 200 steps)."""
+    """64 joint states with a NaN position and stamps 100 s ahead, and 64 well-formed
+    references of those stamps (more than the controller's buffer of 16; before the fix 16 such
+    states stopped the loop: the trajectory answered them and the controller evicted the
+    earliest reference): trajectory, controller and observer drop the states, the controller
+    evicts the stray references, the loop goes on (another 200 steps)."""
     probe = Probe("later_stamps_probe")
     with Graph(tmp_path) as graph:
         start_loop(graph, probe, plant_extra=("-p", "wait_for_subscribers:=3"))
@@ -792,6 +794,9 @@ def test_malformed_states_with_later_stamps_do_not_stop_the_loop(ros, tmp_path):
         for k in range(64):
             probe.joint_pub.publish(_joint_state(ahead + k * PERIOD_NS,
                                                  *BAD_STATES["position NaN"]))
+            # and well-formed references of those stamps: the controller keeps the 16 nearest
+            # its latest state, so the one the loop waits for stays
+            probe.reference_pub.publish(_reference((ahead + k * PERIOD_NS) * 1e-9))
         probe.wait(0.5)
         def loop():
             return max(stamp_ns(m) for _, m in probe.states if stamp_ns(m) < ahead)

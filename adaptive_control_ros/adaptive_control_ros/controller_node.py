@@ -14,8 +14,9 @@ are picked by name; for laws with an estimator the effort field is the applied e
 joint of the model, in its joint order) and ``/controller/state``.
 
 Lockstep: exactly one command per state stamp, computed once the reference with that stamp has
-arrived (a few of each are buffered and matched by stamp; when a buffer is full, the entry of
-the latest stamp goes: the loop waits for the earliest). A state re-announced with the stamp
+arrived (``BUFFERED`` of each are kept and matched by stamp; when full, the earliest state
+goes, since the newest matters, and the reference farthest from the latest state's stamp, so
+that no flood of references with stray stamps evicts the one the loop waits for). A state re-announced with the stamp
 already answered gets the same command again, without advancing the law, only when the first
 answer found no matched subscriber (start-up); an answer that was delivered is never doubled; a stamp earlier than
 the last answered one means the plant was reset: the law restarts from its initial estimates.
@@ -145,6 +146,7 @@ class ControllerNode(Node):
         self.unmatched = DropCounter(warn, "unmatched states or references (buffer full)")
         self.create_timer(DROP_REPORT_S, self._report_drops, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._last_stamp: Optional[float] = None
+        self._latest_state: Optional[float] = None  # stamp of the latest well-formed state
         self._answer_delivered = False
         self._states: dict[float, tuple] = {}
         self._references: dict[float, tuple] = {}
@@ -227,6 +229,7 @@ class ControllerNode(Node):
         if state is None:
             return
         stamp = stamp_seconds(msg.header.stamp)
+        self._latest_state = stamp
         last = self._last_stamp
         if last is not None:
             if stamp == last:  # re-announced: the plant still waits for this command
@@ -259,8 +262,13 @@ class ControllerNode(Node):
     def _keep(self, buffer: dict, stamp: float, value) -> None:
         buffer[stamp] = value
         if len(buffer) > BUFFERED:
-            del buffer[max(buffer)]
-            self.unmatched.drop(f"{BUFFERED} waiting: the latest stamp dropped")
+            anchor = self._latest_state
+            if buffer is self._states or anchor is None:
+                del buffer[min(buffer)]
+                self.unmatched.drop(f"{BUFFERED} waiting: the earliest dropped")
+            else:
+                del buffer[max(buffer, key=lambda s: abs(s - anchor))]
+                self.unmatched.drop(f"{BUFFERED} waiting: the farthest from the latest state dropped")
 
     def _restart(self, stamp: float) -> None:
         """The plant went back in time (reset): start the law again."""
