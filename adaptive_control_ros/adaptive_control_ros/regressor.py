@@ -255,58 +255,66 @@ class StandardRegressor:
         self._pairs = tuple((self._V[i], self._V[n + i], self._G[i]) for i in range(n))
         self._inertial = tuple(Y[:, :ni] for Y in self.stack)  # Y, Yp, Yg: Pinocchio's columns
         # Armature, friction and joint-spring columns (after the inertial ones, in the order of
-        # Columns.names) hold one value in their joint's row: Y[rows, cols] = source[picks],
-        # source = [q_r'' | q' | sign(q') | q - q0].
+        # Columns.names) hold one value in their joint's row: the block of joints j0..j0+m-1
+        # starting at column c0 is the strided view Y.flat[j0 P + c0 :: P + 1] (m values), whose
+        # source is q_r'', q', sign(q') or q - q0 of those joints; a block of joints that are not
+        # consecutive is written through flat indices. Armature enters Y and Yp (its momentum
+        # term), the others Y and Yg. (Buffers of fixed place: the views stay valid.)
         c = columns
-        blocks = (c.armature, c.viscous, c.coulomb, c.joint_springs)
-        rows = np.concatenate(blocks).astype(int)
-        cols = ni + np.arange(len(rows))
-        picks = np.concatenate([k * n + b for k, b in enumerate(blocks)]).astype(int)
-        na = len(c.armature)
-        # flat indices into stack[0] and stack[2] (buffers of fixed place: views stay valid)
-        flat = rows * P + cols
         self._Y_flat, self._Yp_flat, self._Yg_flat = (Y.reshape(-1) for Y in self.stack)
-        self._per_joint = (flat, picks) if len(rows) else None
-        self._passive = (flat[na:], picks[na:]) if len(rows) > na else None
-        self._armature = (flat[:na], rows[:na]) if na else None
-        self._source = np.zeros(4 * n)
-        src = self._source
-        self._src_ddq = src[:n] if na else None
-        self._src_dq = src[n:2 * n] if len(c.viscous) else None
-        self._src_sign = src[2 * n:3 * n] if len(c.coulomb) else None
-        self._src_spring = src[3 * n:] if len(c.joint_springs) else None
+        copies = ([], [])  # (strided view, source kind, joints: None for all) into Y; Yp, Yg
+        scatters = ([], [])  # (flat buffer, flat indices, source kind, joints) into Y; Yp, Yg
+        c0 = ni
+        for kind, joints in enumerate((c.armature, c.viscous, c.coulomb, c.joint_springs)):
+            m = len(joints)
+            if m == 0:
+                continue
+            # armature: its q_r'' column in Y, its q' column in Yp; the others: Y and Yg alike
+            targets = ((self._Y_flat, kind), (self._Yp_flat, 1) if kind == 0 else (self._Yg_flat, kind))
+            j0 = int(joints[0])
+            if np.array_equal(joints, np.arange(j0, j0 + m)):
+                start, stop = j0 * P + c0, j0 * P + c0 + (m - 1) * (P + 1) + 1
+                part = None if m == n else slice(j0, j0 + m)
+                for into, (buffer, source) in zip(copies, targets):
+                    into.append((buffer[start:stop:P + 1], source, part))
+            else:
+                flat = joints * P + c0 + np.arange(m)
+                for into, (buffer, source) in zip(scatters, targets):
+                    into.append((buffer, flat, source, joints))
+            c0 += m
+        # slotine_li writes Y's columns, all() those of Y, Yp and Yg
+        self._copies = {False: copies[0], True: copies[0] + copies[1]}
+        self._scatters = {False: scatters[0], True: scatters[0] + scatters[1]}
+        self._sign = np.zeros(n) if len(c.coulomb) else None
+        self._spring = np.zeros(n) if len(c.joint_springs) else None
         self._q0 = np.zeros(n)
         self._q0[c.joint_springs] = c.spring_rest
-        self._tendons = [(ni + len(rows) + k, joints, coefs, rest)
+        self._tendons = [(c0 + k, joints, coefs, rest)
                          for k, (joints, coefs, rest) in enumerate(c.tendon_springs)]
         self._regressor = pin.computeJointTorqueRegressor  # of M(q) a + C(q, v) v + g(q); no armature
 
-    def _fill_passive(self, Y: np.ndarray, q, dq, ddq, Yg: Optional[np.ndarray] = None) -> None:
-        """Armature, friction and spring columns of Y (and the passive ones of Yg)."""
-        if self._per_joint is None and not self._tendons:
-            return
-        src = self._source
-        if self._src_ddq is not None:
-            self._src_ddq[:] = ddq
-        if self._src_dq is not None:
-            self._src_dq[:] = dq
-        if self._src_sign is not None:
+    def _fill_passive(self, q, dq, ddq, both: bool) -> None:
+        """Armature, friction and spring columns of Y; with ``both``, those of Yp (armature)
+        and Yg (the others) as well."""
+        if self._sign is not None:
             if self.coulomb_band > 0:  # linear ramp over |q'| < band instead of sign(q')
-                np.divide(dq, self.coulomb_band, out=self._src_sign)
-                np.clip(self._src_sign, -1.0, 1.0, out=self._src_sign)
+                np.divide(dq, self.coulomb_band, out=self._sign)
+                np.clip(self._sign, -1.0, 1.0, out=self._sign)
             else:
-                np.sign(dq, out=self._src_sign)
-        if self._src_spring is not None:
-            np.subtract(q, self._q0, out=self._src_spring)
-        if self._per_joint is not None:
-            flat, picks = self._per_joint
-            self._Y_flat[flat] = src[picks]
-        if Yg is not None and self._passive is not None:
-            flat, picks = self._passive
-            self._Yg_flat[flat] = src[picks]
+                np.sign(dq, out=self._sign)
+        if self._spring is not None:
+            np.subtract(q, self._q0, out=self._spring)
+        sources = (ddq, dq, self._sign, self._spring)
+        for view, kind, joints in self._copies[both]:
+            np.copyto(view, sources[kind] if joints is None else sources[kind][joints])
+        for buffer, flat, kind, joints in self._scatters[both]:
+            buffer[flat] = sources[kind][joints]
+        if not self._tendons:
+            return
+        Y, Yg = self.stack[0], self.stack[2]
         for col, joints, coefs, rest in self._tendons:
             Y[joints, col] = coefs * (coefs @ q[joints] - rest)
-            if Yg is not None:
+            if both:
                 Yg[joints, col] = Y[joints, col]
 
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
@@ -320,7 +328,7 @@ class StandardRegressor:
         np.subtract(dq, vm, out=vm)
         np.subtract(regressor(model, data, q, vp, zero), regressor(model, data, q, vm, zero), out=tmp)
         np.add(regressor(model, data, q, zero, ddq_r), tmp, out=self._inertial[0])
-        self._fill_passive(self.stack[0], q, dq, ddq_r)
+        self._fill_passive(q, dq, ddq_r, both=False)
         return self.stack[0]
 
     def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
@@ -340,10 +348,7 @@ class StandardRegressor:
         np.subtract(regressor(model, data, q, zero, dq), gravity, out=Yp)
         np.matmul(dq, G, out=self._tmp)
         np.subtract(gravity, self._tmp, out=Yg)
-        self._fill_passive(self.stack[0], q, dq, ddq_r, self.stack[2])
-        if self._armature is not None:
-            flat, rows = self._armature
-            self._Yp_flat[flat] = dq[rows]
+        self._fill_passive(q, dq, ddq_r, both=True)
         return self.stack
 
     def parameters(self) -> np.ndarray:
