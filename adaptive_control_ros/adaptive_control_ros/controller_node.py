@@ -3,7 +3,8 @@
 Parameters fixed for the node's life (read-only: choosing another law or model needs a
 restart; the law's state is not carried across): ``controller`` (one of ``LAWS``), ``model`` (a
 model name or an MJCF path: the controller's model, the file the plant simulates),
-``control_period`` (s). Then one parameter per field of the chosen law's gains dataclass, with
+``control_period`` (s), ``latest_state_only`` (realtime: keep only the newest joint state, so
+that a controller slower than the plant answers the present, never a backlog). Then one parameter per field of the chosen law's gains dataclass, with
 its description and range; every set (at start-up and at run time) is checked by the law's
 ``validate_gains`` and refused with the reason, keeping the old values. Accepted values apply at
 the next step.
@@ -67,6 +68,10 @@ def _structure_specs() -> list[ParameterSpec]:
                       check=model_error),
         ParameterSpec("control_period", "double", 0.001, "control period T (s) the law is "
                       "discretised at", low=1e-5, high=1.0, read_only=True),
+        ParameterSpec("latest_state_only", "bool", False, "take only the newest joint state "
+                      "(realtime plant: a controller that falls behind skips stale states "
+                      "instead of answering a backlog); off for lockstep, where every state "
+                      "counts", read_only=True),
     ]
 
 
@@ -163,7 +168,8 @@ class ControllerNode(Node):
         self._command = Float64MultiArray()
         self.command_pub = self.create_publisher(Float64MultiArray, topics.EFFORT_COMMANDS, qos.LOOP)
         self.state_pub = self.create_publisher(Float64MultiArray, topics.CONTROLLER_STATE, qos.LOOP)
-        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state, qos.LOOP)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state,
+                                 qos.LATEST if structure["latest_state_only"] else qos.LOOP)
         self.create_subscription(Float64MultiArray, topics.REFERENCE, self._on_reference, qos.LOOP)
         self.create_service(Trigger, "~/reset", self._on_reset)
         if hasattr(law, "reset_gains"):

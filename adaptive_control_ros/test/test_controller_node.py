@@ -229,3 +229,34 @@ def test_stamps_malformed_input_reannounce_and_reset(ros, tmp_path):
     assert np.abs(np.array(got[:3]) - expected).max() < 1e-12 * np.abs(expected).max()
     assert np.all(got[3] == got[0])  # restarted law, same first state: same command
     assert [float(c["stamp"][0]) for c in node.controller] == [0.0, 0.001, 0.002, 0.0]
+
+
+@pytest.mark.parametrize("latest_only", [False, True])
+def test_latest_state_only_skips_a_backlog(ros, tmp_path, latest_only):
+    """A burst of 300 states, each with its reference, faster than the law computes: with the
+    loop QoS the controller answers every one (lockstep: every state counts); with
+    ``latest_state_only`` it answers the newest it finds and skips the backlog, the last state
+    answered all the same (realtime: never a command from a stale state)."""
+    node = Harness("harness_burst", answer_states=False)
+    with NodeProcess("adaptive_control_ros", "controller_node",
+                     ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml"),
+                      "-p", f"latest_state_only:={latest_only}"], log=tmp_path / "controller.log"):
+        assert spin_until(node, lambda: node.joint_pub.get_subscription_count() > 0
+                          and node.ref_pub.get_subscription_count() > 0
+                          and node.count_publishers(topics.CONTROLLER_STATE) > 0, 30)
+        spin_until(node, lambda: False, 1.0)
+        states = [_joint_state(k * 1e-3, [-0.35, 0.52], [0.0, 0.0]) for k in range(300)]
+        stamps = [stamp_seconds(m.header.stamp) for m in states]
+        for stamp, state in zip(stamps, states):
+            node.publish_reference(stamp)
+            node.joint_pub.publish(state)
+        assert spin_until(node, lambda: node.controller
+                          and float(node.controller[-1]["stamp"][0]) == stamps[-1], 30)
+        spin_until(node, lambda: False, 0.5)
+    answered = sorted(node.answered())
+    print(f"latest_state_only={latest_only}: {len(answered)} of 300 states answered")
+    assert answered[-1] == stamps[-1]
+    if latest_only:
+        assert len(answered) < 300
+    else:
+        assert answered == stamps

@@ -26,3 +26,13 @@ CLOCK = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 """/clock: reliable, so that lockstep sim time never skips a tick."""
+
+LATEST = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""A subscription that wants only the newest message (the realtime plant's effort commands: a
+zero-order hold applies the latest one, so a backlog of older ones is never worth taking).
+Matches the LOOP publishers (the depth is no part of QoS compatibility)."""
