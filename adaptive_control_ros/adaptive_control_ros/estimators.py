@@ -61,7 +61,6 @@ class GainMatrix:
         self._eigen = eigenpy.SelfAdjointEigenSolver(self.P.shape[0])
         self.norm = spectral_norm(self.P, self._eigen)
         self.rate = 0.0  # lambda of the last period
-        self._tmp = np.zeros_like(self.P)
         self._S = self._S_diagonal = self._cholesky = None  # n x n, allocated for the n of W
 
     def reset(self) -> None:
@@ -97,12 +96,13 @@ class GainMatrix:
         if cholesky.info() != _SUCCESS:
             raise np.linalg.LinAlgError(f"mu/c I + W P W^T not positive definite ({cholesky.info()})")
         K = cholesky.solve(PWt.T)  # S^-1 W P (n x p)
-        # P^T <- P^T - PWt K, i.e. P <- P - (P W^T S^-1 W P)^T, on Fortran views (no copies)
-        blas.dgemm(-1.0, PWt.T, K.T, 1.0, self._P_transposed, trans_a=1, trans_b=1, overwrite_c=1)
-        # symmetric by construction: remove the rounding asymmetry, and divide by mu
-        P, tmp = self.P, self._tmp
-        np.add(P, P.T, out=tmp)
-        np.multiply(tmp, 0.5 / mu, out=P)
+        # Q = (P - P W^T S^-1 W P) / (2 mu), then P <- Q + Q^T: symmetric by construction, the
+        # sum removes the rounding asymmetry. Q^T = (P^T - PWt K) / (2 mu) by dgemm on Fortran
+        # views (no copies); the sum of P and its own transpose is buffered by numpy.
+        half = 0.5 / mu
+        blas.dgemm(-half, PWt.T, K.T, half, self._P_transposed, trans_a=1, trans_b=1, overwrite_c=1)
+        P = self.P
+        np.add(P, P.T, out=P)
         self.norm = spectral_norm(P, self._eigen)
 
 
