@@ -10,8 +10,11 @@ command, holds it over [t_k, t_k + T], publishes t_{k+1}. Until a command comes 
 the same state every ``resend_period`` wall seconds, so nodes may start in any order. Sim time
 is frozen while it waits, so a missing controller moves nothing.
 ``mode: realtime``: a wall-clock timer steps every control period with the latest command held
-(zero-order hold); with no command for ``command_timeout`` s the watchdog applies zero or the
-last effort (``timeout_action``) and warns once per outage.
+(zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with no
+command for ``command_timeout`` s the watchdog applies zero or the last effort
+(``timeout_action``) and warns once per outage. With ``wait_for_subscribers`` the first tick
+waits for the start gate as in lockstep (a controller started with the plant ticking can fill
+its buffers with states that never get a reference).
 
 A malformed command (wrong length, empty, a value NaN, Inf or beyond ``MAX_ABS_VALUE``) is
 dropped and counted, the count logged at most once per ``DROP_REPORT_S``. A step on which
@@ -65,8 +68,8 @@ def _structure_specs() -> list[ParameterSpec]:
         ParameterSpec("stop_after", "double", 0.0, "sim seconds after which the plant publishes "
                       "its last state and exits (0 = run until stopped)", low=0.0, high=1e9,
                       read_only=True),
-        ParameterSpec("wait_for_subscribers", "integer", 0, "lockstep: publish the first state "
-                      "only once /joint_states has this many subscriptions and "
+        ParameterSpec("wait_for_subscribers", "integer", 0, "publish the first state (realtime: "
+                      "start ticking) only once /joint_states has this many subscriptions and "
                       "/effort_controller/commands a publisher (so a recorder misses nothing)",
                       low=0, high=100, read_only=True),
         ParameterSpec("mass_schedule_body", "string", "",
@@ -155,7 +158,7 @@ class PlantNode(Node):
         self.status_pub = self.create_publisher(Float64MultiArray, topics.PLANT_STATUS, qos.LOOP)
         self.status = Encoder(PLANT_STATUS_LAYOUT)
         self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS, self._on_command,
-                                 qos.LOOP)
+                                 qos.LOOP if self.lockstep else qos.LATEST)
         self.create_service(Trigger, topics.PLANT_RESET, self._on_reset)
         self._clock_msg = Clock()
         self._state_msg = JointState()
@@ -181,7 +184,7 @@ class PlantNode(Node):
         if self._started:
             return
         needed = self.structure["wait_for_subscribers"]
-        if self.lockstep and needed > 0:
+        if needed > 0:
             matched = (self.state_pub.get_subscription_count() >= needed
                        and self.count_publishers(topics.EFFORT_COMMANDS) > 0)
             if not matched:
@@ -293,6 +296,9 @@ class PlantNode(Node):
                 f"frozen at {self.plant.time:.6f} s")
 
     def _on_realtime_tick(self) -> None:
+        if not self._started:  # the start gate
+            self._maybe_start()
+            return
         if self.finished:
             return
         if self._command_age() > self.params["command_timeout"]:

@@ -56,12 +56,17 @@ def measure(rate_hz: float, duration: float, workdir: Path) -> dict:
                          "-p", "use_sim_time:=true"])
             graph.start("controller", "adaptive_control_ros", "controller_node",
                         ["--params-file", str(config("controller", "tr_composite")),
-                         "-p", f"control_period:={period}"])
+                         "-p", f"control_period:={period}",
+                         # newest state only: a controller slower than the plant skips stale ones
+                         "-p", "latest_state_only:=true"])
             time.sleep(3.0)  # the controller and the trajectory up before the plant runs
             plant = graph.start("plant", "plant_sim_ros", "plant_node",
                                 ["--params-file", str(config("plant", "tr_robot")),
                                  "-p", "mode:=realtime", "-p", f"control_period:={period}",
-                                 "-p", f"stop_after:={duration + STARTUP_S}"])
+                                 "-p", f"stop_after:={duration + STARTUP_S}",
+                                 # trajectory, controller and this probe matched before the
+                                 # first tick: the controller's first states all get references
+                                 "-p", "wait_for_subscribers:=3"])
             deadline = time.monotonic() + 60.0 + 3 * (duration + STARTUP_S)
             while plant.poll() is None and time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.05)
