@@ -57,7 +57,7 @@ def _get(d, *keys):
     for k in keys:
         if d is None:
             return None
-        d = d[k] if isinstance(d, list) else d.get(k)
+        d = (d[k] if k < len(d) else None) if isinstance(d, list) else d.get(k)
     return d
 
 
@@ -93,7 +93,8 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         "The machine is a VM whose vCPUs the hypervisor also gives to other guests (steal "
         "time): a benchmark's figures move with it. Machine CPU use while each benchmark ran, "
         "in cores (of the 2): busy in total, of which this benchmark's processes and other "
-        "work on the machine; stolen by the hypervisor:")
+        "work on the machine; stolen by the hypervisor (a process's own CPU time also counts "
+        "some of the stolen time, so it can exceed the busy column):")
     add("")
     add("| benchmark | wall (s) | busy | this benchmark | others | stolen |")
     add("|---|---:|---:|---:|---:|---:|")
@@ -164,8 +165,11 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         "use_measured_velocity) and remaps the controller onto /observer/joint_states.\n")
     add("| graph | cycles/s | cycle median (us) | cycle p99 (us) | cycle / ping-pong | cycle / 3-ring |")
     add("|---|---:|---:|---:|---:|---:|")
-    for label, row, brow in (("full graph", lock, _get(b, "lockstep", 0)),
-                             ("full graph + observer", lock_obs, _get(b, "lockstep", 1))):
+    rows = [("full graph", lock, _get(b, "lockstep", 0)),
+            ("full graph + observer", lock_obs, _get(b, "lockstep", 1))]
+    if len(r["lockstep"]) > 2:
+        rows.append(("full graph, again (run-to-run spread)", r["lockstep"][2], _get(b, "lockstep", 2)))
+    for label, row, brow in rows:
         cyc = 1e6 / row["cycles_per_s"]
         add(f"| {label} | {_ba(row['cycles_per_s'], _get(brow, 'cycles_per_s'))} | "
             f"{row['cycle']['median_us']:.0f} | {row['cycle']['p99_us']:.0f} | "
@@ -202,7 +206,8 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add("`law_steps.py`: each law in closed loop with the MuJoCo plant (arm3: arm_lines, "
         "tr_robot: tr_circle, xy_table: xy_circle), T = 1 ms; only `compute` timed. Gains: the "
         "package config of the law and robot, else the defaults (benchlib.BENCH_GAINS lists the "
-        "few changed to pass the laws' sampled-data checks). Median / p99 in us.\n")
+        "few changed to pass the laws' sampled-data checks). The same states are computed again "
+        "twice and the repeat with the lowest median kept. Median / p99 in us.\n")
     robots = ["arm3", "tr_robot", "xy_table"]
     laws = list(dict.fromkeys(row["law"] for row in r["law_steps"]["steps"]))
     add("| law | " + " | ".join(robots) + " |")
@@ -236,8 +241,9 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     ip = r["in_process"]
     add("## 4. In-process runner\n")
     add(f"`in_process.py`: run_closed_loop on the TR-robot (tr_robot.yaml plant, tr_circle, "
-        f"tr_composite.yaml), {ip['rtf']['duration_sim_s']:g} s of sim time, median of "
+        f"tr_composite.yaml), {ip['rtf']['duration_sim_s']:g} s of sim time, fastest of "
         f"{len(ip['rtf']['wall_s'])} runs: **{ip['rtf']['real_time_factor']:.2f}x real time** "
+        f"(median {ip['rtf'].get('real_time_factor_median', float('nan')):.2f}x) "
         f"({ip['rtf']['us_per_step']:.0f} us per 1 ms step"
         + (f"; before {_get(b, 'in_process', 'rtf', 'real_time_factor'):.2f}x)." if b else ").")
         + " One step, each part timed alone (mean us):\n")
@@ -255,8 +261,10 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
 
     # -- realtime -----------------------------------------------------------------------------
     add("## 5. Realtime mode\n")
-    add("`realtime.py`: plant_node in mode realtime (its wall-clock timer steps the plant), with "
-        "trajectory_node and controller_node (TR-robot composite) in the loop; a subscriber "
+    add("`realtime.py`: plant_node in mode realtime (its wall-clock timer steps the plant; the "
+        "first tick once trajectory, controller and the probe are matched), with "
+        "trajectory_node and controller_node (TR-robot composite, latest_state_only: a "
+        "controller slower than the plant skips stale states) in the loop; a subscriber "
         "keeps the middleware's arrival stamp of every /joint_states (the first 0.5 s left "
         "out). Jitter = |period - T|.\n")
     add("| rate | achieved (Hz) | period median / p99 / max (us) | jitter median / p99 (us) | "
@@ -312,8 +320,18 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         f"{pp['per_hop_us']:.0f} us per hop is one publish plus one take. The profile above "
         "shows the same: in every node most samples sit in rclpy's spin_once and in "
         "Publisher.publish, not in the project's Python code. The recorder "
-        f"({cpu.get('bag_recorder', 0):.0f} us per cycle on rclpy's Python SingleThreadedExecutor) "
-        "runs beside the chain on the second core.\n")
+        f"({cpu.get('bag_recorder', 0):.0f} us per cycle, raw subscriptions on the EventsExecutor; "
+        "2249 us on rclpy's Python SingleThreadedExecutor, whose wait set of every entity is "
+        "rebuilt for each message) runs beside the chain on the second core.\n")
+    add("What was tried for the rate (issue 8), measured A/B in alternation on this machine "
+        "(5 s sim, two runs each; the machine was shared, so single figures move by 30%): the "
+        "recorder on the EventsExecutor took its CPU per cycle from about 1900 to 530 us and "
+        "the rate from 84-113 to 189-198 cycles/s in the same conditions; run_node spinning "
+        "many callbacks per executor call (spin_until_future_complete) instead of one "
+        "spin_once per callback changed nothing measurable (130-189 vs 171-176 cycles/s); "
+        "Fast DDS transports (SHM only, UDPv4 only) and publication mode (synchronous, "
+        "asynchronous) moved the ping-pong round trip within its run-to-run spread "
+        "(270-840 us), asynchronous a little slower.\n")
     if variants:
         add("Variants of the same graph (one change each), to see what moves the rate:\n")
         add("| variant | cycles/s | chain CPU per cycle (us) |")
@@ -354,7 +372,16 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         "regressor columns are written through flat indices; Pinocchio is called without a "
         "Python wrapper; the n x n systems of the P and a^ updates use work buffers and a "
         "diagonal view instead of a loop over joints; the stacked regressor is mapped to the "
-        "law's parameters by one 2-D product.\n")
+        "law's parameters by one 2-D product.")
+    bcomp = _step(b, "arm3", "composite")
+    bbd = next((x for x in (_get(b, "law_steps", "composite_breakdown") or []) if x["robot"] == "arm3"), None)
+    if bcomp and bbd and bd:
+        f_a, f_b = bd["parts_median_us"]["filters W, y"], bbd["parts_median_us"]["filters W, y"]
+        add(f"Measured effect: the composite step on arm3 {bcomp['median_us']:.0f} -> "
+            f"{comp['median_us']:.0f} us ({100 * (comp['median_us'] / bcomp['median_us'] - 1):+.0f}%), "
+            f"its filters {f_b:.1f} -> {f_a:.1f} us; the other laws' changes are within the "
+            "run-to-run noise of this machine (a few us).")
+    add("")
     na = r["law_steps"].get("norm_alternatives")
     if na:
         add(f"||P|| without the eigenvalue problem, tried on the {na['steps']} gain matrices of a "
@@ -392,7 +419,14 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             f"< 300 us), the plant's own send stamps {a['send_jitter_p99_us']:.0f} us: the "
             "plant's rclpy timer on the EventsExecutor fires late when the core it needs is busy "
             "with the other nodes or with other work on the machine; the subscriber adds the DDS "
-            "latency. " + (f"At 1 kHz the loop does not keep up: {rt[1000.0]['achieved_rate_hz']:.0f} Hz "
+            "latency. A tick thread of the plant's own on absolute deadlines of the steady clock "
+            "(sleep to 0.1 ms before the deadline, then spin; missed deadlines skipped) was "
+            "tried instead of the timer: the plant alone (no controller) reached 420-590 Hz "
+            "at 1 kHz either way, p99 send jitter 10-13 ms against 21-25 ms for the timer but a "
+            "higher median, and in the loop at 500 Hz 110-139 Hz against 229 Hz: a paced "
+            "thread cannot give a tick the CPU a loaded 2-vCPU VM does not give the process "
+            "(without SCHED_FIFO, which the unprivileged namespace refuses), so the timer stays. "
+            + (f"At 1 kHz the loop does not keep up: {rt[1000.0]['achieved_rate_hz']:.0f} Hz "
                            f"achieved, {rt[1000.0]['missed_ticks']} periods longer than 1.5 T."
                            if 1000.0 in rt and rt[1000.0]['achieved_rate_hz'] < 990 else "")
             + "\n")

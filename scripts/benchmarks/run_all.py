@@ -69,6 +69,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "bench")
     parser.add_argument("--source", type=Path, help="source tree to benchmark instead of this one")
+    parser.add_argument("--label", help="what --source is, for the doc (e.g. 'commit 62b8282')")
     parser.add_argument("--before", type=Path, help="results.json of an earlier (--source) run")
     parser.add_argument("--quick", action="store_true", help="shorter runs (a smoke test)")
     parser.add_argument("--only", nargs="+", choices=GROUPS, default=GROUPS,
@@ -87,8 +88,8 @@ def main() -> None:
         env["PYTHONPATH"] = os.pathsep.join([str(src / p) for p in PACKAGES] + [env.get("PYTHONPATH", "")])
     q = args.quick
     runner = Runner(env, out)
-    results = {"machine": machine(), "source": str(args.source.resolve()) if args.source else "working tree",
-               "quick": q}
+    source = str(args.source.resolve()) if args.source else "working tree"
+    results = {"machine": machine(), "source": args.label or source, "quick": q}
     log(f"benchmarks of {results['source']} -> {out}")
     only = set(args.only)
     if "ping" in only:
@@ -102,6 +103,8 @@ def main() -> None:
                        "--workdir", str(out / "lockstep")),
             runner.run("lockstep_observer", "lockstep_graph.py", "--duration", duration,
                        "--observer", "--workdir", str(out / "lockstep_observer")),
+            runner.run("lockstep_repeat", "lockstep_graph.py", "--duration", duration,
+                       "--workdir", str(out / "lockstep_repeat")),
         ]
     if "variants" in only:
         results["lockstep_variants"] = [
