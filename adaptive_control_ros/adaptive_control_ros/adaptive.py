@@ -286,14 +286,15 @@ class DirectLaw(_BoundedLaw):
 
     def _apply_gains(self, gains, old) -> None:
         super()._apply_gains(gains, old)
-        self._gamma_dt = _matrix("gamma", gains.gamma, self.regressor.p) * self.dt
+        # (Gamma T)^T: Gamma T in Fortran order, for dgemv without a copy
+        self._gamma_dt_transposed = (_matrix("gamma", gains.gamma, self.regressor.p) * self.dt).T
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
         self._errors(q, dq, q_d, dq_d, ddq_d)
         Y = self.regressor.slotine_li(q, dq, self._dq_r, self._ddq_r)
         tau = self._effort(Y)
         np.matmul(self.sliding_variable, Y, out=self._Ys)
-        self._a -= self._gamma_dt @ self._Ys
+        blas.dgemv(-1.0, self._gamma_dt_transposed, self._Ys, 1.0, self._a, trans=1, overwrite_y=1)
         self._project()
         return tau
 
