@@ -25,7 +25,8 @@ setup(
             "observer_node = adaptive_control_ros.observer_node:main",
             "bag_recorder = adaptive_control_ros.bag_recorder:main",
             "analyze = adaptive_control_ros.analysis:main",
-            "param_client = adaptive_control_ros.param_client:main"
+            "param_client = adaptive_control_ros.param_client:main",
+            "wait_sim_time = adaptive_control_ros.wait_sim_time:main"
         ],
     },
 )

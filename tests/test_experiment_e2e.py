@@ -25,7 +25,7 @@ PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
 TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml" -p "a0:=[2.5, 1.25, 1.1666666666666667]")
 run_case fixed {duration}
-MIDRUN_DELAY=2
+MIDRUN_AT=1.0
 MIDRUN=("$EXP_ROOT/scripts/param.sh" set /controller kd "[400.0, 400.0]")
 run_case retuned {duration}
 analyze_cases "fixed retuned" --windows 0:1 1:
@@ -54,8 +54,9 @@ def test_bag_holds_every_topic_and_one_message_per_step(experiment):
         reannounced = int(status["reannounced"][-1, 0])
         for topic in (topics.CLOCK, topics.CONTROLLER_STATE):
             assert counts[topic] == STEPS + 1, (case, topic, counts[topic])
-        for topic in (topics.JOINT_STATES, topics.REFERENCE):
-            assert counts[topic] == STEPS + 1 + reannounced, (case, topic, counts[topic])
+        assert counts[topics.JOINT_STATES] == STEPS + 1 + reannounced, (case, counts)
+        # one reference per state, published ahead, and the one after the final state
+        assert counts[topics.REFERENCE] == STEPS + 2 + reannounced, (case, counts)
         assert counts[topics.EFFORT_COMMANDS] >= STEPS + 1
         # the recorder's snapshot of every other node's parameters
         snapshots = {e.node for e in bag.parameter_events() if e.kind == "new"}
@@ -94,7 +95,7 @@ def test_mid_run_param_set_is_in_the_bag_and_changes_the_efforts_after_it(experi
     changes = [c for c in summary["runs"]["retuned"]["parameter_changes"] if c["name"] == "kd"]
     assert len(changes) == 1 and changes[0]["value"] == [400.0, 400.0]
     t_change = changes[0]["stamp"]
-    assert 0.0 < t_change < DURATION
+    assert 1.0 <= t_change < DURATION  # MIDRUN_AT=1.0: set once /clock passed 1 s
     fixed = read_bag(experiment / "fixed" / "bag").arrays(topics.CONTROLLER_STATE)
     retuned = read_bag(experiment / "retuned" / "bag").arrays(topics.CONTROLLER_STATE)
     np.testing.assert_array_equal(fixed.t, retuned.t)

@@ -185,7 +185,9 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
     # exactly one command per state (1000 stepped, the answer to the final state unused)
     assert len(node.commands) == steps + 1, text
     references = np.array(node.references)
-    assert len(references) == steps + 1
+    # one per state, and (publish_ahead) the one of the stamp after the final state
+    np.testing.assert_array_equal(np.rint(references[:, 0] * 1e9).astype(np.int64),
+                                  np.arange(steps + 2) * 1_000_000)
 
     for stamped, bound in ((False, TOLERANCE), (True, 0.0)):
         log, q_end, dq_end = inprocess_run(stamped=stamped)

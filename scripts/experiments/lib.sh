@@ -6,6 +6,10 @@
 # finalises the bag DIR/<case>/bag. Afterwards `analyze` turns the bags into figures and
 # DIR/summary.json.
 #
+# MIDRUN=(command ...): run inside each case's graph while it runs, once /clock reaches
+# MIDRUN_AT sim seconds (wait_sim_time; else MIDRUN_DELAY wall seconds after the start), e.g.
+# MIDRUN_AT=3.0 MIDRUN=("$EXP_ROOT/scripts/param.sh" set /controller kd "[400.0, 400.0]").
+#
 # Isolation: by default every case runs inside a loopback-only network namespace
 # (scripts/ns.sh, when unshare works): nothing leaves the machine and no process outlives the
 # run. --no-isolation runs on the host network (discovery still LOCALHOST) so that other
@@ -78,7 +82,11 @@ run_case() {
       echo "for _ in \$(seq 600); do grep -q 'parameters of $n recorded' logs/bag_recorder.log && break; sleep 0.1; done"
     done
     if [ "${#MIDRUN[@]}" -gt 0 ]; then
-      printf '(sleep %q; ' "${MIDRUN_DELAY:-1}"
+      if [ -n "${MIDRUN_AT:-}" ]; then  # at a sim time, whatever the machine's speed
+        printf '(%q adaptive_control_ros wait_sim_time %q && ' "$ROS2RUN" "$MIDRUN_AT"
+      else
+        printf '(sleep %q; ' "${MIDRUN_DELAY:-1}"
+      fi
       printf '%q ' "${MIDRUN[@]}"
       echo "> logs/midrun.log 2>&1) &"
     fi
