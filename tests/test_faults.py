@@ -540,13 +540,13 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
     controller the plant applies zero effort within the timeout and holds it; a new controller
     takes over (commands non-zero again) and tracks the circle again.
 
-    T = 5 ms and the computed-torque law (tr_computed_torque.yaml): on this shared machine a
-    Python controller falls behind a 1 or 2 ms realtime plant and then answers states seconds
-    old; and the composite law of tr_composite.yaml, tuned at 1 ms, diverged at 5 ms after the
+    T = 5 ms and the computed-torque law (tr_computed_torque.yaml), latest_state_only (a
+    controller behind the plant answers the newest state, never a backlog): on this shared
+    machine a Python controller falls behind a 1 or 2 ms realtime plant; and the composite law of tr_composite.yaml, tuned at 1 ms, diverged at 5 ms after the
     large error a late start or a restart leaves (docs/faults.md)."""
     timeout, period = 0.05, 0.005
     controller_args = ("--params-file", str(CONFIG / "tr_computed_torque.yaml"),
-                       "-p", f"control_period:={period}")
+                       "-p", f"control_period:={period}", "-p", "latest_state_only:=true")
     probe = Probe("realtime_probe", source_times=True)
     with Graph(tmp_path) as graph:
         start_loop(graph, probe, plant_extra=("-p", "mode:=realtime",
