@@ -139,14 +139,16 @@ def call_costs() -> dict:
             t.append(time.perf_counter() - t0)
         return float(np.median(t) * 1e6)
 
+    import eigenpy
     from scipy.linalg import lapack
     W, WP = np.ones((3, 16)), np.zeros((3, 16))
+    solver = eigenpy.SelfAdjointEigenSolver(16)  # kept, as GainMatrix keeps its own
     return {"numpy_add_3_us": median(lambda: np.add(q, v, out=out)),
             "matmul_3x16_16x16_us": median(lambda: np.matmul(W, P, out=WP)),
             "dsyev_16_us": median(lambda: lapack.dsyev(P, compute_v=0)),
             "pinocchio_regressor_us": median(
                 lambda: pin.computeJointTorqueRegressor(robot.model, data, q, v, v)),
-            "eigen_16_us": median(lambda: spectral_norm(P))}
+            "eigen_16_us": median(lambda: spectral_norm(P, solver))}
 
 
 def norm_alternatives(robot: str = "arm3", duration: float = 2.0) -> dict:
