@@ -161,6 +161,24 @@ class Graph:
         self.stop()
 
 
+def with_message_info(subscription):
+    """Make rclpy's EventsExecutor pass ``subscription``'s message info: it does for a
+    subscription whose callback type is WithMessageInfo (rclpy 7.1: as one ``(msg, info)``
+    tuple), so the callback is wrapped to take that tuple or the two arguments of rclpy's Python
+    executors. The subscription, for chaining."""
+    from rclpy.subscription import Subscription
+    callback = subscription.callback
+
+    def either(msg, info=None):
+        if info is None:
+            msg, info = msg
+        return callback(msg, info)
+
+    subscription.callback = either
+    subscription._callback_type = Subscription.CallbackType.WithMessageInfo
+    return subscription
+
+
 def require_namespace() -> None:
     """ROS benchmarks run only in the loopback-only namespace of scripts/ns.sh."""
     from msgs_schema.testing import isolated_network

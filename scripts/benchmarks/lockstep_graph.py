@@ -92,15 +92,16 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
 
 class Probe:
     """Without a recorder: a subscriber of /joint_states in this process keeps the stamp and
-    the middleware's arrival time of each state (rclpy's default executor: the EventsExecutor
-    does not pass the message info)."""
+    the middleware's arrival time of each state, on the EventsExecutor as the recorder (its
+    message info through ``benchlib.with_message_info``)."""
 
     def __init__(self):
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.experimental import EventsExecutor
         from sensor_msgs.msg import JointState
         from msgs_schema import qos, topics
         from msgs_schema.layouts import stamp_seconds
+        from benchlib import with_message_info
         self.stamps, self.arrivals = [], []
         rclpy.init()
         self.node = rclpy.create_node("bench_lockstep_probe")
@@ -109,8 +110,9 @@ class Probe:
             self.stamps.append(stamp_seconds(msg.header.stamp))
             self.arrivals.append(info["received_timestamp"])
 
-        self.node.create_subscription(JointState, topics.JOINT_STATES, on_state, qos.LOOP)
-        self.executor = SingleThreadedExecutor()
+        with_message_info(self.node.create_subscription(
+            JointState, topics.JOINT_STATES, on_state, qos.LOOP))
+        self.executor = EventsExecutor()
         self.executor.add_node(self.node)
 
     def spin(self, seconds: float) -> None:

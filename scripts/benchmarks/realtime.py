@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchlib import Graph, config, emit, log, require_namespace
+from benchlib import Graph, config, emit, log, require_namespace, with_message_info
 
 STARTUP_S = 3.0
 """Sim (= wall) seconds the plant runs beyond --duration: discovery and the controller's first
@@ -26,7 +26,7 @@ command take up to a few seconds; only the periods after the loop closed are mea
 
 def measure(rate_hz: float, duration: float, workdir: Path) -> dict:
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
     from msgs_schema import qos, topics
@@ -40,13 +40,14 @@ def measure(rate_hz: float, duration: float, workdir: Path) -> dict:
         arrivals.append(info["received_timestamp"])
         sources.append(info["source_timestamp"])
 
-    node.create_subscription(JointState, topics.JOINT_STATES, on_state, qos.LOOP)
+    with_message_info(node.create_subscription(JointState, topics.JOINT_STATES, on_state, qos.LOOP))
     commands = []
-    node.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS,
-                             lambda msg, info: commands.append(info["received_timestamp"]), qos.LOOP)
-    # rclpy's EventsExecutor does not pass the message info (SystemError); the arrival stamps
-    # are the middleware's, so the probe's own executor latency does not enter them
-    executor = SingleThreadedExecutor()
+    with_message_info(node.create_subscription(
+        Float64MultiArray, topics.EFFORT_COMMANDS,
+        lambda msg, info: commands.append(info["received_timestamp"]), qos.LOOP))
+    # the arrival stamps are the middleware's, so the probe's own executor latency does not
+    # enter them; the EventsExecutor (as the nodes) takes less of the CPU the loop needs
+    executor = EventsExecutor()
     executor.add_node(node)
     graph = Graph(workdir / "logs")
     try:
