@@ -42,6 +42,7 @@ class MassSchedule:
 
 _DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                         mujoco.mjtWarning.mjWARN_BADQACC)
+_BADQPOS, _BADQVEL, _BADQACC = (int(w) for w in _DIVERGENCE_WARNINGS)
 
 
 class SimulationDiverged(RuntimeError):
@@ -114,10 +115,12 @@ class MujocoPlant:
         self._seed = seed
         self.effort = np.zeros(self.n_actuators)  # held over the last period, per actuator
         self.applied_effort = np.zeros(self.n)
+        self._applied_actuated = np.zeros(self.n_actuators)
         self.clip_count = 0
         self.steps = 0
         self._saved = (np.zeros(m.nq), np.zeros(m.nv), np.zeros(m.na))
-        self._warning_count = np.zeros(len(_DIVERGENCE_WARNINGS), dtype=int)
+        self._warnings = self.data.warning.number  # a live view of MuJoCo's warning counters
+        self._effort_in = np.zeros(self.n_actuators)
         self.reset()
 
     def _per_joint(self, values, default, name) -> np.ndarray:
@@ -184,6 +187,7 @@ class MujocoPlant:
         if np.any(limit <= 0):
             raise ValueError("effort_limit must be positive")
         self.effort_limit = limit
+        self._neg_effort_limit = -limit
 
     def set_measurement(self, noise_std=None, resolution=None) -> None:
         """Position noise standard deviation and encoder resolution per joint (0: off)."""
@@ -220,32 +224,34 @@ class MujocoPlant:
 
         Raises SimulationDiverged, with the state of before the step restored, when MuJoCo's
         integration diverges."""
-        effort = np.asarray(effort, dtype=float)
-        if effort.shape != (self.n_actuators,) or not np.all(np.isfinite(effort)):
+        requested = self._effort_in
+        if np.ndim(effort) != 1 or len(effort) != self.n_actuators:
             raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
-        clipped = np.clip(effort, -self.effort_limit, self.effort_limit)
-        if np.any(clipped != effort):
+        requested[:] = effort
+        if not np.isfinite(requested).all():
+            raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
+        clipped = self.effort
+        np.clip(requested, self._neg_effort_limit, self.effort_limit, out=clipped)
+        if (clipped != requested).any():
             self.clip_count += 1
-        self.effort[:] = clipped
         d = self.data
         d.ctrl[:] = clipped
         d.qfrc_applied[:] = self.disturbance
-        self.applied_effort[:] = 0.0
-        self.applied_effort[self.actuated] = clipped * self._gear
+        np.multiply(clipped, self._gear, out=self._applied_actuated)
+        self.applied_effort[self.actuated] = self._applied_actuated
         qpos, qvel, act = self._saved
         qpos[:], qvel[:], act[:] = d.qpos, d.qvel, d.act
-        time_before, warnings = d.time, self._warning_count
-        for k, w in enumerate(_DIVERGENCE_WARNINGS):
-            warnings[k] = d.warning[w].number
+        time_before, w = d.time, self._warnings
+        warned = (w[_BADQPOS], w[_BADQVEL], w[_BADQACC])
         for _ in range(self.substeps):
             mujoco.mj_step(self.model, d)
-        diverged = [w.name for k, w in enumerate(_DIVERGENCE_WARNINGS)
-                    if d.warning[w].number != warnings[k]]
-        if diverged:
+        if (w[_BADQPOS], w[_BADQVEL], w[_BADQACC]) != warned:
+            kinds = [wt.name for wt, before in zip(_DIVERGENCE_WARNINGS, warned)
+                     if w[int(wt)] != before]
             d.qpos[:], d.qvel[:], d.act[:], d.time = qpos, qvel, act, time_before
             mujoco.mj_forward(self.model, d)
             raise SimulationDiverged(
-                f"MuJoCo diverged ({', '.join(diverged)}) in the step from t = {time_before:.6f} s"
+                f"MuJoCo diverged ({', '.join(kinds)}) in the step from t = {time_before:.6f} s"
                 f" with effort {clipped.tolist()}; state of t = {time_before:.6f} s restored")
         self.steps += 1
         self._apply_schedule()
