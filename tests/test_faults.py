@@ -275,11 +275,16 @@ def bad_references(stamp: float) -> dict[str, Float64MultiArray]:
 
 FLOOD = 1000
 """Malformed messages per topic."""
-FLOOD_RATE = 300.0
-"""Per topic and wall second. A drop costs a node a check and a counter (msgs_schema.validation
-DropCounter logs once per 2 s): with a log line per drop, 0.5 to 0.8 ms each in rclpy's
-logger even when throttled, this flood took the loop from about 400 steps per second to about 1
-(docs/faults.md)."""
+FLOOD_RATE = 100.0
+"""Per topic and wall second (six topics). A drop costs a node a check and a counter
+(msgs_schema.validation.DropCounter logs once per 2 s). Measured: the loop ran at 313 steps/s
+before the flood and 344 during it; with a log line per drop (0.5 to 0.8 ms each in rclpy's
+logger, even when throttled) it fell from 58-84 to 6-12 (docs/faults.md). At 300 per topic the
+two cores saturate (every node also takes and deserialises each message) and the loop waits
+behind the queues until the flood ends."""
+DURING_FLOOD = 0.25
+"""Least fraction of its rate the loop keeps during the flood (the logging cost gave 0.1)."""
+
 
 def recorded_only(k: int, stamp: int) -> dict:
     """Faults on the topics no loop node subscribes to: a controller state of the wrong layout,
@@ -395,9 +400,10 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
     arrivals = [t for t, m in loop if flood_start <= t <= flood_end]
     flood_steps = len({stamp_ns(m) for t, m in loop if flood_start <= t <= flood_end})
     gap = np.diff([flood_start, *arrivals, flood_end]).max()
-    # slow (each drop costs the nodes 0.5 to 0.8 ms; the machine is shared), but on: it stepped
-    # during the flood and caught up after it (caught_up above)
-    assert flood_steps >= 1, (flood_steps, gap)
+    # the flood costs the loop little: a drop is a check and a counter (caught_up above: and
+    # it went on after the flood)
+    rate_during = flood_steps / (flood_end - flood_start)
+    assert rate_during >= DURING_FLOOD * rate_before, (rate_during, rate_before, gap)
     # ... and nothing of the loop changed: bit for bit the in-process run
     stamps, q, dq, applied = rows_by_stamp([m for _, m in loop])
     steps = len(stamps) - 1
