@@ -62,6 +62,11 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
                 executor.spin_once(timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # SIGINT shuts the context down while the EventsExecutor is inside a spin call, which
+        # then fails to convert its arguments (seen once in 20 fault-test runs): a shutdown
+        if rclpy.ok():
+            raise
     finally:
         # destroy the node while its executor lives: destroy_node wakes the executor, and
         # waking a shut-down EventsExecutor was seen to spin forever
