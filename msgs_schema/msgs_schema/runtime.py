@@ -64,7 +64,7 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
         pass
     except RuntimeError:
         # SIGINT shuts the context down while the EventsExecutor is inside a spin call, which
-        # then fails to convert its arguments (seen once in 20 fault-test runs): a shutdown
+        # then fails to convert its arguments (seen once in the flood fault test): a shutdown
         if rclpy.ok():
             raise
     finally:
