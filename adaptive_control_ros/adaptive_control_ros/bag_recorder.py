@@ -18,7 +18,11 @@ The recorder spins on rclpy's EventsExecutor (C++ dispatch: rclpy's Python execu
 wait set of every entity for each message, which cost 2.2 ms of CPU per lockstep cycle). That
 executor passes a raw subscription's message info only to a callback registered as taking it;
 rclpy 7.1 hands it as one ``(data, info)`` tuple where the Python executors pass two arguments,
-so ``on_message`` takes either.
+so ``on_message`` takes either. The EventsExecutor takes as many messages as the middleware
+announced in one event, and under load (a lockstep run at 250 cycles/s, both cores busy) some
+stayed in the queues unannounced: 158 of 10001 states were still there when the bag closed. So
+each callback also takes what else waits in its subscription's queue, and the drain at the end
+takes every queue empty.
 """
 from __future__ import annotations
 
@@ -238,6 +242,7 @@ class BagRecorder(Node):
             if info is None:  # EventsExecutor: one (data, info) tuple
                 data, info = data
             record(data, info)
+            self._take(sub, record)
 
         sub = self.create_subscription(msg_class, topic, on_message, profile, raw=True)
         # with its message info (received_timestamp); see the module docstring
@@ -255,6 +260,13 @@ class BagRecorder(Node):
             self.received += 1
 
         return record
+
+    @staticmethod
+    def _take(sub, record) -> None:
+        """Record every message waiting in ``sub``'s queue (as the executor takes them)."""
+        with sub.handle:
+            while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+                record(*taken)
 
     def _register(self, topic: str) -> None:
         """Add ``topic`` to the bag with the QoS its publishers offer."""
@@ -365,6 +377,8 @@ class BagRecorder(Node):
         while time.monotonic() < deadline and time.monotonic() - quiet_since < 0.1:
             before = self.received
             executor.spin_once(timeout_sec=0.02)
+            for sub, record in self._recording:
+                self._take(sub, record)
             if self.received != before:
                 quiet_since = time.monotonic()
 
