@@ -260,3 +260,28 @@ def test_latest_state_only_skips_a_backlog(ros, tmp_path, latest_only):
         assert len(answered) < 300
     else:
         assert answered == stamps
+
+
+def test_states_before_any_reference_do_not_block_the_controller(ros, tmp_path):
+    """A realtime plant ticking before the trajectory runs: 40 states arrive with no reference
+    (more than the buffer of 16). The controller keeps the newest 16 states, so references
+    arriving afterwards for stamps among them are answered, one command each."""
+    node = Harness("harness_states_first", answer_states=False)
+    with NodeProcess("adaptive_control_ros", "controller_node",
+                     ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml")],
+                     log=tmp_path / "controller.log"):
+        assert spin_until(node, lambda: node.joint_pub.get_subscription_count() > 0
+                          and node.ref_pub.get_subscription_count() > 0
+                          and node.count_publishers(topics.CONTROLLER_STATE) > 0, 30)
+        spin_until(node, lambda: False, 1.0)
+        states = [_joint_state(k * 1e-3, [-0.35, 0.52], [0.0, 0.0]) for k in range(40)]
+        stamps = [stamp_seconds(m.header.stamp) for m in states]
+        for state in states:
+            node.joint_pub.publish(state)
+        spin_until(node, lambda: False, 0.5)
+        assert node.controller == []
+        for stamp in stamps[30:]:
+            node.publish_reference(stamp)
+        assert spin_until(node, lambda: len(node.controller) >= 10, 20)
+        spin_until(node, lambda: False, 0.3)
+    assert sorted(node.answered()) == stamps[30:]

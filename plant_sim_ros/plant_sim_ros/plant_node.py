@@ -13,8 +13,8 @@ is frozen while it waits, so a missing controller moves nothing.
 (zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with no
 command for ``command_timeout`` s the watchdog applies zero or the last effort
 (``timeout_action``) and warns once per outage. With ``wait_for_subscribers`` the first tick
-waits for the start gate as in lockstep (a controller started with the plant ticking can fill
-its buffers with states that never get a reference).
+waits for the start gate as in lockstep (so that a recorder or controller started late misses
+no tick).
 
 A malformed command (wrong length, empty, a value NaN, Inf or beyond ``MAX_ABS_VALUE``) is
 dropped and counted, the count logged at most once per ``DROP_REPORT_S``. A step on which
