@@ -84,7 +84,7 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     parts: dict[str, list] = {k: [] for k in (
         "errors and s", "regressor Y, Yp, Yg (Pinocchio)", "filters W, y", "effort Y a - KD s",
         "prediction error e", "P W^T, a^ -= k1 T P Y^T s", "estimate update a^",
-        "gain matrix P update", "of which ||P|| (dsyev)")}  # report.py's key; now Eigen's solver
+        "gain matrix P update", "of which ||P|| (Eigen)")}
     law.reset()
     for q, dq, q_d, dq_d, ddq_d, effort in timed.inputs:
         t = [clock()]

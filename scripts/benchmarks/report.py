@@ -175,8 +175,9 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
             f"{row['cycle']['median_us']:.0f} | {row['cycle']['p99_us']:.0f} | "
             f"{cyc / pp['round_trip']['median_us']:.2f} | {cyc / ring3['round_trip']['median_us']:.2f} |")
     add("\nCPU time per cycle of each process (user + system, steady part of the run; two cores "
-        "serve the whole graph, so the sum bounds the rate as much as the chain plant -> "
-        "trajectory -> controller -> plant does):\n")
+        "serve the whole graph, so the sum bounds the rate as much as the critical path plant -> "
+        "controller -> plant does; the trajectory publishes each reference one period ahead, "
+        "publish_ahead, beside that path):\n")
     procs = list(dict.fromkeys([*lock["cpu_us_per_cycle"], *lock_obs["cpu_us_per_cycle"]]))
     add("| graph | " + " | ".join(procs) + " | sum | 2 cores / sum (cycles/s) |")
     add("|---|" + "---:|" * (len(procs) + 2))
@@ -282,10 +283,12 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
 
 CHAIN = ("plant", "trajectory", "controller")
 CHAIN_MESSAGES = 11
-"""Message operations per lockstep cycle in the chain plant -> trajectory -> controller -> plant:
-plant takes the command and publishes /clock and /joint_states; trajectory takes /joint_states
-and /clock (use_sim_time) and publishes /reference; controller takes /joint_states, /reference
-and /clock and publishes the command and /controller/state."""
+"""Message operations per lockstep cycle of the three loop nodes: plant takes the command and
+publishes /clock and /joint_states; trajectory takes /joint_states and /clock (use_sim_time) and
+publishes /reference (the next period's: publish_ahead); controller takes /joint_states,
+/reference and /clock and publishes the command and /controller/state."""
+CRITICAL = ("plant", "controller")
+"""The critical path of a lockstep cycle with publish_ahead: plant -> controller -> plant."""
 
 
 def analysis(r: dict, b: Optional[dict]) -> list[str]:
@@ -297,6 +300,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
     pp, ring3 = _ring(r, 2, "events"), _ring(r, 3, "events")
     cpu = lock["cpu_us_per_cycle"]
     chain = sum(cpu.get(k, 0.0) for k in CHAIN)
+    critical = sum(cpu.get(k, 0.0) for k in CRITICAL)
     cycle = 1e6 / lock["cycles_per_s"]
     law = _step(r, "tr_robot", "composite")
     add("## Where the time goes, and what would reach the targets\n")
@@ -304,14 +308,17 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
     add(f"A lockstep cycle of the full graph takes {cycle:.0f} us ({lock['cycles_per_s']:.0f} "
         f"cycles/s, target >= 1000): {cycle / pp['round_trip']['median_us']:.1f} ping-pong round "
         f"trips, {cycle / ring3['round_trip']['median_us']:.1f} round trips of the 3-process "
-        f"ring. The three nodes on the loop's chain use {chain:.0f} us of CPU per cycle together "
+        f"ring. The three loop nodes use {chain:.0f} us of CPU per cycle together "
         f"(plant {cpu.get('plant', 0):.0f}, trajectory {cpu.get('trajectory', 0):.0f}, controller "
-        f"{cpu.get('controller', 0):.0f} us), {100 * chain / cycle:.0f}% of the cycle: in lockstep "
-        "they run one after the other, so the cycle is this sum plus the time a node waits for a "
-        "core (the recorder, other work on the machine) or for a delivery. The control law is a small part of it (composite on the TR-robot: "
+        f"{cpu.get('controller', 0):.0f} us), {100 * chain / cycle:.0f}% of the cycle. On the "
+        f"critical path are the plant and the controller ({critical:.0f} us, "
+        f"{100 * critical / cycle:.0f}% of the cycle): the trajectory publishes each reference "
+        "one period ahead (publish_ahead), so it works beside them, like the recorder, and the "
+        "cycle is the critical path's CPU plus the time a node waits for a core (two cores for "
+        "four processes and other work on the machine) or for a delivery. The control law is a small part of it (composite on the TR-robot: "
         f"{law['median_us']:.0f} us of the controller's {cpu.get('controller', 0):.0f} us). The "
         f"rest is rclpy and Fast DDS: a cycle makes {CHAIN_MESSAGES} message operations on the "
-        "chain (plant: take the command, publish /clock and /joint_states; trajectory: take "
+        "loop nodes (plant: take the command, publish /clock and /joint_states; trajectory: take "
         "/joint_states and /clock, publish /reference; controller: take /joint_states, "
         "/reference and /clock, publish the command and /controller/state), about "
         f"{chain / CHAIN_MESSAGES:.0f} us of CPU each with the executor's dispatch, the "
@@ -322,7 +329,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         "Publisher.publish, not in the project's Python code. The recorder "
         f"({cpu.get('bag_recorder', 0):.0f} us per cycle, raw subscriptions on the EventsExecutor; "
         "2249 us on rclpy's Python SingleThreadedExecutor, whose wait set of every entity is "
-        "rebuilt for each message) runs beside the chain on the second core.\n")
+        "rebuilt for each message) runs beside the loop on the second core.\n")
     add("What was tried for the rate (issue 8), measured A/B in alternation on this machine "
         "(5 s sim, two runs each; the machine was shared, so single figures move by 30%): the "
         "recorder on the EventsExecutor took its CPU per cycle from about 1900 to 530 us and "
@@ -334,14 +341,14 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         "(270-840 us), asynchronous a little slower.\n")
     if variants:
         add("Variants of the same graph (one change each), to see what moves the rate:\n")
-        add("| variant | cycles/s | chain CPU per cycle (us) |")
+        add("| variant | cycles/s | loop nodes' CPU per cycle (us) |")
         add("|---|---:|---:|")
         add(f"| as the experiments run it | {lock['cycles_per_s']:.0f} | {chain:.0f} |")
         for label, v in variants.items():
             vc = sum(v["cpu_us_per_cycle"].get(k, 0.0) for k in CHAIN)
             add(f"| {label} | {v['cycles_per_s']:.0f} | {vc:.0f} |")
         add("")
-    add("1000 cycles/s needs the chain's CPU per cycle halved: fewer message operations on it "
+    add("1000 cycles/s needs the loop's CPU per cycle halved: fewer message operations "
         "(the trajectory node needs no /clock: it reads stamps from the joint states, so "
         "use_sim_time false there saves one take per cycle; a reference computed inside the "
         "controller, or the nodes composed into one process with intra-process delivery, save "
@@ -361,8 +368,9 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             f"regressor alone needs 2n + 3 = 9 Pinocchio regressor evaluations "
             f"({costs['pinocchio_regressor_us']:.1f} us each from Python: "
             f"{parts['regressor Y, Yp, Yg (Pinocchio)']:.0f} us with its numpy glue), the gain "
-            f"matrix update {parts['gain matrix P update']:.0f} us of which ||P|| (LAPACK dsyev "
-            f"on 16 x 16) {parts['of which ||P|| (dsyev)']:.0f} us, and every numpy call costs "
+            f"matrix update {parts['gain matrix P update']:.0f} us of which ||P|| (Eigen's "
+            f"self-adjoint solver on 16 x 16) {parts['of which ||P|| (Eigen)']:.0f} us, and every "
+            "numpy call costs "
             f"about {costs['numpy_add_3_us']:.1f} us on this machine whatever its size (np.add of "
             "3 values): a composite step makes about 80 of them. The arithmetic itself is a few "
             "thousand flops. 25 us is out of reach for a step written in Python on numpy; it "
@@ -395,7 +403,8 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             f"{na['inverse_iteration']['max_error']:.1g} where the largest eigenvalues cross. "
             "BGF's forgetting rate follows ||P|| at every step, so an error of 1e-6 changes the "
             "trajectories by far more than 1e-9; a certified variant needs a second Cholesky "
-            "and costs as many numpy calls as dsyev takes, so ||P|| stays exact (dsyev).\n")
+            "and costs as many numpy calls as the exact solve takes, so ||P|| stays exact "
+            "(Eigen's self-adjoint eigenvalue solver, equal to dsyev to 4e-15).\n")
 
     add("### In-process runner\n")
     ip = r["in_process"]
