@@ -79,6 +79,13 @@ class Harness(Node):
         else:
             self.publish_reference(stamp)
 
+    def wait_for_controller(self) -> None:
+        """Until the controller subscribes and publishes, then 1 s for discovery to settle."""
+        assert spin_until(self, lambda: self.joint_pub.get_subscription_count() > 0
+                          and self.ref_pub.get_subscription_count() > 0
+                          and self.count_publishers(topics.CONTROLLER_STATE) > 0, 30)
+        spin_until(self, lambda: False, 1.0)
+
     def publish_reference(self, stamp: float) -> None:
         q, dq, ddq = self.reference(stamp)
         self.references[stamp] = (q, dq, ddq)
@@ -241,10 +248,7 @@ def test_latest_state_only_skips_a_backlog(ros, tmp_path, latest_only):
     with NodeProcess("adaptive_control_ros", "controller_node",
                      ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml"),
                       "-p", f"latest_state_only:={latest_only}"], log=tmp_path / "controller.log"):
-        assert spin_until(node, lambda: node.joint_pub.get_subscription_count() > 0
-                          and node.ref_pub.get_subscription_count() > 0
-                          and node.count_publishers(topics.CONTROLLER_STATE) > 0, 30)
-        spin_until(node, lambda: False, 1.0)
+        node.wait_for_controller()
         states = [_joint_state(k * 1e-3, [-0.35, 0.52], [0.0, 0.0]) for k in range(300)]
         stamps = [stamp_seconds(m.header.stamp) for m in states]
         for stamp, state in zip(stamps, states):
@@ -270,10 +274,7 @@ def test_states_before_any_reference_do_not_block_the_controller(ros, tmp_path):
     with NodeProcess("adaptive_control_ros", "controller_node",
                      ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml")],
                      log=tmp_path / "controller.log"):
-        assert spin_until(node, lambda: node.joint_pub.get_subscription_count() > 0
-                          and node.ref_pub.get_subscription_count() > 0
-                          and node.count_publishers(topics.CONTROLLER_STATE) > 0, 30)
-        spin_until(node, lambda: False, 1.0)
+        node.wait_for_controller()
         states = [_joint_state(k * 1e-3, [-0.35, 0.52], [0.0, 0.0]) for k in range(40)]
         stamps = [stamp_seconds(m.header.stamp) for m in states]
         for state in states:
