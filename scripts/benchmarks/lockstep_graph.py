@@ -10,7 +10,9 @@ comes from /proc (user + system time). ``--profile S`` also samples every node w
 S wall seconds mid-run (a separate run; py-spy slows what it samples) and reports the functions
 where each process spends its time. Variants, to see what moves the rate: ``--no-recorder``
 (a /joint_states probe in this process takes the arrival stamps instead) and
-``--trajectory-wall-time`` (trajectory_node with use_sim_time false: it takes no /clock).
+``--trajectory-wall-time`` (trajectory_node with use_sim_time false: it takes no /clock);
+``--no-publish-ahead`` (trajectory_node answers each state only when it arrives: the trajectory
+back on the loop's critical path).
 
 Run inside scripts/ns.sh (scripts/bench.sh does).
 """
@@ -36,7 +38,8 @@ ROBOTS = {
 
 
 def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Path,
-              profile_s: float = 0.0, recorder: bool = True, trajectory_sim_time: bool = True) -> dict:
+              profile_s: float = 0.0, recorder: bool = True, trajectory_sim_time: bool = True,
+              publish_ahead: bool = True) -> dict:
     plant_cfg, traj_cfg, prefix = ROBOTS[robot]
     bag = workdir / "bag"
     shutil.rmtree(bag, ignore_errors=True)  # this benchmark's own bag of an earlier run
@@ -55,7 +58,8 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
             controller_args += ["-r", "/joint_states:=/observer/joint_states"]
         graph.start("trajectory", "trajectory_ros", "trajectory_node",
                     ["--params-file", str(config("trajectory", traj_cfg)),
-                     "-p", f"use_sim_time:={str(trajectory_sim_time).lower()}"])
+                     "-p", f"use_sim_time:={str(trajectory_sim_time).lower()}",
+                     "-p", f"publish_ahead:={str(publish_ahead).lower()}"])
         graph.start("controller", "adaptive_control_ros", "controller_node", controller_args)
         started = time.monotonic()
         graph.start("plant", "plant_sim_ros", "plant_node",
@@ -255,6 +259,8 @@ def main() -> None:
                         help="a /joint_states probe in this process instead of the bag_recorder")
     parser.add_argument("--trajectory-wall-time", action="store_true",
                         help="trajectory_node with use_sim_time false (it then takes no /clock)")
+    parser.add_argument("--no-publish-ahead", action="store_true",
+                        help="trajectory_node with publish_ahead false (on the critical path)")
     parser.add_argument("--profile", type=float, default=0.0, metavar="S",
                         help="py-spy every node for S wall seconds")
     parser.add_argument("--workdir", type=Path, default=None)
@@ -265,9 +271,11 @@ def main() -> None:
         f"{args.duration} s sim in {workdir}")
     result = run_graph(args.robot, args.law, args.duration, args.observer, workdir, args.profile,
                        recorder=not args.no_recorder,
-                       trajectory_sim_time=not args.trajectory_wall_time)
+                       trajectory_sim_time=not args.trajectory_wall_time,
+                       publish_ahead=not args.no_publish_ahead)
     result.update(robot=args.robot, law=args.law, observer=args.observer,
                   recorder=not args.no_recorder, trajectory_sim_time=not args.trajectory_wall_time,
+                  publish_ahead=not args.no_publish_ahead,
                   duration_sim_s=args.duration, workdir=str(workdir))
     log(f"  {result['cycles_per_s']:.0f} cycles/s; CPU share {result['cpu_share']}")
     emit(result)

@@ -114,6 +114,8 @@ def main() -> None:
                 ("trajectory_wall_time", "--trajectory-wall-time",
                  "trajectory_node with use_sim_time false (no /clock take)"),
                 ("no_recorder", "--no-recorder", "no bag_recorder (a /joint_states probe instead)"),
+                ("no_publish_ahead", "--no-publish-ahead",
+                 "trajectory_node without publish_ahead (plant -> trajectory -> controller)"),
             )]
     if "profile" in only:
         results["lockstep_profile"] = runner.run(
