@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -31,7 +30,7 @@ from adaptive_control_ros.observer_node import REPORT_POLE, observer_gain
 from adaptive_control_ros.runner import run_closed_loop
 from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Layout, SchemaError, reference_layout
-from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until
+from msgs_schema.testing import NodeProcess, spin_until, rclpy_for_module
 from plant_sim_ros.plant import MujocoPlant
 from test_inprocess_equals_ros import (
     CONTROLLER_CONFIG, PLANT_CONFIG, TRAJECTORY_CONFIG, at_stamps, experiment, rows_by_stamp,
@@ -44,12 +43,7 @@ NAN, INF = math.nan, math.inf
 PERIOD_NS = 1_000_000
 
 
-@pytest.fixture(scope="module")
-def ros():
-    require_isolated_network()
-    rclpy.init()
-    yield
-    rclpy.shutdown()
+ros = pytest.fixture(scope="module")(rclpy_for_module)
 
 
 # -- graph helpers ---------------------------------------------------------------------------

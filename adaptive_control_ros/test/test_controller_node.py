@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 import yaml
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
@@ -20,7 +19,7 @@ from adaptive_control_ros.controller_node import make_gains
 from adaptive_control_ros.robot_model import RobotModel
 from msgs_schema import qos, topics
 from msgs_schema.layouts import Encoder, Layout, controller_state_layout, reference_layout, stamp_seconds
-from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until
+from msgs_schema.testing import NodeProcess, spin_until, rclpy_for_module
 from trajectory_ros.generators import make_trajectory
 
 pytestmark = pytest.mark.ros
@@ -30,12 +29,7 @@ PLANT_CONFIG = Path(__file__).resolve().parents[2] / "plant_sim_ros" / "config" 
 STATE_LAYOUT = controller_state_layout(2, 3, 0, with_estimator=True)
 
 
-@pytest.fixture(scope="module")
-def ros():
-    require_isolated_network()
-    rclpy.init()
-    yield
-    rclpy.shutdown()
+ros = pytest.fixture(scope="module")(rclpy_for_module)
 
 
 def replica(config: str):

@@ -32,6 +32,20 @@ def require_isolated_network() -> None:
         pytest.skip("ROS graph test: run it through scripts/test.sh (loopback-only namespace)")
 
 
+def rclpy_for_module():
+    """Body of a module-scoped pytest fixture of the ROS graph tests: the isolation check, then
+    rclpy initialised for the module's tests and shut down after them::
+
+        ros = pytest.fixture(scope="module")(rclpy_for_module)
+    """
+    import rclpy
+
+    require_isolated_network()
+    rclpy.init()
+    yield
+    rclpy.shutdown()
+
+
 def executable(package: str, name: str) -> Path:
     """``<prefix>/lib/<package>/<name>``: where ``ros2 run`` finds an executable."""
     path = Path(get_package_prefix(package)) / "lib" / package / name

@@ -15,17 +15,12 @@ from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT
-from msgs_schema.testing import NodeProcess, executable, require_isolated_network, spin_until
+from msgs_schema.testing import NodeProcess, executable, spin_until, rclpy_for_module
 
 pytestmark = pytest.mark.ros
 
 
-@pytest.fixture(scope="module")
-def ros():
-    require_isolated_network()
-    rclpy.init()
-    yield
-    rclpy.shutdown()
+ros = pytest.fixture(scope="module")(rclpy_for_module)
 
 
 class Commander(Node):

@@ -16,19 +16,14 @@ from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import reference_layout
-from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until
+from msgs_schema.testing import NodeProcess, spin_until, rclpy_for_module
 from trajectory_ros.generators import Schedule, make_trajectory
 
 pytestmark = pytest.mark.ros
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 
 
-@pytest.fixture(scope="module")
-def ros():
-    require_isolated_network()
-    rclpy.init()
-    yield
-    rclpy.shutdown()
+ros = pytest.fixture(scope="module")(rclpy_for_module)
 
 
 class LockstepPlant:
