@@ -84,7 +84,9 @@ def test_summary_equals_what_the_bag_gives(experiment):
             np.testing.assert_allclose(window["position_error"]["rms"], rms, rtol=1e-12)
             np.testing.assert_allclose(window["position_error"]["max"],
                                        np.abs(error[keep]).max(axis=0), rtol=1e-12)
-        assert run["message_counts"][topics.JOINT_STATES] == STEPS + 1
+        # one state per step, and a second copy of each the plant re-announced (it counts them)
+        reannounced = int(bag.arrays(topics.PLANT_STATUS).fields["reannounced"][-1, 0])
+        assert run["message_counts"][topics.JOINT_STATES] == STEPS + 1 + reannounced
         # every setting of the run is in the bag: the controller's parameters as declared
         assert run["initial_parameters"]["/controller"]["kd"] == [100.0, 100.0]
         assert run["initial_parameters"]["/plant"]["model"] == "tr_robot"
