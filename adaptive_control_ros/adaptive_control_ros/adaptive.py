@@ -15,7 +15,7 @@ filtered applied effort) and P from ``estimators.GainMatrix``.
 
 Discretisation at the control period T: the effort is held over the period; a^ and P are
 advanced once per sample after the effort is computed (direct: forward Euler; indirect and
-composite: ``estimators.prediction_update``, the composite drift ``k1 T P Y^T s`` subtracted
+composite: ``estimators.PredictionUpdate``, the composite drift ``k1 T P Y^T s`` subtracted
 from a^ first).
 
 Array gains take one value per joint (per parameter), or one value for all; Gamma, P0 and R

@@ -107,8 +107,15 @@ class GainMatrix:
 
 
 class PredictionUpdate:
-    """The a^ update of ``prediction_update`` for n joints and p parameters, on work buffers;
-    ``a`` (a contiguous float vector) is updated in place."""
+    """a^ at the next sample from ``a^' = -k1 P (Y^T s + W^T R e)``, ``e = W a^ - y``
+    (report eq. 3.11; eq. 3.12 without the tracking term), for n joints and p parameters.
+
+    The prediction term is taken at the new estimate (backward Euler), which is stable for any
+    ``k1 T P W^T R W`` (the sampled form of recursive least squares), where forward Euler needs
+    ``k1 T ||P W^T R W|| < 2``: ``(I + U W) a+ = b`` with ``U = P W^T hR``, ``hR = k1 T R`` and
+    ``b = a + U y``, solved as ``a+ = b - U (I + W U)^-1 W b`` (an n x n solve) on work
+    buffers. The composite law subtracts its drift ``k1 T P Y^T s`` from a^ before the call.
+    """
 
     def __init__(self, n: int, p: int):
         self._U = np.zeros((p, n))
@@ -119,7 +126,7 @@ class PredictionUpdate:
 
     def __call__(self, a: np.ndarray, PWt: np.ndarray, hR: np.ndarray, W: np.ndarray,
                  y: np.ndarray) -> None:
-        """a <- a+ = b - U (I + W U)^-1 W b with b = a + U y and U = P W^T hR."""
+        """a <- a+ in place (``a`` a contiguous float64 vector), given ``PWt = P W^T``."""
         U, Ut, St = self._U, self._Ut, self._St
         np.matmul(PWt, hR, out=U)
         if blas.dgemv(1.0, Ut, y, 1.0, a, trans=1, overwrite_y=1) is not a:  # a <- b
@@ -132,19 +139,3 @@ class PredictionUpdate:
             raise np.linalg.LinAlgError(f"I + W U singular (LAPACK info {info})")
         blas.dgemv(-1.0, Ut, x, 1.0, a, trans=1, overwrite_y=1)
 
-
-def prediction_update(a: np.ndarray, PWt: np.ndarray, hR: np.ndarray, W: np.ndarray,
-                      y: np.ndarray, drift: Optional[np.ndarray] = None) -> np.ndarray:
-    """a^ at the next sample from ``a^' = -k1 P (Y^T s + W^T R e)``, ``e = W a^ - y``
-    (report eq. 3.11; eq. 3.12 without the tracking term), given ``PWt = P W^T``,
-    ``hR = k1 T R`` and ``drift = k1 T P Y^T s`` (None for indirect adaptation).
-
-    The prediction term is taken at the new estimate (backward Euler), which is stable for any
-    ``k1 T P W^T R W`` (the sampled form of recursive least squares), where forward Euler needs
-    ``k1 T ||P W^T R W|| < 2``: ``(I + U W) a+ = b`` with ``U = P W^T hR`` and
-    ``b = a - drift + U y``, solved as ``a+ = b - U (I + W U)^-1 W b`` (an n x n solve).
-    The laws call ``PredictionUpdate`` (the same on kept buffers, the drift subtracted before).
-    """
-    a_next = np.array(a, dtype=float) if drift is None else a - drift
-    PredictionUpdate(W.shape[0], a_next.size)(a_next, PWt, hR, W, y)
-    return a_next

@@ -13,7 +13,7 @@ from adaptive_control_ros.adaptive import (
     ADAPTIVE_LAWS, CompositeGains, CompositeLaw, ComputedTorqueGains, ComputedTorqueLaw,
     DirectGains, DirectLaw, IndirectGains, IndirectLaw,
 )
-from adaptive_control_ros.estimators import GainMatrix, prediction_update, spectral_norm
+from adaptive_control_ros.estimators import GainMatrix, PredictionUpdate, spectral_norm
 from adaptive_control_ros.robot_model import RobotModel
 from adaptive_control_ros.runner import run_closed_loop
 from plant_sim_ros.plant import MujocoPlant
@@ -298,12 +298,13 @@ def test_prediction_update_is_recursive_least_squares():
     gain where forward Euler diverges (k1 T ||P W^T W|| = 50)."""
     rng = np.random.default_rng(2)
     P, W, a, y = np.eye(3), rng.normal(size=(2, 3)), rng.normal(size=3), rng.normal(size=2)
-    a_next = prediction_update(a, P @ W.T, DT * np.eye(2), W, y)
+    a_next = a.copy()
+    PredictionUpdate(2, 3)(a_next, P @ W.T, DT * np.eye(2), W, y)
     P_next = np.linalg.inv(np.linalg.inv(P) + DT * W.T @ W)
     assert np.allclose(a_next, a - DT * P_next @ W.T @ (W @ a - y))
     true = rng.normal(size=3)
     W = 100.0 * np.eye(3)[:2]
     a = np.zeros(3)
     for _ in range(50):
-        a = prediction_update(a, 5.0 * W.T, DT * np.eye(2), W, W @ true)
+        PredictionUpdate(2, 3)(a, 5.0 * W.T, DT * np.eye(2), W, W @ true)
     assert np.allclose(a[:2], true[:2], atol=1e-9)

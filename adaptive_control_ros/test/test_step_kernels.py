@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.linalg import lapack
 
-from adaptive_control_ros.estimators import GainMatrix, PredictionUpdate, prediction_update, spectral_norm
+from adaptive_control_ros.estimators import GainMatrix, PredictionUpdate, spectral_norm
 from adaptive_control_ros.regressor import FilteredRegressor, Regressor
 from adaptive_control_ros.robot_model import RobotModel
 
@@ -37,7 +37,6 @@ def test_prediction_update_in_place_matches_the_formula():
     U = P @ W.T @ hR
     b = a - drift + U @ y
     expected = np.linalg.solve(np.eye(p) + U @ W, b)  # (I + U W) a+ = b
-    assert np.allclose(prediction_update(a, P @ W.T, hR, W, y, drift), expected, rtol=0, atol=1e-12)
     in_place = a - drift
     PredictionUpdate(n, p)(in_place, P @ W.T, hR, W, y)
     assert np.allclose(in_place, expected, rtol=0, atol=1e-12)
