@@ -283,8 +283,7 @@ class BagRecorder(Node):
 
     def _check_expected(self) -> None:
         """Log 'publishers matched' once every expected topic has a matched publisher."""
-        matched = {topic for sub, _ in self._recording for topic in [sub.topic_name]
-                   if sub.get_publisher_count() > 0}
+        matched = {sub.topic_name for sub, _ in self._recording if sub.get_publisher_count() > 0}
         if all(t in matched for t in self._expected):
             self._expect_timer.cancel()
             self.get_logger().info(f"publishers matched on {', '.join(self._expected)}")

@@ -6,11 +6,6 @@ otherwise it spins on rclpy's EventsExecutor (measured here: a 4-process ring cy
 0.7 ms against 1 ms with the default executor) until SIGINT, external shutdown or the node's own
 ``finished`` flag, and exits 0. The EventsExecutor dispatches nothing unless every spin call has
 a finite timeout, so it is always spun with one.
-
-The executor runs many callbacks per call (``spin_until_future_complete`` of a future that a
-FINISH_POLL_S timer completes once the node is finished), not one ``spin_once`` per callback:
-each return to Python costs the loop, the executor's restart and a ``Context.ok`` under its
-lock, for every message.
 """
 from __future__ import annotations
 
@@ -19,16 +14,12 @@ import time
 from typing import Callable, Optional
 
 import rclpy
-from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
-from rclpy.task import Future
 
 STARTUP_REFUSALS = (ValueError, FileNotFoundError, ParameterException)
 SPIN_TIMEOUT_S = 0.1
-FINISH_POLL_S = 0.02
-"""Wall seconds between checks of the node's ``finished`` flag while spinning."""
 LINGER_S = 0.5
 """After a node finishes by itself: wall seconds to keep spinning so its last messages leave."""
 
@@ -44,18 +35,9 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
         return 2
     executor = EventsExecutor()
     executor.add_node(node)
-    done = Future()
-
-    def check_finished() -> None:
-        if getattr(node, "finished", False) and not done.done():
-            done.set_result(True)
-
-    # on the steady clock: a node on sim time would otherwise poll only while /clock moves
-    poll = node.create_timer(FINISH_POLL_S, check_finished, clock=Clock(clock_type=ClockType.STEADY_TIME))
     try:
-        while rclpy.ok() and not done.done():
-            executor.spin_until_future_complete(done, timeout_sec=SPIN_TIMEOUT_S)
-        node.destroy_timer(poll)
+        while rclpy.ok() and not getattr(node, "finished", False):
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
         if getattr(node, "finished", False):
             deadline = time.monotonic() + LINGER_S
             while time.monotonic() < deadline:

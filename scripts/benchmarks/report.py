@@ -335,7 +335,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         "recorder on the EventsExecutor took its CPU per cycle from about 1900 to 530 us and "
         "the rate from 84-113 to 189-198 cycles/s in the same conditions; run_node spinning "
         "many callbacks per executor call (spin_until_future_complete) instead of one "
-        "spin_once per callback changed nothing measurable (130-189 vs 171-176 cycles/s); "
+        "spin_once per callback changed nothing measurable (130-189 vs 171-176 cycles/s), so run_node keeps spin_once; "
         "Fast DDS transports (SHM only, UDPv4 only) and publication mode (synchronous, "
         "asynchronous) moved the ping-pong round trip within its run-to-run spread "
         "(270-840 us), asynchronous a little slower.\n")
