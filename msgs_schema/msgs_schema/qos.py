@@ -21,11 +21,12 @@ LOOP = QoSProfile(
 
 CLOCK = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=10,
+    depth=10000,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
-"""/clock: reliable, so that lockstep sim time never skips a tick."""
+"""/clock: reliable and as deep as the loop topics, so that sim time never skips a tick for a
+reader that lags (with depth 10 a recorder stalled under load lost 2 of 2001 ticks)."""
 
 LATEST = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
