@@ -14,6 +14,7 @@ import time
 from typing import Callable, Optional
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
@@ -22,6 +23,10 @@ STARTUP_REFUSALS = (ValueError, FileNotFoundError, ParameterException)
 SPIN_TIMEOUT_S = 0.1
 LINGER_S = 0.5
 """After a node finishes by itself: wall seconds to keep spinning so its last messages leave."""
+ACK_TIMEOUT_S = 5.0
+"""Then at most this long in all for the reliable publishers' readers to acknowledge every sample: a
+writer that exits takes its unacknowledged samples with it (a recorder 94 /clock ticks behind
+lost them when the plant exited at stop_after)."""
 
 
 def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) -> int:
@@ -42,6 +47,10 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
             deadline = time.monotonic() + LINGER_S
             while time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.05)
+            acked_by = time.monotonic() + ACK_TIMEOUT_S  # one budget for all publishers
+            for publisher in node.publishers:
+                left = max(0.0, acked_by - time.monotonic())
+                publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError:
