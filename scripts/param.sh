@@ -3,6 +3,8 @@
 # `ros2 param` where the ros2 CLI exists, else the project's client of the standard
 # rcl_interfaces parameter services (adaptive_control_ros param_client). VALUE is YAML: 50 is an
 # integer (the nodes accept it for a double), 50.0 a double, [1.0, 2.0] an array, true a bool.
+# param.sh set --at T NODE NAME VALUE: at sim time T of a lockstep run (the plant pauses at T
+# until the value is set; param_client always, ros2 param has no such option).
 # param_client exits 0 on success, 1 when the node refuses (its reason is printed), 2 when the node
 # does not answer.
 set -euo pipefail
@@ -10,7 +12,7 @@ if [ $# -lt 2 ]; then echo "usage: $0 get|set|list|describe NODE [NAME [VALUE]]"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 # shellcheck disable=SC1091
 source "$here/env.sh"
-if command -v ros2 >/dev/null 2>&1; then
+if command -v ros2 >/dev/null 2>&1 && [[ " $* " != *" --at "* ]]; then
   exec ros2 param "$@"
 fi
 exec "$here/ros2run.sh" adaptive_control_ros param_client "$@"

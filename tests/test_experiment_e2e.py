@@ -15,8 +15,10 @@ from msgs_schema.testing import require_isolated_network
 
 pytestmark = pytest.mark.ros
 ROOT = Path(__file__).resolve().parents[1]
-DURATION = 2.0
+DURATION = 1.0
 STEPS = int(DURATION / 0.001)
+SET_AT = 0.4
+"""Sim time of the mid-run retune (the plant pauses there until kd is set)."""
 
 SCRIPT = """#!/usr/bin/env bash
 source "{root}/scripts/experiments/lib.sh"
@@ -25,10 +27,9 @@ PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
 TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml" -p "a0:=[2.5, 1.25, 1.1666666666666667]")
 run_case fixed {duration}
-MIDRUN_AT=1.0
-MIDRUN=("$EXP_ROOT/scripts/param.sh" set /controller kd "[400.0, 400.0]")
+SET_AT=({set_at} /controller kd "[400.0, 400.0]")
 run_case retuned {duration}
-analyze_cases "fixed retuned" --windows 0:1 1:
+analyze_cases "fixed retuned" --windows 0:0.4 0.4:
 """
 
 
@@ -37,7 +38,7 @@ def experiment(tmp_path_factory):
     require_isolated_network()  # already isolated: the script runs with --no-isolation
     out = tmp_path_factory.mktemp("e2e") / "out"
     script = out.parent / "e2e.sh"
-    script.write_text(SCRIPT.format(root=ROOT, out=out, duration=DURATION))
+    script.write_text(SCRIPT.format(root=ROOT, out=out, duration=DURATION, set_at=SET_AT))
     done = subprocess.run(["bash", str(script)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
     return out
@@ -96,15 +97,16 @@ def test_mid_run_param_set_is_in_the_bag_and_changes_the_efforts_after_it(experi
     summary = json.loads((experiment / "summary.json").read_text())
     changes = [c for c in summary["runs"]["retuned"]["parameter_changes"] if c["name"] == "kd"]
     assert len(changes) == 1 and changes[0]["value"] == [400.0, 400.0]
+    # the event's sim time is that of the last state the recorder had when it came: the plant
+    # held the state of SET_AT unpublished while kd was set, so the last one is the step before
     t_change = changes[0]["stamp"]
-    assert 1.0 <= t_change < DURATION  # MIDRUN_AT=1.0: set once /clock passed 1 s
+    assert t_change == pytest.approx(SET_AT - 0.001, abs=1e-9), t_change
     fixed = read_bag(experiment / "fixed" / "bag").arrays(topics.CONTROLLER_STATE)
     retuned = read_bag(experiment / "retuned" / "bag").arrays(topics.CONTROLLER_STATE)
     np.testing.assert_array_equal(fixed.t, retuned.t)
-    # the event's sim time is that of the last state the recorder had when the event reached
-    # it; the controller applies the value at its next step: they may differ by a few steps
-    before = fixed.t <= t_change - 0.05
-    after = fixed.t > t_change + 0.05
-    # lockstep runs are deterministic: identical efforts up to the change, different after it
+    # lockstep runs are deterministic: identical efforts before SET_AT, and from the state of
+    # SET_AT on the new kd, whatever the machine's speed
+    before, at = fixed.t < SET_AT - 1e-9, int(np.argmin(np.abs(fixed.t - SET_AT)))
     np.testing.assert_array_equal(fixed.fields["effort"][before], retuned.fields["effort"][before])
-    assert np.abs(fixed.fields["effort"][after] - retuned.fields["effort"][after]).max() > 1e-3
+    assert not np.array_equal(fixed.fields["effort"][at], retuned.fields["effort"][at])
+    assert np.abs(fixed.fields["effort"][at:] - retuned.fields["effort"][at:]).max() > 1e-3

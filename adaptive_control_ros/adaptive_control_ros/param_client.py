@@ -6,6 +6,12 @@ VALUE is YAML, typed as ``ros2 param set`` types it (rclpy.parameter.get_paramet
 is an integer, ``50.0`` a double, ``[1, 2]`` an integer array, ``true`` a bool, ``name`` a string.
 Exit code: 0 done, 1 refused by the node (its reason printed) or no such parameter, 2 the node's
 parameter services did not answer within ``--timeout`` seconds.
+
+``set --at T NODE NAME VALUE`` sets the value at sim time T of a lockstep run, on any machine
+alike: it asks the plant (``--plant``, default /plant) to pause at T (its ``pause_at``
+parameter, unless already set to T), waits until the plant reports on /plant/status that it
+holds the state of stamp T unpublished, sets the value, and resumes the plant (``~/resume``),
+so every step from T on uses the new value and every step before it the old one.
 """
 from __future__ import annotations
 
@@ -14,6 +20,8 @@ import sys
 from typing import Optional, Sequence
 
 import rclpy
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType
 from rclpy.parameter import get_parameter_value, parameter_value_to_python
@@ -36,6 +44,50 @@ def _call(node, future, timeout: float, what: str):
     if not future.done():
         raise NoAnswer(f"no reply to {what} within {timeout} s")
     return future.result()
+
+
+def _set(node, client, name: str, value, timeout: float):
+    """SetParameters of one value: (successful, reason)."""
+    result = _call(node, client.set_parameters([ParameterMsg(name=name, value=value)]), timeout,
+                   "set_parameters").results[0]
+    return result.successful, result.reason
+
+
+def set_at_sim_time(node, args: argparse.Namespace) -> int:
+    """``set --at T``: pause the lockstep plant at T, set, resume (see the module docstring)."""
+    from msgs_schema import qos, topics
+    from msgs_schema.layouts import PLANT_STATUS_LAYOUT
+
+    status = {}
+    node.create_subscription(Float64MultiArray, topics.PLANT_STATUS,
+                             lambda m: status.update(PLANT_STATUS_LAYOUT.decode(m)), qos.LOOP)
+    plant = AsyncParameterClient(node, args.plant)
+    if not plant.wait_for_services(timeout_sec=args.timeout):
+        raise NoAnswer(f"plant {args.plant} not found within {args.timeout} s")
+    current = _call(node, plant.get_parameters(["pause_at"]), args.timeout, "get_parameters")
+    if parameter_value_to_python(current.values[0]) != args.at:
+        ok, reason = _set(node, plant, "pause_at", get_parameter_value(str(float(args.at))),
+                          args.timeout)
+        if not ok:
+            print(f"Setting parameter failed: {args.plant} cannot pause at {args.at} s: {reason}")
+            return 1
+    resume = node.create_client(Trigger, f"{args.plant.rstrip('/')}/resume")
+    # as long as the run takes to reach T; only a plant that is gone ends the wait
+    while not (status.get("paused", [0.0])[0] == 1.0 and status["stamp"][0] >= args.at - 1e-9):
+        rclpy.spin_once(node, timeout_sec=0.1)
+        if not plant.services_are_ready():
+            raise NoAnswer(f"plant {args.plant} went away before sim time {args.at} s")
+        if status and status["paused"][0] == 0.0 and status["stamp"][0] > args.at + 1e-9:
+            print(f"Setting parameter failed: {args.plant} went past {args.at} s unpaused "
+                  f"(resumed by another client?), now at {status['stamp'][0]:.6f} s")
+            return 1
+    print(f"{args.plant} paused at sim time {status['stamp'][0]:.6f} s")
+    code = run(node, args)
+    if not resume.wait_for_service(timeout_sec=args.timeout):
+        raise NoAnswer(f"no {args.plant}/resume service within {args.timeout} s")
+    answer = _call(node, resume.call_async(Trigger.Request()), args.timeout, "resume")
+    print(f"{args.plant}: {answer.message}")
+    return code
 
 
 def run(node, args: argparse.Namespace) -> int:
@@ -71,29 +123,40 @@ def run(node, args: argparse.Namespace) -> int:
             print(f"  Range: from {r.from_value} to {r.to_value}, step {r.step}")
         return 0
     value = get_parameter_value(args.value)
-    request = [ParameterMsg(name=args.name, value=value)]
-    result = _call(node, client.set_parameters(request), args.timeout, "set_parameters").results[0]
-    if result.successful:
+    successful, reason = _set(node, client, args.name, value, args.timeout)
+    if successful:
         print(f"Set parameter successful: {args.name} = {parameter_value_to_python(value)}")
         return 0
-    print(f"Setting parameter failed: {result.reason}")
+    print(f"Setting parameter failed: {reason}")
     return 1
 
 
 def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="param_client", description=__doc__.splitlines()[0])
     p.add_argument("--timeout", type=float, default=5.0, help="seconds to wait for the node")
+    # --timeout after the command too (``set --timeout 60 --at 3 ...``)
+    timeout = argparse.ArgumentParser(add_help=False)
+    timeout.add_argument("--timeout", type=float, default=argparse.SUPPRESS,
+                         help="seconds to wait for the node")
     sub = p.add_subparsers(dest="command", required=True)
-    sub.add_parser("list", help="names of the node's parameters").add_argument("node")
+    sub.add_parser("list", help="names of the node's parameters",
+                   parents=[timeout]).add_argument("node")
     for name in ("get", "describe"):
-        q = sub.add_parser(name, help=f"{name} one parameter")
+        q = sub.add_parser(name, help=f"{name} one parameter", parents=[timeout])
         q.add_argument("node")
         q.add_argument("name")
-    q = sub.add_parser("set", help="set one parameter; prints the node's acceptance or reason")
+    q = sub.add_parser("set", help="set one parameter; prints the node's acceptance or reason",
+                       parents=[timeout])
+    q.add_argument("--at", type=float, metavar="T", help="at sim time T > 0 of a lockstep run: "
+                   "the plant pauses at T until the value is set")
+    q.add_argument("--plant", default="/plant", help="the plant node, for --at")
     q.add_argument("node")
     q.add_argument("name")
     q.add_argument("value", help="YAML value")
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    if getattr(args, "at", None) is not None and not args.at > 0:
+        p.error(f"--at {args.at}: a sim time > 0 is needed")
+    return args
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -102,6 +165,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     rclpy.init(args=argv)
     node = rclpy.create_node("param_client", start_parameter_services=False)
     try:
+        if getattr(args, "at", None) is not None:
+            return set_at_sim_time(node, args)
         return run(node, args)
     except NoAnswer as exc:
         print(f"param_client: {exc}", file=sys.stderr)

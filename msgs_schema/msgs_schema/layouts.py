@@ -180,11 +180,13 @@ PLANT_STATUS_LAYOUT = Layout(
         ("watchdog_active", 1),
         ("reannounced", 1),
         ("divergences", 1),
+        ("paused", 1),
     )
 )
-"""/plant/status: counters of the plant node since start (published once per wall second);
-``divergences``: steps on which MuJoCo's integration diverged (the step was redone with zero
-effort from the last good state)."""
+"""/plant/status: counters of the plant node since start (published once per wall second, and at
+once on a pause); ``divergences``: steps on which MuJoCo's integration diverged (the step was
+redone with zero effort from the last good state); ``paused``: 1 while a lockstep plant holds at
+its ``pause_at`` sim time (``stamp``), waiting for ``/plant/resume``."""
 
 
 def stamp_seconds(stamp) -> float:

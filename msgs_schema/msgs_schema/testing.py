@@ -6,13 +6,25 @@ discovery never leaves the machine.
 """
 from __future__ import annotations
 
+import itertools
 import signal
 import subprocess
 import time
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Callable, Iterator, Sequence
 
 from ament_index_python.packages import get_package_prefix
+
+
+DOMAIN_IDS = range(1, 102)
+"""ROS_DOMAIN_IDs handed to test modules: 0-101 keep Fast DDS's ports (7400 + 250 d + ...) below
+Linux's ephemeral port range."""
+
+
+def domain_ids(taken: int) -> Iterator[int]:
+    """ROS_DOMAIN_IDs for successive test modules, never ``taken`` (the suite's own), each one
+    different from the previous hundred."""
+    return itertools.cycle([d for d in DOMAIN_IDS if d != taken])
 
 
 def isolated_network() -> bool:
@@ -97,3 +109,19 @@ def spin_until(node, condition: Callable[[], bool], timeout: float, executor=Non
         else:
             executor.spin_once(timeout_sec=0.05)
     return condition()
+
+
+def wait_matched(node, timeout: float, publishers=(), subscriptions=(), executor=None,
+                 what: str = "") -> None:
+    """Spin until both ends of every connection have matched: each of ``publishers`` counts a
+    matched subscription and each of ``subscriptions`` a matched publisher (the reader's own
+    count, ``Subscription.get_publisher_count``: a volatile reader drops what a writer sent
+    before the reader matched it). Raises AssertionError naming the unmatched topics after
+    ``timeout`` wall seconds (an upper bound, not a window)."""
+
+    def unmatched():
+        return ([p.topic_name for p in publishers if p.get_subscription_count() == 0]
+                + [s.topic_name for s in subscriptions if s.get_publisher_count() == 0])
+
+    if not spin_until(node, lambda: not unmatched(), timeout, executor):
+        raise AssertionError(f"not matched within {timeout} s: {unmatched()} {what}".rstrip())

@@ -9,6 +9,9 @@ style).
 command, holds it over [t_k, t_k + T], publishes t_{k+1}. Until a command comes it re-announces
 the same state every ``resend_period`` wall seconds, so nodes may start in any order. Sim time
 is frozen while it waits, so a missing controller moves nothing.
+``pause_at`` (lockstep): once sim time reaches it, the plant holds the state of that stamp
+unpublished, reports ``paused`` on ``/plant/status`` and waits for ``~/resume``; whatever is
+changed meanwhile (``scripts/param.sh set --at T``) acts from that stamp on, on any machine.
 ``mode: realtime``: a wall-clock timer steps every control period with the latest command held
 (zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with no
 command for ``command_timeout`` s the watchdog applies zero or the last effort
@@ -82,8 +85,18 @@ def _structure_specs() -> list[ParameterSpec]:
     ]
 
 
-def _runtime_specs(plant: MujocoPlant) -> list[ParameterSpec]:
+def _runtime_specs(plant: MujocoPlant, lockstep: bool) -> list[ParameterSpec]:
     """Parameters that may change while the plant runs (applied from the next step)."""
+
+    def pause_check(t: float):
+        if t == 0.0:
+            return None
+        if not lockstep:
+            return "pause_at applies to mode lockstep only"
+        if t <= plant.time + 1e-12:
+            return f"sim time is already {plant.time:.6f} s, not before {t} s"
+        return None
+
     n, nu = plant.n, plant.n_actuators
     zeros = [0.0] * n
     ctrl_limited = plant.model.actuator_ctrllimited.astype(bool)
@@ -113,6 +126,9 @@ def _runtime_specs(plant: MujocoPlant) -> list[ParameterSpec]:
                       length=n),
         ParameterSpec("encoder_resolution", "double_array", zeros, "encoder quantum per joint "
                       "(0 = off)", low=0.0, high=1e3, length=n),
+        ParameterSpec("pause_at", "double", 0.0, "lockstep: sim time (s) at which the plant "
+                      "holds the state of the first stamp at or past it unpublished until "
+                      "~/resume (0 = none)", low=0.0, high=1e9, check=pause_check),
         ParameterSpec("publish_velocity", "bool", True, "publish the simulator's exact joint "
                       "velocity (false: positions only, as an encoder-only drive)"),
     ]
@@ -138,7 +154,8 @@ class PlantNode(Node):
         self.plant = MujocoPlant(s["model"], control_period=s["control_period"],
                                  physics_dt=s["physics_dt"], mass_schedule=schedule,
                                  seed=s["seed"])
-        self.params = ParameterSet(self, _runtime_specs(self.plant), on_change=self._apply)
+        self.params = ParameterSet(self, _runtime_specs(self.plant, s["mode"] == "lockstep"),
+                                   on_change=self._apply)
         self._apply(dict(self.params.values))
         self.plant.reset()
 
@@ -149,6 +166,7 @@ class PlantNode(Node):
         self.watchdog_timeouts = 0
         self.reannounced = 0
         self.watchdog_active = False
+        self.paused = False
         self._last_command_wall = None
         self._last_publish_wall = time.monotonic()
         self._command = np.zeros(self.plant.n_actuators)
@@ -160,6 +178,7 @@ class PlantNode(Node):
         self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS, self._on_command,
                                  qos.LOOP if self.lockstep else qos.LATEST)
         self.create_service(Trigger, topics.PLANT_RESET, self._on_reset)
+        self.create_service(Trigger, topics.PLANT_RESUME, self._on_resume)
         self._clock_msg = Clock()
         self._state_msg = JointState()
         self._state_msg.name = list(self.plant.joint_names)
@@ -244,9 +263,37 @@ class PlantNode(Node):
             self.watchdog_active = False
             self.get_logger().info("commands are back: watchdog released")
         self._command[:] = effort
-        if self.lockstep and self._step(effort):
+        if self.lockstep and not self.paused and self._step(effort):
+            if self._pause_reached():
+                return
             self._publish_state()
             self._check_finished()
+
+    def _pause_reached(self) -> bool:
+        """Lockstep: the step just taken crossed ``pause_at``: hold its state unpublished."""
+        pause_ns = int(round(self.params["pause_at"] * 1e9))
+        stamp_ns = self.plant.steps * self.period_ns
+        if not (pause_ns > 0 and stamp_ns - self.period_ns < pause_ns <= stamp_ns):
+            return False
+        self.paused = True
+        self._publish_status()
+        self.get_logger().info(f"paused at sim time {self.plant.time:.6f} s (pause_at "
+                               f"{self.params['pause_at']} s) until {self.get_name()}/resume")
+        return True
+
+    def _on_resume(self, request, response):
+        if not self.paused:
+            response.success = False
+            response.message = f"not paused (sim time {self.plant.time:.6f} s)"
+            return response
+        self.paused = False
+        self._last_command_wall = time.monotonic()  # the pause is no command outage
+        self._publish_status()
+        self._publish_state()
+        self._check_finished()
+        response.success = True
+        response.message = f"resumed at sim time {self.plant.time:.6f} s"
+        return response
 
     def _step(self, effort: np.ndarray) -> bool:
         """One period with ``effort``; on divergence once more with zero effort (counted), and
@@ -282,7 +329,7 @@ class PlantNode(Node):
         if not self._started:
             self._maybe_start()
             return
-        if self.finished:
+        if self.finished or self.paused:
             return
         if time.monotonic() - self._last_publish_wall >= self.params["resend_period"]:
             self._publish_state(tick_clock=False)  # same stamp: still waiting for its command
@@ -326,10 +373,12 @@ class PlantNode(Node):
             "watchdog_active": float(self.watchdog_active),
             "reannounced": self.reannounced,
             "divergences": self.divergences,
+            "paused": float(self.paused),
         }))
 
     def _on_reset(self, request, response):
         self.plant.reset()
+        self.paused = False
         self._command[:] = 0.0
         self._publish_state()
         response.success = True

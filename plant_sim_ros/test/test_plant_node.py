@@ -116,25 +116,55 @@ def test_malformed_commands_are_dropped_counted_and_the_loop_goes_on(ros):
     node2.destroy_node()
 
 
+WATCHDOG_TIMEOUT = 0.5
+"""Large against the scheduling stalls of a shared 2-core VM (a 0.05 s timeout tripped while a
+test was still commanding at 100 Hz)."""
+
+
 def test_realtime_watchdog_holds_the_safe_effort(ros):
-    for action, expected in (("zero", 0.0), ("hold", 3.0)):
+    """Realtime plant, commands stop: once their age passes command_timeout the plant applies
+    the safe effort (zero, or the last one held) and keeps it, and reports the outage. Asserted
+    on what the plant publishes: the effort field of its states and its /plant/status."""
+    for action in ("zero", "hold"):
         node = Commander(0, lambda m, k: [], f"rt_{action}")
+        node.received = []  # (wall time of receipt, effort[0]) per state
+        node.create_subscription(JointState, topics.JOINT_STATES, lambda m: node.received.append(
+            (time.time(), m.effort[0])), qos.LOOP)
         args = ["--ros-args", "-p", "model:=tr_robot", "-p", "mode:=realtime",
-                "-p", "command_timeout:=0.05", "-p", f"timeout_action:={action}"]
+                "-p", f"command_timeout:={WATCHDOG_TIMEOUT}", "-p", f"timeout_action:={action}"]
         with NodeProcess("plant_sim_ros", "plant_node", args):
-            assert spin_until(node, lambda: node.pub.get_subscription_count() > 0, 20)
-            t_end = time.monotonic() + 0.5
-            while time.monotonic() < t_end:  # a controller at about 100 Hz
-                node.pub.publish(Float64MultiArray(data=[3.0, 0.0]))
+            assert spin_until(node, lambda: node.pub.get_subscription_count() > 0
+                              and node.status, 60), "plant not matched or no /plant/status"
+            # a controller at about 100 Hz, each command a value of its own (3.0 + k 1e-3),
+            # until the plant applies them; then one last command: a state carrying it was
+            # published after the plant took it
+            k = 0
+            while not any(e > 3.0 for _, e in node.received[-20:]):
+                k += 1
+                node.pub.publish(Float64MultiArray(data=[3.0 + k * 1e-3, 0.0]))
+                assert k < 60_000, "the plant never applied a command"
                 rclpy.spin_once(node, timeout_sec=0.01)
-            n_before = len(node.states)
-            assert node.states[-1][3][0] == 3.0
-            spin_until(node, lambda: False, 0.5)  # the controller is gone
-        efforts = [s[3][0] for s in node.states[n_before:]]
-        assert len(efforts) > 100  # the plant keeps stepping in real time
-        # within the timeout (+ a few periods) the safe effort is applied, and stays
-        tail = efforts[len(efforts) // 2:]
-        assert all(e == expected for e in tail)
+            last, t_last = 3.0 + (k + 1) * 1e-3, time.time()
+            node.pub.publish(Float64MultiArray(data=[last, 0.0]))
+            assert spin_until(node, lambda: any(e == last for _, e in node.received[-50:]), 60)
+            i_last = min(i for i, (_, e) in enumerate(node.received) if e == last)
+            outages = node.status[-1]["watchdog_timeouts"][0]
+            # the controller is gone: the watchdog trips (counted), then 50 more states
+            assert spin_until(node, lambda: node.status[-1]["watchdog_timeouts"][0] > outages
+                              and node.status[-1]["watchdog_active"][0] == 1.0, 60), node.status[-1]
+            n = len(node.received)
+            assert spin_until(node, lambda: len(node.received) > n + 50, 60)
+        after = node.received[i_last:]  # from the first state of the last command on
+        efforts = [e for _, e in after]
+        if action == "hold":
+            assert all(e == last for e in efforts)  # the last command, held
+        else:
+            k_zero = efforts.index(0.0)
+            assert all(e == last for e in efforts[:k_zero])
+            assert all(e == 0.0 for e in efforts[k_zero:])  # stays
+            # not before the timeout: published at least command_timeout after the plant took
+            # the last command, which it took after the test sent it
+            assert after[k_zero][0] >= t_last + WATCHDOG_TIMEOUT
         node.destroy_node()
 
 
@@ -189,3 +219,43 @@ def test_start_gate_and_stop_after(ros):
     stamps = sorted({s[0] for s in node.states})
     assert stamps == [k * 1_000_000 for k in range(251)]
     node.destroy_node()
+
+
+def test_pause_at_holds_the_state_until_resume(ros):
+    """pause_at: the lockstep plant publishes nothing past the stamp before it (however long it
+    waits), reports paused, refuses an earlier pause, and on ~/resume goes on to stop_after with
+    every stamp once."""
+    from std_srvs.srv import Trigger
+
+    node = Commander(10**6, pd_policy, "pauser")
+    args = ["--ros-args", "-p", "model:=tr_robot", "-p", "stop_after:=0.2",
+            "-p", "wait_for_subscribers:=1", "-p", "pause_at:=0.1"]
+    setter = node.create_client(SetParameters, "/plant/set_parameters")
+    resume = node.create_client(Trigger, "/plant/resume")
+    with NodeProcess("plant_sim_ros", "plant_node", args) as plant:
+        paused = lambda: node.status and node.status[-1]["paused"][0] == 1.0  # noqa: E731
+        assert spin_until(node, paused, 60), "the plant did not report a pause"
+        assert node.status[-1]["stamp"][0] == pytest.approx(0.1)
+        n_status = len(node.status)
+        assert spin_until(node, lambda: len(node.status) > n_status, 30)  # its next report
+        assert node.status[-1]["paused"][0] == 1.0
+        assert max(s[0] for s in node.states) == 99_000_000  # state 0.1 s held unpublished
+        future = setter.call_async(SetParameters.Request(parameters=[
+            Parameter("pause_at", Parameter.Type.DOUBLE, 0.05).to_parameter_msg()]))
+        rclpy.spin_until_future_complete(node, future, timeout_sec=30)
+        (r,) = future.result().results
+        assert not r.successful and "already" in r.reason, r.reason
+        future = resume.call_async(Trigger.Request())
+        rclpy.spin_until_future_complete(node, future, timeout_sec=30)
+        assert future.result().success, future.result().message
+        assert spin_until(node, lambda: plant.proc.poll() is not None, 60)
+    assert plant.proc.returncode == 0
+    assert sorted({s[0] for s in node.states}) == [k * 1_000_000 for k in range(201)]
+    node.destroy_node()
+
+
+def test_pause_at_refused_in_realtime(ros):
+    out = subprocess.run([str(executable("plant_sim_ros", "plant_node")), "--ros-args", "-p",
+                          "model:=tr_robot", "-p", "mode:=realtime", "-p", "pause_at:=1.0"],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "lockstep only" in out.stderr, out.stderr

@@ -6,9 +6,10 @@
 # finalises the bag DIR/<case>/bag. Afterwards `analyze` turns the bags into figures and
 # DIR/summary.json.
 #
-# MIDRUN=(command ...): run inside each case's graph while it runs, once /clock reaches
-# MIDRUN_AT sim seconds (wait_sim_time; else MIDRUN_DELAY wall seconds after the start), e.g.
-# MIDRUN_AT=3.0 MIDRUN=("$EXP_ROOT/scripts/param.sh" set /controller kd "[400.0, 400.0]").
+# SET_AT=(T NODE NAME VALUE): set a parameter at sim time T of each case, on any machine alike:
+# the plant starts with pause_at:=T, holds the state of stamp T until `scripts/param.sh set --at
+# T NODE NAME VALUE` has set the value, then goes on (every step from T uses the new value), e.g.
+# SET_AT=(3.0 /controller kd "[400.0, 400.0]").
 #
 # Isolation: by default every case runs inside a loopback-only network namespace
 # (scripts/ns.sh, when unshare works): nothing leaves the machine and no process outlives the
@@ -24,7 +25,7 @@ OUT=""
 ISOLATE=1
 RECORDER=()
 OBSERVER=()
-MIDRUN=()
+SET_AT=()
 
 experiment_init() {  # experiment_init NAME "$@": parse --out DIR [--no-isolation]
   local name="$1"; shift
@@ -81,19 +82,17 @@ run_case() {
     for n in $nodes; do
       echo "for _ in \$(seq 600); do grep -q 'parameters of $n recorded' logs/bag_recorder.log && break; sleep 0.1; done"
     done
-    if [ "${#MIDRUN[@]}" -gt 0 ]; then
-      if [ -n "${MIDRUN_AT:-}" ]; then  # at a sim time, whatever the machine's speed
-        printf '(%q adaptive_control_ros wait_sim_time %q && ' "$ROS2RUN" "$MIDRUN_AT"
-      else
-        printf '(sleep %q; ' "${MIDRUN_DELAY:-1}"
-      fi
-      printf '%q ' "${MIDRUN[@]}"
-      echo "> logs/midrun.log 2>&1) &"
+    local pause=()
+    if [ "${#SET_AT[@]}" -gt 0 ]; then
+      [ "${#SET_AT[@]}" -eq 4 ] || { echo "$EXPERIMENT: SET_AT=(T NODE NAME VALUE), got ${SET_AT[*]}" >&2; exit 2; }
+      pause=(-p "pause_at:=${SET_AT[0]}")
+      printf '%q ' "$EXP_ROOT/scripts/param.sh" set --timeout 300 --at "${SET_AT[@]}"
+      echo "> logs/set_at.log 2>&1 &"
     fi
     # /joint_states subscribers: recorder, trajectory and the controller (or the observer,
     # whose output the controller then reads)
     printf '%q ' "$ROS2RUN" plant_sim_ros plant_node --ros-args "${PLANT[@]}" \
-      -p "stop_after:=$duration" -p "wait_for_subscribers:=3"
+      -p "stop_after:=$duration" -p "wait_for_subscribers:=3" "${pause[@]+"${pause[@]}"}"
     echo "> logs/plant.log 2>&1"
     echo "rc=\$?"
     echo "grep -q 'parameters of /plant recorded' logs/bag_recorder.log || echo '$case_name: the parameters of /plant are not in the bag' >&2"

@@ -7,8 +7,7 @@ OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
 TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml" -p "a0:=[2.5, 1.25, 1.1666666666666667]")
-# runs inside the case's graph once the plant's /clock reaches MIDRUN_AT sim seconds
-MIDRUN_AT=3.0
-MIDRUN=("$EXP_ROOT/scripts/param.sh" set /controller kd "[400.0, 400.0]")
+# set at sim time 3 s exactly (the plant pauses there until the value is set)
+SET_AT=(3.0 /controller kd "[400.0, 400.0]")
 run_case retune 8.0
 analyze_cases "retune" --windows 0:1 1:
