@@ -20,8 +20,7 @@ from msgs_schema.testing import NodeProcess, executable, require_isolated_networ
 
 pytestmark = pytest.mark.ros
 N = 300
-MATCH_TIMEOUT = 30.0
-SETTLE = 1.0
+MATCH_TIMEOUT = 60.0
 
 
 @pytest.fixture(scope="module")
@@ -93,14 +92,16 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     pubs = {name: node.create_publisher(kind, name, LOOP) for name, kind in types.items()}
     node.declare_parameter("kd", 100.0)
     sent = {name: [] for name in pubs}
-    with recorder(bag_dir, tmp_path / "recorder.log") as rec:
+    log = tmp_path / "recorder.log"
+    with recorder(bag_dir, log, f"expect_publishers:={','.join(pubs)}") as rec:
+        # Both ends matched: each publisher counts the recorder's subscription, and the
+        # recorder's readers count a publisher (its 'publishers matched' line: a volatile
+        # reader drops what a writer sent before the reader matched it; the first 1 to 14
+        # steps were lost in 4 of 26 runs with the writer's count alone)
         assert spin_until(node, lambda: all(p.get_subscription_count() for p in pubs.values())
-                          and node.count_subscribers("/parameter_events"), MATCH_TIMEOUT), \
-            (tmp_path / "recorder.log").read_text()
-        # A publisher sees the recorder before the recorder's (volatile) reader has matched it:
-        # what is published in between is lost whatever the history depth (the first 1 to 14
-        # steps in 4 of 26 runs here without this pause). A plant must let discovery settle too.
-        spin_until(node, lambda: False, SETTLE)
+                          and node.count_subscribers("/parameter_events")
+                          and "publishers matched" in log.read_text(), MATCH_TIMEOUT), \
+            log.read_text()
         t_start = time.time_ns()
         for k in range(N):
             if k == N // 2:
@@ -128,7 +129,8 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     hashes = {t["topic_metadata"]["name"]: t["topic_metadata"]["type_description_hash"]
               for t in meta["topics_with_message_count"]}
     for name in pubs:
-        (info,) = node.get_publishers_info_by_topic(name)
+        (info,) = [i for i in node.get_publishers_info_by_topic(name)
+                   if i.node_name == "bag_test_publisher"]
         assert hashes[name] == str(info.topic_type_hash)
 
     for name in pubs:
@@ -172,9 +174,11 @@ def test_discovered_topic_burst_and_sigterm(node, tmp_path):
     bag_dir = tmp_path / "burst"
     pub = node.create_publisher(
         Float64MultiArray, "/burst", QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-    with recorder(bag_dir, tmp_path / "recorder.log", "topics:=['/burst', '/joint_states']") as rec:
-        assert spin_until(node, lambda: pub.get_subscription_count() > 0, MATCH_TIMEOUT), \
-            (tmp_path / "recorder.log").read_text()
+    log = tmp_path / "recorder.log"
+    with recorder(bag_dir, log, "topics:=['/burst', '/joint_states']",
+                  "expect_publishers:=/burst") as rec:
+        assert spin_until(node, lambda: pub.get_subscription_count() > 0
+                          and "publishers matched" in log.read_text(), MATCH_TIMEOUT), log.read_text()
         sent = [serialize_message(Float64MultiArray(data=[float(k)] * 5)) for k in range(1000)]
         for data in sent:  # as fast as rclpy publishes: the recorder's depth-1000 queue holds them
             pub.publish(data)

@@ -148,10 +148,12 @@ def test_realtime_watchdog_holds_the_safe_effort(ros):
             node.pub.publish(Float64MultiArray(data=[last, 0.0]))
             assert spin_until(node, lambda: any(e == last for _, e in node.received[-50:]), 60)
             i_last = min(i for i, (_, e) in enumerate(node.received) if e == last)
-            outages = node.status[-1]["watchdog_timeouts"][0]
-            # the controller is gone: the watchdog trips (counted), then 50 more states
-            assert spin_until(node, lambda: node.status[-1]["watchdog_timeouts"][0] > outages
+            t_sim = min(s[0] for s in node.states if s[3][0] == last) * 1e-9
+            # the controller is gone: a status after the last command reports the outage (the
+            # one at start-up, before any command, and this one), then 50 more states
+            assert spin_until(node, lambda: node.status[-1]["stamp"][0] > t_sim
                               and node.status[-1]["watchdog_active"][0] == 1.0, 60), node.status[-1]
+            assert node.status[-1]["watchdog_timeouts"][0] >= 2
             n = len(node.received)
             assert spin_until(node, lambda: len(node.received) > n + 50, 60)
         after = node.received[i_last:]  # from the first state of the last command on
