@@ -19,7 +19,7 @@ from adaptive_control_ros.controller_node import make_gains
 from adaptive_control_ros.robot_model import RobotModel
 from msgs_schema import qos, topics
 from msgs_schema.layouts import Encoder, Layout, controller_state_layout, reference_layout, stamp_seconds
-from msgs_schema.testing import NodeProcess, spin_until, rclpy_for_module
+from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched
 from trajectory_ros.generators import make_trajectory
 
 pytestmark = pytest.mark.ros
@@ -56,15 +56,21 @@ class Harness(Node):
         self.joint_pub = self.create_publisher(JointState, topics.JOINT_STATES, qos.LOOP)
         self.ref_pub = self.create_publisher(Float64MultiArray, topics.REFERENCE, qos.LOOP)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos.LOOP)
-        self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS,
-                                 lambda m: self.commands.append(list(m.data)), qos.LOOP)
-        self.create_subscription(Float64MultiArray, topics.CONTROLLER_STATE,
-                                 lambda m: self.controller.append(STATE_LAYOUT.decode(m)), qos.LOOP)
+        self.readers = [
+            self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS,
+                                     lambda m: self.commands.append(list(m.data)), qos.LOOP),
+            self.create_subscription(Float64MultiArray, topics.CONTROLLER_STATE,
+                                     lambda m: self.controller.append(STATE_LAYOUT.decode(m)),
+                                     qos.LOOP)]
         self.client = self.create_client(SetParameters, "/controller/set_parameters")
 
     def _on_state(self, msg: JointState) -> None:
         stamp = stamp_seconds(msg.header.stamp)
-        if not self.answer_states or stamp in self.states:
+        if not self.answer_states:
+            return
+        if stamp in self.states:  # re-announced: unanswered, its reference may have been lost
+            if stamp in self.references and stamp not in self.answered():
+                self.publish_reference(stamp)
             return
         idx = [list(msg.name).index(j) for j in ("x", "phi")]
         self.states[stamp] = tuple(np.asarray(f)[idx] for f in (msg.position, msg.velocity, msg.effort))
@@ -74,11 +80,31 @@ class Harness(Node):
             self.publish_reference(stamp)
 
     def wait_for_controller(self) -> None:
-        """Until the controller subscribes and publishes, then 1 s for discovery to settle."""
-        assert spin_until(self, lambda: self.joint_pub.get_subscription_count() > 0
-                          and self.ref_pub.get_subscription_count() > 0
-                          and self.count_publishers(topics.CONTROLLER_STATE) > 0, 30)
-        spin_until(self, lambda: False, 1.0)
+        """Until both ends of the harness's connections with the controller have matched:
+        the harness's own ends by their counts, the controller's by a handshake."""
+        wait_matched(self, 60, publishers=[self.joint_pub, self.ref_pub],
+                     subscriptions=self.readers)
+
+    def handshake(self, stamp: float, q=(-0.35, 0.52), dq=(0.0, 0.0), effort=(0.0, 0.0)) -> None:
+        """As a lockstep plant does: state and reference of ``stamp`` again until the
+        controller answers it (its readers have then matched the harness; what a reader gets
+        before that is lost). The controller answers a repeated stamp once."""
+        self.wait_for_controller()
+        for _ in range(120):
+            self.publish_reference(stamp)
+            self.joint_pub.publish(_joint_state(stamp, q, dq, effort))
+            if spin_until(self, lambda: stamp in self.answered(), 1.0):
+                return
+        raise AssertionError(f"the controller never answered stamp {stamp}")
+
+    def barrier(self, stamp: float) -> None:
+        """A state and reference of a new ``stamp``, answered: everything the controller
+        published before its answer has arrived (one writer per topic delivers in order)."""
+        n_commands = len(self.commands)
+        self.publish_reference(stamp)
+        self.joint_pub.publish(_joint_state(stamp, (-0.35, 0.52), (0.0, 0.0)))
+        assert spin_until(self, lambda: stamp in self.answered()
+                          and len(self.commands) > n_commands, 60), f"no answer to {stamp}"
 
     def publish_reference(self, stamp: float) -> None:
         q, dq, ddq = self.reference(stamp)
@@ -121,10 +147,8 @@ def test_lockstep_with_the_plant_and_gains_through_set_parameters(ros, tmp_path)
     refused = []
     with controller:
         # the plant starts only once the controller's topics are matched with the harness's
-        assert spin_until(node, lambda: node.ref_pub.get_subscription_count() > 0
-                          and node.count_publishers(topics.CONTROLLER_STATE) > 0, 60), \
-            (tmp_path / "controller.log").read_text()
-        spin_until(node, lambda: False, 0.5)
+        # (the plant re-announces a state until it is answered, the harness then its reference)
+        node.wait_for_controller()
         with plant:
             assert spin_until(node, lambda: len(node.held) == 1, 60), (tmp_path / "controller.log").read_text()
             result = node.set_parameters(kd=[150.0, 100.0])
@@ -175,61 +199,56 @@ def test_stamps_malformed_input_reannounce_and_reset(ros, tmp_path):
     """The harness plays the plant. Malformed joint states (a joint missing, NaN, wrong
     lengths, no effort for the composite law) and a reference with a wrong layout give no
     command; state-then-reference and reference-then-state each give one; a re-announced stamp
-    whose answer was delivered gets no second command and does not advance the law; a stamp going back restarts the law."""
+    whose answer was delivered gets no second command and does not advance the law; a stamp
+    going back restarts the law. No waiting for an absence: each step is followed by an answer
+    the controller can only give after it (its topics deliver in order), and the commands and
+    the law's values are checked in full at the end."""
     node = Harness("harness_b", answer_states=False)
-    states = {t: ([-0.35 + t, 0.52], [0.1, -0.2], [1.0, 2.0]) for t in (0.0, 0.001, 0.002, 0.003)}
+    states = {t: ([-0.35 + t, 0.52], [0.1, -0.2], [1.0, 2.0])
+              for t in (0.0, 0.001, 0.002, 0.003)}
+    answered = lambda t: spin_until(node, lambda: t in node.answered(), 60)  # noqa: E731
     with NodeProcess("adaptive_control_ros", "controller_node",
                      ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml")],
                      log=tmp_path / "controller.log"):
-        assert spin_until(node, lambda: node.joint_pub.get_subscription_count() > 0
-                          and node.ref_pub.get_subscription_count() > 0
-                          and node.count_publishers(topics.CONTROLLER_STATE) > 0, 30)
-
-        def settle():
-            spin_until(node, lambda: False, 0.3)
-
-        q, dq, u = states[0.0]
-        node.publish_reference(0.0)
-        for bad in (_joint_state(0.0, q[:1], dq[:1], u[:1], names=("x",)),
-                    _joint_state(0.0, [np.nan, 0.5], dq, u),
-                    _joint_state(0.0, q, dq[:1], u),
-                    _joint_state(0.0, q, dq, ())):
-            node.joint_pub.publish(bad)
-        wrong = Layout((("stamp", 1), ("position", 2))).encode({"stamp": 0.0, "position": [0, 0]})
-        node.ref_pub.publish(wrong)
-        settle()
-        assert node.controller == [] and node.commands == []
-
-        node.joint_pub.publish(_joint_state(0.0, *states[0.0]))  # reference came first
-        assert spin_until(node, lambda: len(node.controller) == 1, 10)
-        node.joint_pub.publish(_joint_state(0.001, *states[0.001]))  # state first
-        settle()
-        assert len(node.controller) == 1
+        node.handshake(0.0, *states[0.0])  # reference first, then the state (again until answered)
         node.publish_reference(0.001)
-        assert spin_until(node, lambda: len(node.controller) == 2, 10)
-        node.joint_pub.publish(_joint_state(0.001, *states[0.001]))  # re-announced
-        settle()
-        # the first answer reached a matched subscriber: it is not doubled (a copy would be
-        # taken by the plant as the answer to its next state), and the law does not advance
-        assert len(node.controller) == 2 and len(node.commands) == 2
+        q, dq, u = states[0.001]
+        for bad in (_joint_state(0.001, q[:1], dq[:1], u[:1], names=("x",)),
+                    _joint_state(0.001, [np.nan, 0.5], dq, u),
+                    _joint_state(0.001, q, dq[:1], u),
+                    _joint_state(0.001, q, dq, ())):
+            node.joint_pub.publish(bad)
+        wrong = Layout((("stamp", 1), ("position", 2))).encode({"stamp": 0.001, "position": [0, 0]})
+        node.ref_pub.publish(wrong)
+        node.joint_pub.publish(_joint_state(0.001, *states[0.001]))  # reference came first
+        assert answered(0.001)
+        node.joint_pub.publish(_joint_state(0.002, *states[0.002]))  # state first
         node.publish_reference(0.002)
-        node.joint_pub.publish(_joint_state(0.002, *states[0.002]))
-        assert spin_until(node, lambda: len(node.controller) == 3, 10)
+        assert answered(0.002)
+        node.joint_pub.publish(_joint_state(0.002, *states[0.002]))  # re-announced
+        node.publish_reference(0.003)
+        node.joint_pub.publish(_joint_state(0.003, *states[0.003]))
+        assert answered(0.003) and spin_until(node, lambda: len(node.commands) >= 4, 60)
         # plant reset: back to t = 0
         node.publish_reference(0.0)
         node.joint_pub.publish(_joint_state(0.0, *states[0.0]))
-        assert spin_until(node, lambda: len(node.controller) == 4, 10)
+        assert spin_until(node, lambda: len(node.controller) == 5 and len(node.commands) >= 5, 60)
+        drops = (tmp_path / "controller.log")
+        assert spin_until(node, lambda: "4 joint states dropped" in drops.read_text()
+                          and "1 references dropped" in drops.read_text(), 60), drops.read_text()
     node.destroy_node()
 
     law = replica("tr_composite.yaml")[0]
     expected = []
-    for t in (0.0, 0.001, 0.002):
+    for t in (0.0, 0.001, 0.002, 0.003):
         expected.append(law.compute(*map(np.asarray, states[t][:2]), *node.references[t],
                                     np.asarray(states[t][2])).copy())
     got = [c["effort"] for c in node.controller]
-    assert np.abs(np.array(got[:3]) - expected).max() < 1e-12 * np.abs(expected).max()
-    assert np.all(got[3] == got[0])  # restarted law, same first state: same command
-    assert [float(c["stamp"][0]) for c in node.controller] == [0.0, 0.001, 0.002, 0.0]
+    # the malformed states gave no command, the re-announced one no second one: 5 commands
+    assert len(node.commands) == 5, node.commands
+    assert np.abs(np.array(got[:4]) - expected).max() < 1e-12 * np.abs(expected).max()
+    assert np.all(got[4] == got[0])  # restarted law, same first state: same command
+    assert [float(c["stamp"][0]) for c in node.controller] == [0.0, 0.001, 0.002, 0.003, 0.0]
 
 
 @pytest.mark.parametrize("latest_only", [False, True])
@@ -242,16 +261,15 @@ def test_latest_state_only_skips_a_backlog(ros, tmp_path, latest_only):
     with NodeProcess("adaptive_control_ros", "controller_node",
                      ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml"),
                       "-p", f"latest_state_only:={latest_only}"], log=tmp_path / "controller.log"):
-        node.wait_for_controller()
-        states = [_joint_state(k * 1e-3, [-0.35, 0.52], [0.0, 0.0]) for k in range(300)]
+        node.handshake(0.0)
+        states = [_joint_state(k * 1e-3, [-0.35, 0.52], [0.0, 0.0]) for k in range(1, 301)]
         stamps = [stamp_seconds(m.header.stamp) for m in states]
         for stamp, state in zip(stamps, states):
             node.publish_reference(stamp)
             node.joint_pub.publish(state)
         assert spin_until(node, lambda: node.controller
-                          and float(node.controller[-1]["stamp"][0]) == stamps[-1], 30)
-        spin_until(node, lambda: False, 0.5)
-    answered = sorted(node.answered())
+                          and float(node.controller[-1]["stamp"][0]) == stamps[-1], 60)
+    answered = sorted(node.answered())[1:]  # after the handshake's
     print(f"latest_state_only={latest_only}: {len(answered)} of 300 states answered")
     assert answered[-1] == stamps[-1]
     if latest_only:
@@ -268,15 +286,13 @@ def test_states_before_any_reference_do_not_block_the_controller(ros, tmp_path):
     with NodeProcess("adaptive_control_ros", "controller_node",
                      ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml")],
                      log=tmp_path / "controller.log"):
-        node.wait_for_controller()
-        states = [_joint_state(k * 1e-3, [-0.35, 0.52], [0.0, 0.0]) for k in range(40)]
+        node.handshake(0.0)
+        states = [_joint_state(k * 1e-3, [-0.35, 0.52], [0.0, 0.0]) for k in range(1, 41)]
         stamps = [stamp_seconds(m.header.stamp) for m in states]
         for state in states:
             node.joint_pub.publish(state)
-        spin_until(node, lambda: False, 0.5)
-        assert node.controller == []
         for stamp in stamps[30:]:
             node.publish_reference(stamp)
-        assert spin_until(node, lambda: len(node.controller) >= 10, 20)
-        spin_until(node, lambda: False, 0.3)
-    assert sorted(node.answered()) == stamps[30:]
+        assert spin_until(node, lambda: len(node.controller) >= 11, 60)
+        node.barrier(0.1)  # any other answer would have come before this one
+    assert sorted(node.answered()) == [0.0, *stamps[30:], 0.1]
