@@ -132,17 +132,20 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
     from std_msgs.msg import Float64MultiArray
 
     from msgs_schema import qos, topics
-    from msgs_schema.testing import NodeProcess, spin_until
+    from msgs_schema.testing import NodeProcess, spin_until, wait_matched
 
     class Listener(Node):
         def __init__(self):
             super().__init__("equality_listener")
             self.states, self.references, self.commands = [], [], []
             self.create_subscription(JointState, topics.JOINT_STATES, self.states.append, qos.LOOP)
-            self.create_subscription(Float64MultiArray, topics.REFERENCE,
-                                     lambda m: self.references.append(np.array(m.data)), qos.LOOP)
-            self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS,
-                                     lambda m: self.commands.append(np.array(m.data)), qos.LOOP)
+            self.readers = [
+                self.create_subscription(Float64MultiArray, topics.REFERENCE,
+                                         lambda m: self.references.append(np.array(m.data)),
+                                         qos.LOOP),
+                self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS,
+                                         lambda m: self.commands.append(np.array(m.data)),
+                                         qos.LOOP)]
 
     steps = int(round(DURATION / 1e-3))
     rclpy.init()
@@ -157,26 +160,24 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
                              ["--ros-args", "--params-file", str(CONTROLLER_CONFIG)],
                              log=logs["controller"])
     # state 0 goes out once trajectory, controller and this listener subscribe /joint_states;
-    # the plant starts once the listener sees the other publishers and discovery has settled
+    # the plant starts once the listener's readers have matched the other publishers
     plant = NodeProcess("plant_sim_ros", "plant_node",
                         ["--ros-args", "--params-file", str(PLANT_CONFIG),
                          "-p", f"stop_after:={DURATION}", "-p", "wait_for_subscribers:=3"],
                         log=logs["plant"])
     try:
         with trajectory, controller:
-            assert spin_until(node, lambda: node.count_publishers(topics.REFERENCE) > 0
-                              and node.count_publishers(topics.EFFORT_COMMANDS) > 0, 90, executor)
-            spin_until(node, lambda: False, 1.0, executor)
+            wait_matched(node, 90, subscriptions=node.readers, executor=executor)
             with plant:
                 finished = spin_until(node, lambda: plant.proc.poll() is not None, 120, executor)
-                spin_until(node, lambda: len(node.commands) > steps, 10, executor)
+                answered = spin_until(node, lambda: len(node.commands) > steps, 60, executor)
             codes = (plant.proc.returncode, controller.stop(), trajectory.stop())
     finally:
         executor.shutdown()
         node.destroy_node()
         rclpy.shutdown()
     text = "\n".join(f"--- {k}\n{v.read_text()}" for k, v in logs.items())
-    assert finished, text
+    assert finished and answered, text
     assert codes == (0, 0, 0), text
 
     stamps, q, dq, applied = rows_by_stamp(node.states)

@@ -43,8 +43,10 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
     ros.create_subscription(Float64MultiArray, topics.CONTROLLER_STATE,
                             lambda msg: states.append(layout.decode(msg)), qos.LOOP)
     start = make_trajectory("arm_lines", "arm3")(0.0)[0]   # the path's first way-point
+    from std_srvs.srv import Trigger
+
     plant_args = ["--ros-args", "--params-file", str(PLANT), "-p", f"stop_after:={END}",
-                  "-p", "wait_for_subscribers:=2",
+                  "-p", "wait_for_subscribers:=2", "-p", f"pause_at:={SWITCH}",
                   "-p", f"initial_position:=[{', '.join(f'{v:.12f}' for v in start)}]"]
     logs = {name: tmp_path / f"{name}.log" for name in ("plant", "trajectory", "controller")}
     with NodeProcess("adaptive_control_ros", "controller_node",
@@ -78,10 +80,18 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
         assert spin_until(ros, future.done, 10.0)
         assert future.result().values[0].double_value == 0.0        # the old value kept
 
-        assert spin_until(ros, lambda: now() >= SWITCH, 60.0), logs["plant"].read_text()
+        # the plant holds the state of SWITCH until k1 is set (pause_at): the first step with
+        # k1 = 50 is SWITCH, on any machine
+        resume = ros.create_client(Trigger, "/plant/resume")
+        assert spin_until(ros, lambda: now() >= SWITCH - 0.001 - 1e-9, 60.0), logs["plant"].read_text()
         assert set_("k1", 50.0).successful
-        assert spin_until(ros, lambda: plant.proc.poll() is not None, 60.0)
-        spin_until(ros, lambda: False, 0.5)
+
+        def resumed():  # refused until the plant has reached the pause
+            future = resume.call_async(Trigger.Request())
+            return spin_until(ros, future.done, 10.0) and future.result().success
+
+        assert spin_until(ros, resumed, 60.0), logs["plant"].read_text()
+        assert spin_until(ros, lambda: plant.proc.poll() is not None and now() >= END - 1e-9, 60.0)
     assert plant.proc.returncode == 0
 
     t = np.array([s["stamp"][0] for s in states])
@@ -89,7 +99,7 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
     gain = np.array([s["gain"][0] for s in states])
     assert t[-1] == pytest.approx(END) and np.all(np.diff(t) > 0)
     switched = t[np.argmax(gain > 10.0 + 1e-9)]                    # first step with k1 = 50
-    assert np.all(gain[t < switched] == 10.0) and SWITCH <= switched < SWITCH + 0.2
+    assert np.all(gain[t < switched] == 10.0) and switched == pytest.approx(SWITCH, abs=1e-9)
     before = np.sqrt(np.mean(err[(t >= 0.5) & (t < SWITCH)] ** 2))  # in-process: 7.1e-3 rad
     after = np.sqrt(np.mean(err[t >= SWITCH + 0.5] ** 2))           # 2.4e-3 rad
     assert after < 0.5 * before, (before, after)
