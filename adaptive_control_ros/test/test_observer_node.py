@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until
+from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until, wait_matched
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "xy_observer.yaml"
 pytestmark = pytest.mark.ros
@@ -43,11 +43,28 @@ def connect(ros, log):
 
     received = []
     pub = ros.create_publisher(JointState, topics.JOINT_STATES, qos.LOOP)
-    ros.create_subscription(JointState, topics.OBSERVER_JOINT_STATES, received.append, qos.LOOP)
-    assert spin_until(
-        ros, lambda: pub.get_subscription_count() > 0 and ros.count_publishers(topics.OBSERVER_JOINT_STATES) > 0, 20.0
-    ), log.read_text()
+    sub = ros.create_subscription(JointState, topics.OBSERVER_JOINT_STATES, received.append, qos.LOOP)
+    wait_matched(ros, 60, publishers=[pub], subscriptions=[sub], what=log.read_text())
     return pub, received
+
+
+def first_answered(ros, pub, received, state) -> int:
+    """``state`` again (as a lockstep plant re-announces) until the observer answers it: its
+    reader has then matched (what it gets before is lost). Returns how many estimates came;
+    later answers to the re-announcements, before the next state's, are that stamp's again."""
+    for _ in range(120):
+        pub.publish(state)
+        if spin_until(ros, lambda: bool(received), 0.5):
+            return len(received)
+    raise AssertionError("the observer never answered")
+
+
+def answers(received):
+    """The estimates without the repeats of the first stamp's (answers to its re-announcements)."""
+    if not received:
+        return []
+    first = received[0]
+    return [first] + [m for m in received[1:] if m.header.stamp != first.header.stamp]
 
 
 def test_one_estimate_per_state_with_its_stamp_equal_to_the_core(ros, tmp_path):
@@ -84,12 +101,18 @@ def test_one_estimate_per_state_with_its_stamp_equal_to_the_core(ros, tmp_path):
                 expected.append(expected[-1])
             elif bad is not None:
                 pub.publish(joint_state(stamp, **{**good, **bad}))
-            pub.publish(joint_state(stamp, **good))
+            if k == 0:
+                first_answered(ros, pub, received, joint_state(stamp, **good))
+            else:
+                pub.publish(joint_state(stamp, **good))
             q_hat, dq_hat = core.update(y, u)
             expected.append((stamp, q_hat.copy(), dq_hat.copy()))
-            assert spin_until(ros, lambda: len(received) == len(expected), 5.0), log.read_text()
+            # one estimate per state (the re-announced state 0's aside), none for the malformed
+            # (an extra one would overshoot the count for good)
+            assert spin_until(ros, lambda: len(answers(received)) == len(expected), 60.0), \
+                log.read_text()
             plant.step([0.6 * np.sin(20 * plant.time) + 0.5, 0.2 * np.cos(15 * plant.time)])
-        spin_until(ros, lambda: False, 0.5)  # nothing more may come
+        received = answers(received)
         assert len(received) == len(expected)
         for msg, (stamp, q_hat, dq_hat) in zip(received, expected):
             assert msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec == stamp

@@ -121,43 +121,47 @@ WATCHDOG_TIMEOUT = 0.5
 test was still commanding at 100 Hz)."""
 
 
-def test_realtime_watchdog_holds_the_safe_effort(ros):
+def test_realtime_watchdog_holds_the_safe_effort(ros, tmp_path):
     """Realtime plant, commands stop: once their age passes command_timeout the plant applies
     the safe effort (zero, or the last one held) and keeps it, and reports the outage. Asserted
     on what the plant publishes: the effort field of its states and its /plant/status."""
     for action in ("zero", "hold"):
         node = Commander(0, lambda m, k: [], f"rt_{action}")
-        node.received = []  # (wall time of receipt, effort[0]) per state
+        node.received = []  # (wall time of receipt, effort[0], stamp in s) per state
         node.create_subscription(JointState, topics.JOINT_STATES, lambda m: node.received.append(
-            (time.time(), m.effort[0])), qos.LOOP)
+            (time.time(), m.effort[0], m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)),
+            qos.LOOP)
         args = ["--ros-args", "-p", "model:=tr_robot", "-p", "mode:=realtime",
                 "-p", f"command_timeout:={WATCHDOG_TIMEOUT}", "-p", f"timeout_action:={action}"]
-        with NodeProcess("plant_sim_ros", "plant_node", args):
+        log = tmp_path / f"plant_{action}.log"
+        with NodeProcess("plant_sim_ros", "plant_node", args, log=log) as plant:
             assert spin_until(node, lambda: node.pub.get_subscription_count() > 0
                               and node.status, 60), "plant not matched or no /plant/status"
             # a controller at about 100 Hz, each command a value of its own (3.0 + k 1e-3),
             # until the plant applies them; then one last command: a state carrying it was
             # published after the plant took it
-            k = 0
-            while not any(e > 3.0 for _, e in node.received[-20:]):
+            k, give_up = 0, time.monotonic() + 60
+            while not any(e > 3.0 for _, e, _ in node.received[-20:]):
                 k += 1
                 node.pub.publish(Float64MultiArray(data=[3.0 + k * 1e-3, 0.0]))
-                assert k < 60_000, "the plant never applied a command"
+                assert time.monotonic() < give_up and plant.proc.poll() is None, \
+                    f"the plant applied no command within 60 s: {log.read_text()}"
                 rclpy.spin_once(node, timeout_sec=0.01)
             last, t_last = 3.0 + (k + 1) * 1e-3, time.time()
             node.pub.publish(Float64MultiArray(data=[last, 0.0]))
-            assert spin_until(node, lambda: any(e == last for _, e in node.received[-50:]), 60)
-            i_last = min(i for i, (_, e) in enumerate(node.received) if e == last)
-            t_sim = min(s[0] for s in node.states if s[3][0] == last) * 1e-9
+            assert spin_until(node, lambda: any(e == last for _, e, _ in node.received), 60)
+            i_last = min(i for i, (_, e, _) in enumerate(node.received) if e == last)
+            t_sim = node.received[i_last][2]
             # the controller is gone: a status after the last command reports the outage (the
-            # one at start-up, before any command, and this one), then 50 more states
+            # one at start-up, before any command, and this one); then the states up to that
+            # status's stamp (another topic: they may come later) and 50 more
             assert spin_until(node, lambda: node.status[-1]["stamp"][0] > t_sim
                               and node.status[-1]["watchdog_active"][0] == 1.0, 60), node.status[-1]
             assert node.status[-1]["watchdog_timeouts"][0] >= 2
-            n = len(node.received)
-            assert spin_until(node, lambda: len(node.received) > n + 50, 60)
+            t_status = node.status[-1]["stamp"][0]
+            assert spin_until(node, lambda: node.received[-1][2] >= t_status + 0.05, 60)
         after = node.received[i_last:]  # from the first state of the last command on
-        efforts = [e for _, e in after]
+        efforts = [e for _, e, _ in after]
         if action == "hold":
             assert all(e == last for e in efforts)  # the last command, held
         else:
@@ -215,8 +219,10 @@ def test_start_gate_and_stop_after(ros):
     args = ["--ros-args", "-p", "model:=tr_robot", "-p", "stop_after:=0.25",
             "-p", "wait_for_subscribers:=1"]
     with NodeProcess("plant_sim_ros", "plant_node", args) as plant:
-        assert spin_until(node, lambda: plant.proc.poll() is not None, 60)
-        spin_until(node, lambda: False, 0.3)
+        # the plant exits once its readers have acknowledged every state: the last one is here
+        # or on its way into this process
+        assert spin_until(node, lambda: plant.proc.poll() is not None
+                          and node.states and node.states[-1][0] == 250_000_000, 60)
     assert plant.proc.returncode == 0
     stamps = sorted({s[0] for s in node.states})
     assert stamps == [k * 1_000_000 for k in range(251)]

@@ -52,22 +52,28 @@ class LockstepPlant:
         self.publisher.publish(msg)
         return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
-    def connect(self, timeout=20.0):
-        """Re-announce state 0 every 50 ms until the node answers (as the plant does), then
-        take in the answers to the re-announcements still in flight."""
+    def connect(self, timeout=60.0):
+        """Re-announce state 0 every 50 ms until the node answers (as the plant does). Answers
+        to re-announcements still in flight come before the answer to state 1 (one writer
+        delivers in order): ``announced`` counts them afterwards."""
         for _ in range(int(timeout / 0.05)):
             self.publish(0)
             if spin_until(self.node, lambda: bool(self.references), 0.05):
-                spin_until(self.node, lambda: False, 0.2)
                 return
         raise AssertionError("no reference within the timeout")
 
-    def step(self, k: int, timeout=5.0) -> float:
+    def announced(self) -> int:
+        """How many references answered state 0 (each of its stamp) before state 1's."""
+        return next(i for i, r in enumerate(self.references) if r["stamp"][0] != 0.0)
+
+    def step(self, k: int, timeout=60.0) -> float:
         """Publish state k, wait for the node's answer (the reference of its stamp, or with
-        publish_ahead that of the next stamp) and check that the reference of stamp k is in."""
+        publish_ahead that of the next stamp: a new reference of stamp k or later, which no
+        late answer to an earlier state has) and check that the reference of stamp k is in."""
         count = len(self.references)
         stamp = self.publish(k)
-        answered = spin_until(self.node, lambda: len(self.references) > count, timeout)
+        answered = spin_until(self.node, lambda: any(
+            r["stamp"][0] >= stamp for r in self.references[count:]), timeout)
         assert answered and self.reference_at(stamp) is not None, f"no answer to state {k}"
         return stamp
 
@@ -93,12 +99,12 @@ def test_one_reference_per_state_stamp_over_1000_ticks(ros, tmp_path, ahead):
                      str(CONFIG / "tr_circle.yaml"), "-p", f"publish_ahead:={ahead}"], log=log):
         plant = LockstepPlant(g.joint_names)
         plant.connect()
-        announced = len(plant.references)
         stamps = [0.0] + [plant.step(k) for k in range(1, 1000)]
         repeat = plant.step(999)  # a re-announced state gets the same reference again
-        spin_until(plant.node, lambda: False, 0.3)  # what is still in flight
+        plant.step(1000)  # its answer comes after anything else the node sent
         plant.node.destroy_node()
-    refs = plant.references
+    announced = plant.announced()
+    refs = plant.references[:-1]  # up to the answer to state 1000
     # every re-announcement of state 0 answered with the same reference
     assert all(np.array_equal(r["position"], refs[0]["position"]) for r in refs[:announced])
     got = [float(r["stamp"][0]) for r in refs[announced - 1:]]
@@ -157,9 +163,8 @@ def test_parameter_changes_rephased_or_refused(ros, tmp_path):
         # malformed joint states (another robot's joints) are dropped and counted
         count = len(plant.references)
         plant.publish(400, names=["q1", "q2"])
-        spin_until(plant.node, lambda: False, 0.3)
-        assert len(plant.references) == count
-        plant.step(400)
+        plant.step(400)  # answered once: the malformed state before it got no answer
+        assert len(plant.references) == count + 1
         assert process.proc.poll() is None
         plant.node.destroy_node()
     text = log.read_text()
