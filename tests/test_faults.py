@@ -312,7 +312,8 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
                     "-p", f"output:={tmp_path / 'bag'}")
         graph.start("observer", "adaptive_control_ros", "observer_node",
                     "-p", "model:=tr_robot", "-p", "control_period:=0.001")
-        assert probe.spin_until(lambda: probe.count_publishers(topics.OBSERVER_JOINT_STATES), 90)
+        wait_matched(probe, 90, subscriptions=[probe.readers[topics.OBSERVER_JOINT_STATES]],
+                     executor=probe.spinner, what=graph.logs())
         # state 0 once trajectory, controller, observer, recorder and the probe subscribe
         start_loop(graph, probe, plant_extra=("-p", "wait_for_subscribers:=5"))
         assert probe.spin_until(lambda: probe.loop_stamp >= 50 * PERIOD_NS, 90), graph.logs()

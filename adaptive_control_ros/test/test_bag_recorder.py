@@ -99,7 +99,8 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
         # reader drops what a writer sent before the reader matched it; the first 1 to 14
         # steps were lost in 4 of 26 runs with the writer's count alone)
         assert spin_until(node, lambda: all(p.get_subscription_count() for p in pubs.values())
-                          and node.count_subscribers("/parameter_events")
+                          and any(i.node_name == "bag_recorder" for i in
+                                  node.get_subscriptions_info_by_topic("/parameter_events"))
                           and "publishers matched" in log.read_text(), MATCH_TIMEOUT), \
             log.read_text()
         t_start = time.time_ns()
