@@ -13,16 +13,33 @@
   <option timestep="0.001" gravity="0 0 -9.81" integrator="RK4">
     <flag contact="disable"/>
   </option>
+  <!-- Visual geoms (class "visual"): no contact (contype = conaffinity = 0), group 1, mass-free
+       (density 0; every body's explicit <inertial> sets its mass anyway), so the dynamics are
+       those of the inertials alone (plant_sim_ros/test/test_visual_geoms.py checks it). -->
+  <default>
+    <default class="visual">
+      <geom contype="0" conaffinity="0" group="1" density="0"/>
+    </default>
+  </default>
   <worldbody>
+    <light name="sun" directional="true" pos="0 0 3" dir="0 0 -1" diffuse="0.6 0.6 0.6"/>
+    <light name="side" directional="true" pos="2 -2 2" dir="-1 1 -1" diffuse="0.3 0.3 0.3"/>
+    <geom name="floor" class="visual" type="plane" size="1.0 1.0 0.01" rgba="0.75 0.78 0.8 1"/>
     <body name="base">
       <joint name="q1" type="hinge" axis="0 0 1" armature="0.5"/>
       <inertial pos="0 0 0.2" mass="5" diaginertia="0.1 0.1 0.1"/>
+      <geom name="base" class="visual" type="cylinder" fromto="0 0 0 0 0 0.4" size="0.06" rgba="0.3 0.3 0.35 1"/>
       <body name="upper_arm" pos="0 0 0.4">
         <joint name="q2" type="hinge" axis="0 1 0" armature="1.0"/>
         <inertial pos="0.25 0 0" mass="12" diaginertia="0.01 0.25 0.25"/>
+        <geom name="shoulder" class="visual" type="sphere" size="0.07" rgba="0.2 0.2 0.25 1"/>
+        <geom name="upper_arm" class="visual" type="capsule" fromto="0 0 0 0.5 0 0" size="0.045" rgba="0.95 0.55 0.1 1"/>
         <body name="forearm" pos="0.5 0 0">
           <joint name="q3" type="hinge" axis="0 1 0" armature="0.5"/>
           <inertial pos="0.25 0 0" mass="6" diaginertia="0.005 0.125 0.125"/>
+          <geom name="elbow" class="visual" type="sphere" size="0.055" rgba="0.2 0.2 0.25 1"/>
+          <geom name="forearm" class="visual" type="capsule" fromto="0 0 0 0.5 0 0" size="0.035" rgba="0.2 0.5 0.9 1"/>
+          <geom name="tool" class="visual" type="sphere" pos="0.5 0 0" size="0.03" rgba="0.85 0.1 0.1 1"/>
           <site name="tool" pos="0.5 0 0"/>
         </body>
       </body>
