@@ -21,6 +21,14 @@ if [ "$(cat .venv/.lock-hash 2>/dev/null)" != "$lock_hash" ]; then
   echo "$lock_hash" > .venv/.lock-hash
 fi
 
+# Xvfb (Debian's xvfb), a virtual display for the viewer test: installed when missing, as root
+# with apt-get; elsewhere that test is skipped with the reason.
+if ! command -v Xvfb >/dev/null 2>&1 && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+  echo "setup: installing xvfb (apt-get)"
+  { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq xvfb; } >/dev/null 2>&1 \
+    || echo "setup: apt-get could not install xvfb: the viewer test will be skipped" >&2
+fi
+
 # Rebuild when what colcon installs changes (package manifests, entry points, data files);
 # code is symlinked, so editing a module needs no rebuild.
 build_hash="$( (cat requirements.lock; for p in msgs_schema plant_sim_ros trajectory_ros adaptive_control_ros; do

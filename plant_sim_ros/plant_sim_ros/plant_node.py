@@ -43,6 +43,7 @@ from msgs_schema.validation import DROP_REPORT_S, DropCounter
 
 from .models import model_error
 from .plant import MassSchedule, MujocoPlant, SimulationDiverged
+from .viewer import open_viewer
 
 LOCKSTEP_POLL_S = 0.05
 """Lockstep: wall seconds between checks of the start gate, re-announcement and watchdog."""
@@ -79,6 +80,8 @@ def _structure_specs() -> list[ParameterSpec]:
                       "[mean (kg), amplitude (kg), omega (rad/s)] of the mass schedule "
                       "(report: m2(t) = 2 + sin(0.5 t))", length=3, allow_empty=False,
                       read_only=True),
+        ParameterSpec("viewer", "bool", False, "MuJoCo's passive viewer window (needs a "
+                      "display; without one a warning and the plant runs on)", read_only=True),
     ]
 
 
@@ -174,6 +177,11 @@ class PlantNode(Node):
             f"{self.plant.path.name}: joints {self.plant.joint_names}, actuated "
             f"{self.plant.actuated_names}, {s['mode']} at T = {s['control_period']} s"
         )
+        self.viewer = None
+        if s["viewer"]:
+            self.viewer, why = open_viewer(self.plant.model, self.plant.data)
+            if why:
+                self.get_logger().warning(why)
         self.finished = False
         self._started = False
         self._matched_wall = None
@@ -230,6 +238,8 @@ class PlantNode(Node):
         msg.effort = self.plant.applied_effort.tolist()
         self.state_pub.publish(msg)
         self._last_publish_wall = time.monotonic()
+        if self.viewer is not None:
+            self.viewer.sync()
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         if not self._started or self.finished:
@@ -338,6 +348,8 @@ class PlantNode(Node):
 
     def destroy_node(self):
         self.dropped.flush()  # the final count
+        if self.viewer is not None:
+            self.viewer.close()
         return super().destroy_node()
 
 
