@@ -1,0 +1,183 @@
+"""Watching a run (docs/watching.md), on one short TR-robot case of scripts/experiments/lib.sh:
+while it runs, ``topic.sh echo /controller/state --once`` prints one message by its labels (the
+values equal the bag's message of that stamp) and ``topic.sh hz /joint_states`` reports the
+rate the bag's receive times give over the same messages (within 10 %); afterwards
+``render.sh`` makes a video with duration x fps frames whose first frame is a direct MuJoCo
+render of the bag's first state and in which the payload moves."""
+import os
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from adaptive_control_ros.bag_reader import read_bag, stamp_ns
+from msgs_schema import topics
+from msgs_schema.testing import require_isolated_network
+
+pytestmark = pytest.mark.ros
+ROOT = Path(__file__).resolve().parents[1]
+DURATION = 2.0
+HZ_COUNT = 300
+FPS = 10
+SIZE = (320, 240)
+TIMEOUT = 240
+
+SCRIPT = """#!/usr/bin/env bash
+source "{root}/scripts/experiments/lib.sh"
+experiment_init watching --out "{out}" --no-isolation
+PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
+CONTROLLER=(--params-file "$CONFIG_CTRL/tr_composite.yaml")
+run_case composite {duration}
+"""
+
+
+def _finish(proc: subprocess.Popen, what: str, timeout: float) -> str:
+    try:
+        out, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        out, _ = proc.communicate()
+        pytest.fail(f"{what} did not finish within {timeout} s: {out}")
+    assert proc.returncode == 0, f"{what} exited {proc.returncode}: {out}"
+    return out
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """The case's bag and what the topic tools printed while it ran."""
+    require_isolated_network()
+    out = tmp_path_factory.mktemp("watching") / "out"
+    script = out.parent / "case.sh"
+    script.write_text(SCRIPT.format(root=ROOT, out=out, duration=DURATION))
+    case = subprocess.Popen(["bash", str(script)], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    plant_log = out / "composite" / "logs" / "plant.log"
+    deadline = time.monotonic() + TIMEOUT
+    # the tools start with the plant, so that they are no subscriber the start gate counts
+    while not plant_log.exists() and case.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert plant_log.exists(), "the case never started its plant: " + (case.communicate()[0] or "")
+    tool = lambda *a: subprocess.Popen([str(ROOT / "scripts" / "topic.sh"), *a],  # noqa: E731
+                                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    echo = tool("echo", topics.CONTROLLER_STATE, "--once", "--wait", "120")
+    hz = tool("hz", topics.JOINT_STATES, "--count", str(HZ_COUNT), "--wait", "120")
+    echoed = _finish(echo, "topic.sh echo", TIMEOUT)
+    rate = _finish(hz, "topic.sh hz", TIMEOUT)
+    _finish(case, "the case", TIMEOUT)
+    return {"bag": out / "composite" / "bag", "echo": echoed, "hz": rate, "dir": out.parent}
+
+
+def test_echo_prints_one_controller_state_by_its_labels(run):
+    printed = dict(re.findall(r"^(\w+): (.*)$", run["echo"], re.M))
+    assert run["echo"].count("---") == 1, run["echo"]
+    series = read_bag(run["bag"]).arrays(topics.CONTROLLER_STATE)
+    assert list(printed) == [label for label, _ in series.layout.fields], run["echo"]
+    stamp = float(printed["stamp"].strip("[]"))
+    (row,) = np.flatnonzero(stamp_ns(series.t) == stamp_ns(np.array([stamp])))
+    for label, _ in series.layout.fields:
+        values = [float(v) for v in printed[label].strip("[]").split(",") if v.strip()]
+        np.testing.assert_allclose(values, series.fields[label][row], rtol=1e-8, atol=1e-300,
+                                   err_msg=label)
+    assert len(printed["parameter_estimate"].split(",")) == 3  # the composite law's a^
+
+
+def test_hz_reports_the_rate_of_the_bags_receive_times(run):
+    reports = re.findall(r"average rate: ([\d.]+) Hz\n.*window: (\d+)\n\treceived: (\d+) \.\. (\d+) ns",
+                         run["hz"])
+    assert reports, run["hz"]
+    rate, window, first, last = reports[-1]
+    assert int(window) == HZ_COUNT
+    log_time = read_bag(run["bag"]).joint_states().log_time
+    inside = log_time[(log_time >= int(first) - 1_000_000) & (log_time <= int(last) + 1_000_000)]
+    bag_rate = (inside.size - 1) / ((inside[-1] - inside[0]) * 1e-9)
+    assert float(rate) == pytest.approx(bag_rate, rel=0.10), (rate, bag_rate, inside.size)
+
+
+def _render(run, out, *args):
+    done = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]), str(out), *args],
+                          capture_output=True, text=True, timeout=TIMEOUT)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return done.stdout
+
+
+def red_centroid(frame: np.ndarray) -> np.ndarray:
+    """Mean pixel of the payload's red (0.85, 0.1, 0.1)."""
+    r, g, b = (frame[..., i].astype(int) for i in range(3))
+    ys, xs = np.nonzero((r > 120) & (g < 70) & (b < 70))
+    assert xs.size > 20, "no payload in the frame"
+    return np.array([xs.mean(), ys.mean()])
+
+
+DIRECT = """
+import os, sys
+os.environ["MUJOCO_GL"] = "egl"
+import mujoco, numpy as np
+from adaptive_control_ros.bag_reader import read_bag
+from adaptive_control_ros import render
+from plant_sim_ros.models import model_path
+bag, out = sys.argv[1], sys.argv[2]
+js = read_bag(bag).joint_states()
+first = np.argmin(js.t)  # the first stamp, as received first
+model = mujoco.MjModel.from_xml_path(str(model_path("tr_robot")))
+data = mujoco.MjData(model)
+for name, q in zip(js.names, js.position[first]):
+    data.qpos[model.joint(name).qposadr[0]] = q
+mujoco.mj_forward(model, data)
+renderer = mujoco.Renderer(model, height={h}, width={w})
+renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+camera = render.RunRenderer(render.recording_from_bag(bag), {w}, {h}).camera
+renderer.update_scene(data, camera=camera)
+direct = renderer.render()
+recording = render.recording_from_bag(bag)
+first_frame = next(render.frames(recording, {fps}, {w}, {h}, paths=False))
+np.savez(out, direct=direct, first_frame=first_frame,
+         with_paths=next(render.frames(recording, {fps}, {w}, {h})))
+"""
+
+
+def test_render_mp4_frames_first_frame_and_moving_payload(run):
+    import imageio_ffmpeg
+
+    video = run["dir"] / "run.mp4"
+    printed = _render(run, video, "--fps", str(FPS), "--size", f"{SIZE[0]}x{SIZE[1]}")
+    duration = float(np.ptp(read_bag(run["bag"]).joint_states().t))
+    assert duration == pytest.approx(DURATION)
+    reader = imageio_ffmpeg.read_frames(str(video))
+    meta = reader.__next__()
+    assert tuple(meta["size"]) == SIZE and meta["fps"] == FPS
+    decoded = [np.frombuffer(f, np.uint8).reshape(SIZE[1], SIZE[0], 3) for f in reader]
+    assert len(decoded) == round(duration * FPS) == 20, printed
+    # first frame against MuJoCo's own render of the bag's first state (exact, before the
+    # lossy H.264 encoding), and the encoded frame close to the rendered one
+    arrays = run["dir"] / "direct.npz"
+    done = subprocess.run([sys.executable, "-c", DIRECT.format(w=SIZE[0], h=SIZE[1], fps=FPS),
+                           str(run["bag"]), str(arrays)], capture_output=True, text=True,
+                          timeout=TIMEOUT, env={**os.environ, "MUJOCO_GL": "egl"})
+    assert done.returncode == 0, done.stderr
+    images = np.load(arrays)
+    np.testing.assert_array_equal(images["first_frame"], images["direct"])
+    assert np.mean(np.abs(decoded[0].astype(int) - images["with_paths"].astype(int))) < 3.0
+    assert not np.array_equal(images["with_paths"], images["first_frame"])  # the paths drawn
+    moved = np.linalg.norm(red_centroid(decoded[-1]) - red_centroid(decoded[0]))
+    assert moved > 10, f"the payload moved {moved:.1f} pixels"
+
+
+def test_render_gif_and_refusals(run, tmp_path):
+    from PIL import Image
+
+    gif = tmp_path / "run.gif"
+    _render(run, gif, "--fps", "5", "--size", "160x120")
+    with Image.open(gif) as image:
+        assert image.n_frames == round(DURATION * 5) and image.size == (160, 120)
+    bad = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]), str(tmp_path / "x.avi")],
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "must end in .mp4 or .gif" in bad.stderr
+    bad = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]), str(gif),
+                          "--size", "640"], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "is not WIDTHxHEIGHT" in bad.stderr
