@@ -29,6 +29,7 @@ setup(
             "wait_sim_time = adaptive_control_ros.wait_sim_time:main",
             "render = adaptive_control_ros.render:main",
             "topic_tool = adaptive_control_ros.topic_tool:main",
+            "sim_status = adaptive_control_ros.sim_status:main",
         ],
     },
 )

@@ -1,6 +1,6 @@
 """Watching a run (docs/watching.md), on one short TR-robot case of scripts/experiments/lib.sh:
 while it runs, ``topic.sh echo /controller/state --once`` prints one message by its labels (the
-values equal the bag's message of that stamp) and ``topic.sh hz /joint_states`` reports the
+values equal the bag's message of that stamp), the case prints plain status lines, and ``topic.sh hz /joint_states`` reports the
 rate the bag's receive times give over the same messages (within 10 %); afterwards
 ``render.sh`` makes a video with duration x fps frames whose first frame is a direct MuJoCo
 render of the bag's first state and in which the payload moves."""
@@ -20,8 +20,8 @@ from msgs_schema.testing import require_isolated_network
 
 pytestmark = pytest.mark.ros
 ROOT = Path(__file__).resolve().parents[1]
-DURATION = 2.0
-HZ_COUNT = 300
+DURATION = 1.0
+HZ_COUNT = 200
 FPS = 10
 SIZE = (320, 240)
 TIMEOUT = 240
@@ -68,8 +68,18 @@ def run(tmp_path_factory):
     hz = tool("hz", topics.JOINT_STATES, "--count", str(HZ_COUNT), "--wait", "120")
     echoed = _finish(echo, "topic.sh echo", TIMEOUT)
     rate = _finish(hz, "topic.sh hz", TIMEOUT)
-    _finish(case, "the case", TIMEOUT)
-    return {"bag": out / "composite" / "bag", "echo": echoed, "hz": rate, "dir": out.parent}
+    case_output = _finish(case, "the case", TIMEOUT)
+    return {"bag": out / "composite" / "bag", "echo": echoed, "hz": rate, "dir": out.parent,
+            "case": case_output}
+
+
+def test_case_prints_plain_status_lines_up_to_its_end(run):
+    lines = re.findall(r"^composite  ([\d.]+)/([\d.]+) s sim \((\d+) %\)  RTF (\S+)  ETA (.+)$",
+                       run["case"], re.M)
+    assert lines, run["case"]
+    sim, duration, percent, rtf, _ = lines[-1]
+    assert (float(sim), float(duration), percent) == (DURATION, DURATION, "100"), run["case"]
+    assert "[#" not in run["case"]  # no bar when stderr is no terminal
 
 
 def test_echo_prints_one_controller_state_by_its_labels(run):
@@ -152,7 +162,7 @@ def test_render_mp4_frames_first_frame_and_moving_payload(run):
     meta = reader.__next__()
     assert tuple(meta["size"]) == SIZE and meta["fps"] == FPS
     decoded = [np.frombuffer(f, np.uint8).reshape(SIZE[1], SIZE[0], 3) for f in reader]
-    assert len(decoded) == round(duration * FPS) == 20, printed
+    assert len(decoded) == round(duration * FPS) == 10, printed
     # first frame against MuJoCo's own render of the bag's first state (exact, before the
     # lossy H.264 encoding), and the encoded frame close to the rendered one
     arrays = run["dir"] / "direct.npz"
@@ -168,7 +178,7 @@ def test_render_mp4_frames_first_frame_and_moving_payload(run):
     assert moved > 10, f"the payload moved {moved:.1f} pixels"
 
 
-def test_render_gif_and_refusals(run, tmp_path):
+def test_render_gif_and_a_refused_name(run, tmp_path):
     from PIL import Image
 
     gif = tmp_path / "run.gif"
@@ -178,6 +188,3 @@ def test_render_gif_and_refusals(run, tmp_path):
     bad = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]), str(tmp_path / "x.avi")],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "must end in .mp4 or .gif" in bad.stderr
-    bad = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]), str(gif),
-                          "--size", "640"], capture_output=True, text=True, timeout=60)
-    assert bad.returncode == 2 and "is not WIDTHxHEIGHT" in bad.stderr

@@ -149,8 +149,8 @@ class RunRenderer:
         self.tool_point, self.mark_tool = tool_point_function(m, recording.model)
         self.achieved = self._tool_path(recording.position)
         ref = recording.reference
-        self.reference = (self._tool_path(ref) if paths and ref.shape[0]
-                          and ref.shape[1] == len(model_joints) else np.zeros((0, 3)))
+        self.reference = (self._tool_path(ref) if ref.shape[0] and ref.shape[1] == len(model_joints)
+                          else np.zeros((0, 3)))
         self.paths = paths
         self.camera = self.fit_camera()
 
@@ -168,7 +168,7 @@ class RunRenderer:
 
     def fit_camera(self) -> mujoco.MjvCamera:
         """A free camera looking at the box that holds the moving bodies and both paths over the
-        run (planar robots from 60 degrees above the plane, the arm from 30)."""
+        run, drawn or not (planar robots from 60 degrees above the plane, the arm from 30)."""
         rec = self.recording
         samples = np.linspace(0, len(rec.t) - 1, min(len(rec.t), 50)).astype(int)
         points = [self.achieved, self.reference]
@@ -180,8 +180,8 @@ class RunRenderer:
         cam = mujoco.MjvCamera()
         cam.type = mujoco.mjtCamera.mjCAMERA_FREE
         cam.lookat[:] = (low + high) / 2
-        half = max(float(np.linalg.norm(high - low)) / 2, 0.2)
-        cam.distance = 0.9 * half / np.tan(np.radians(self.model.vis.global_.fovy / 2))
+        half = max(float(np.linalg.norm(high - low)) / 2, 0.4)
+        cam.distance = 1.6 * half / np.tan(np.radians(self.model.vis.global_.fovy / 2))
         planar = np.ptp(cloud[:, 2]) < 0.25 * max(np.ptp(cloud[:, 0]), np.ptp(cloud[:, 1]))
         cam.elevation = -60.0 if planar else -30.0
         cam.azimuth = 90.0 if planar else 135.0

@@ -90,6 +90,9 @@ run_case() {
       printf '%q ' "${MIDRUN[@]}"
       echo "> logs/midrun.log 2>&1) &"
     fi
+    # a status line while the case runs: sim time, real-time factor, ETA (a bar on a terminal)
+    printf '%q ' "$ROS2RUN" adaptive_control_ros sim_status --duration "$duration" --label "$case_name"
+    echo "&"
     # /joint_states subscribers: recorder, trajectory and the controller (or the observer,
     # whose output the controller then reads)
     printf '%q ' "$ROS2RUN" plant_sim_ros plant_node --ros-args "${PLANT[@]}" \
