@@ -2,8 +2,8 @@
 # demo.sh [--no-isolation]: the main job. Sets up on first use, runs the TR-robot comparison of
 # direct, indirect and composite adaptive control through ROS (five nodes per run, lockstep, the
 # report's data; scripts/experiments/report_tr_equivalent.sh), prints the seed's claims next to
-# the numbers measured here, and leaves bags, figures and summary.json under
-# results/report_tr_equivalent/.
+# the numbers measured here, and leaves bags, figures, summary.json and a video of the composite
+# run (composite.mp4, scripts/render.sh) under results/report_tr_equivalent/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -18,4 +18,6 @@ bash scripts/experiments/report_tr_equivalent.sh --out "$out" "$@"
 # shellcheck disable=SC1091
 source scripts/env.sh
 python scripts/experiments/claims.py --results results --experiments report_tr_equivalent
-echo "demo: bags, figures (*.png) and summary.json in $out/"
+# a video of the composite run: the TR-robot at the bag's states, reference and achieved paths
+scripts/render.sh "$out/composite/bag" "$out/composite.mp4"
+echo "demo: bags, figures (*.png), summary.json and composite.mp4 in $out/"

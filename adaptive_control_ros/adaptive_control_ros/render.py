@@ -59,25 +59,32 @@ class Recording:
     t: np.ndarray            # (N,) sim time of each joint state, s, increasing
     position: np.ndarray     # (N, n)
     reference_t: np.ndarray  # (M,)
-    reference: np.ndarray    # (M, n) or (0, n) when the bag has none
+    reference: np.ndarray    # (M, len(reference_joints)), (0, 0) when the bag has none
+    reference_joints: tuple[str, ...] = ()
 
     @property
     def duration(self) -> float:
         return float(self.t[-1] - self.t[0])
 
 
-def plant_model(bag: Bag) -> Optional[str]:
-    """The ``model`` parameter of the bag's ``/plant`` node (its parameter snapshot)."""
+def node_model(bag: Bag, node: str = "/plant") -> Optional[str]:
+    """The ``model`` parameter of a node of the bag (its parameter snapshot)."""
     for record in bag.parameter_events():
-        if record.node == "/plant" and record.name == "model" and record.kind != "deleted":
+        if record.node == node and record.name == "model" and record.kind != "deleted":
             return str(record.value)
     return None
+
+
+def model_joints(model: str) -> tuple[str, ...]:
+    """Joint names of an MJCF model in joint order (the order of q and of a reference)."""
+    m = mujoco.MjModel.from_xml_path(str(model_path(model)))
+    return tuple(m.joint(i).name for i in range(m.njnt))
 
 
 def recording_from_bag(path: Path | str, model: Optional[str] = None) -> Recording:
     """The joint states (one per stamp: the last received), the reference and the model."""
     bag = read_bag(path)
-    model = model or plant_model(bag)
+    model = model or node_model(bag)
     if model is None:
         raise RenderError(f"{path}: no /plant 'model' parameter in the bag; give --model NAME")
     if topics.JOINT_STATES not in bag.types or bag.counts.get(topics.JOINT_STATES, 0) == 0:
@@ -93,12 +100,17 @@ def recording_from_bag(path: Path | str, model: Optional[str] = None) -> Recordi
         ref_t, ref_q = ref.t, ref.fields["position"]
         ref_order = np.argsort(ref_t, kind="stable")
         ref_t, ref_q = ref_t[ref_order], ref_q[ref_order]
+        # the reference is in the joint order of the trajectory's model (the rigid table's for
+        # the flexible one, whose phi2 then follows the achieved phi2)
+        ref_joints = model_joints(node_model(bag, "/trajectory") or model)
+        if len(ref_joints) != ref_q.shape[1]:
+            ref_t, ref_q, ref_joints = np.zeros(0), np.zeros((0, 0)), ()
     else:
-        ref_t, ref_q = np.zeros(0), np.zeros((0, len(js.names)))
-    return Recording(model, js.names, js.t[rows], js.position[rows], ref_t, ref_q)
+        ref_t, ref_q, ref_joints = np.zeros(0), np.zeros((0, 0)), ()
+    return Recording(model, js.names, js.t[rows], js.position[rows], ref_t, ref_q, ref_joints)
 
 
-def tool_point_function(model: mujoco.MjModel, name: str) -> tuple[Callable, bool]:
+def tool_point_function(model: mujoco.MjModel) -> tuple[Callable, bool]:
     """f(data) -> the tool point (3,) after mj_kinematics, and whether to mark it (no body
     or site of the model sits there)."""
     site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tool")
@@ -132,12 +144,12 @@ class RunRenderer:
         self.recording = recording
         self.model = mujoco.MjModel.from_xml_path(str(model_path(recording.model)))
         m = self.model
-        model_joints = [m.joint(i).name for i in range(m.njnt)]
-        missing = [j for j in model_joints if j not in recording.joint_names]
+        joints = [m.joint(i).name for i in range(m.njnt)]
+        missing = [j for j in joints if j not in recording.joint_names]
         if missing:
             raise RenderError(f"model {recording.model} has joints {missing} that the bag's "
                               f"joint states {list(recording.joint_names)} lack")
-        self._columns = [recording.joint_names.index(j) for j in model_joints]
+        self._columns = [recording.joint_names.index(j) for j in joints]
         self._qpos_adr = m.jnt_qposadr.copy()
         m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
         m.vis.global_.offheight = max(m.vis.global_.offheight, height)
@@ -146,11 +158,9 @@ class RunRenderer:
         # shadows and reflections cost 4x the render time with software OpenGL (llvmpipe)
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-        self.tool_point, self.mark_tool = tool_point_function(m, recording.model)
+        self.tool_point, self.mark_tool = tool_point_function(m)
         self.achieved = self._tool_path(recording.position)
-        ref = recording.reference
-        self.reference = (self._tool_path(ref) if ref.shape[0] and ref.shape[1] == len(model_joints)
-                          else np.zeros((0, 3)))
+        self.reference = self._tool_path(self._reference_positions())
         self.paths = paths
         self.camera = self.fit_camera()
 
@@ -159,8 +169,20 @@ class RunRenderer:
         self.data.qpos[self._qpos_adr] = np.asarray(q_bag_order)[self._columns]
         mujoco.mj_kinematics(self.model, self.data)
 
+    def _reference_positions(self) -> np.ndarray:
+        """The reference as joint positions in the bag's order; a joint the reference lacks
+        takes the achieved position of the same time."""
+        rec = self.recording
+        shared = [j for j in rec.reference_joints if j in rec.joint_names]
+        if not rec.reference.shape[0] or not shared:
+            return np.zeros((0, len(rec.joint_names)))
+        q = rec.position[state_index(rec, rec.reference_t)].copy()
+        for j in shared:
+            q[:, rec.joint_names.index(j)] = rec.reference[:, rec.reference_joints.index(j)]
+        return q
+
     def _tool_path(self, q: np.ndarray) -> np.ndarray:
-        points = np.empty((q.shape[0], 3))
+        points = np.zeros((q.shape[0], 3))
         for i, row in enumerate(q):
             self.set_state(row)
             points[i] = self.tool_point(self.data)
