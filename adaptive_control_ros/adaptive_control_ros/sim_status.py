@@ -16,6 +16,7 @@ import time
 from typing import Optional, Sequence
 
 import rclpy
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
@@ -48,8 +49,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     latest = []
     node.create_subscription(Clock, topics.CLOCK, lambda m: latest.append(stamp_seconds(m.clock)),
                              QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+
     def report() -> None:
-        rclpy.spin_once(node, timeout_sec=0.0)
+        # the executor first hands out its own wake-ups: spin until the tick or 0.2 s
+        deadline = time.monotonic() + 0.2
+        while not latest and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
         if latest:
             progress.add(time.monotonic(), latest[-1])
             latest.clear()
@@ -66,6 +73,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     finally:
         if bar:
             out.write("\n")
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
