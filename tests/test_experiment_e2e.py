@@ -60,9 +60,12 @@ def test_bag_holds_every_topic_and_one_message_per_step(experiment):
         assert counts[topics.EFFORT_COMMANDS] >= STEPS + 1
         # the recorder's snapshot of every other node's parameters
         snapshots = {e.node for e in bag.parameter_events() if e.kind == "new"}
-        # (param.sh's client too when it lived long enough to be snapshotted: a slow machine)
+        # (param.sh's client too when it lived long enough to be snapshotted: a slow machine;
+        # wait_sim_time and the status line's sim_status when the recorder matched their
+        # /parameter_events publishers before they declared use_sim_time)
         assert {"/plant", "/trajectory", "/controller"} <= snapshots
-        assert snapshots <= {"/plant", "/trajectory", "/controller", "/param_client"}, snapshots
+        assert snapshots <= {"/plant", "/trajectory", "/controller", "/param_client",
+                             "/wait_sim_time", "/sim_status"}, snapshots
         js = bag.joint_states()
         assert np.all(np.diff(js.t) >= 0)
         np.testing.assert_allclose(np.unique(js.t), np.arange(STEPS + 1) * 1e-3, atol=1e-12)

@@ -162,6 +162,9 @@ class RunRenderer:
         self.achieved = self._tool_path(recording.position)
         self.reference = self._tool_path(self._reference_positions())
         self.paths = paths
+        # thinning fixed per path, so that the growing achieved path keeps its points
+        self._step = [max(1, int(np.ceil((len(p) - 1) / MAX_PATH_SEGMENTS)))
+                      for p in (self.reference, self.achieved)]
         self.camera = self.fit_camera()
 
     def set_state(self, q_bag_order: np.ndarray) -> None:
@@ -196,7 +199,7 @@ class RunRenderer:
         points = [self.achieved, self.reference]
         for i in samples:
             self.set_state(rec.position[i])
-            points.append(self.data.xpos[1:])
+            points.append(self.data.xpos[1:].copy())
         cloud = np.vstack([p for p in points if len(p)])
         low, high = cloud.min(axis=0), cloud.max(axis=0)
         cam = mujoco.MjvCamera()
@@ -216,9 +219,10 @@ class RunRenderer:
         self.renderer.update_scene(self.data, camera=self.camera)
         if self.paths:
             scene = self.renderer.scene
-            self._polyline(scene, self.reference, REFERENCE_RGBA, REFERENCE_RADIUS)
+            self._polyline(scene, self.reference, REFERENCE_RGBA, REFERENCE_RADIUS, self._step[0])
             upto = int(np.searchsorted(stamp_ns(self.recording.t), stamp_ns(t), side="right"))
-            self._polyline(scene, self.achieved[:upto], ACHIEVED_RGBA, ACHIEVED_RADIUS)
+            self._polyline(scene, self.achieved[:upto], ACHIEVED_RGBA, ACHIEVED_RADIUS,
+                           self._step[1])
             if self.mark_tool:
                 self._add(scene, mujoco.mjtGeom.mjGEOM_SPHERE, [0.02, 0, 0],
                           self.tool_point(self.data), MARKER_RGBA)
@@ -234,10 +238,10 @@ class RunRenderer:
         scene.ngeom += 1
         return geom
 
-    def _polyline(self, scene, points: np.ndarray, rgba, radius: float) -> None:
+    def _polyline(self, scene, points: np.ndarray, rgba, radius: float, step: int) -> None:
+        """Capsules through every ``step``-th point and the last."""
         if len(points) < 2:
             return
-        step = max(1, int(np.ceil((len(points) - 1) / MAX_PATH_SEGMENTS)))
         pts = points[::step] if (len(points) - 1) % step == 0 else np.vstack([points[::step], points[-1:]])
         for a, b in zip(pts[:-1], pts[1:]):
             if np.allclose(a, b):

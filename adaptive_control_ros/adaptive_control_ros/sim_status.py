@@ -1,11 +1,12 @@
 """sim_status --duration D [--label NAME] [--interval S]: a status line while a run goes: its sim
-time from /clock, the real-time factor and the ETA (``progress.Progress``). On a terminal
+time from /plant/status, the real-time factor and the ETA (``progress.Progress``). On a terminal
 (stderr a TTY) one progress bar redrawn in place; otherwise a plain line every ``--interval``
-wall seconds (default 1 s on a terminal, 5 s otherwise). Exits once /clock reaches D, on
-SIGINT or SIGTERM.
+wall seconds (default 1 s on a terminal, 5 s otherwise). Exits once the plant's sim time
+reaches D, on SIGINT or SIGTERM.
 
-/clock is taken best effort, keep-last 1, between sleeps: the status costs the loop nothing but
-the middleware's delivery of each tick.
+The plant publishes /plant/status (its ``stamp`` is the sim time) once per wall second and at
+its end, so the status line costs the loop nothing; a /clock reader would take every tick (an
+extra reader of 1000 messages a sim second on a loaded 2-core machine).
 """
 from __future__ import annotations
 
@@ -17,13 +18,12 @@ from typing import Optional, Sequence
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
-from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64MultiArray
 
-from msgs_schema import topics
-from msgs_schema.layouts import stamp_seconds
+from msgs_schema import qos, topics
+from msgs_schema.layouts import PLANT_STATUS_LAYOUT, SchemaError
 
 from .progress import Progress
 
@@ -47,15 +47,21 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     node = rclpy.create_node("sim_status", start_parameter_services=False)
     progress = Progress(args.duration)
     latest = []
-    node.create_subscription(Clock, topics.CLOCK, lambda m: latest.append(stamp_seconds(m.clock)),
-                             QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))
+
+    def on_status(msg: Float64MultiArray) -> None:
+        try:
+            latest.append(float(PLANT_STATUS_LAYOUT.decode(msg)["stamp"][0]))
+        except SchemaError:
+            pass  # not the plant's layout: no sim time in it
+
+    node.create_subscription(Float64MultiArray, topics.PLANT_STATUS, on_status, qos.LOOP)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
 
     def report() -> None:
-        # the executor first hands out its own wake-ups: spin until the tick or 0.2 s
-        deadline = time.monotonic() + 0.2
-        while not latest and time.monotonic() < deadline:
+        # take what has come (the executor first hands out its own wake-ups)
+        deadline = time.monotonic() + 0.1
+        while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.02)
         if latest:
             progress.add(time.monotonic(), latest[-1])
@@ -66,9 +72,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     try:
         while not stop and progress.sim < args.duration - 1e-9:
-            time.sleep(interval)
-            report()
-        if stop:  # stopped before the end: where the run got to
+            wake = time.monotonic() + interval
+            while not stop and time.monotonic() < wake:  # short naps: SIGINT ends it at once
+                time.sleep(0.05)
             report()
     finally:
         if bar:
