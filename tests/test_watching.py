@@ -105,6 +105,8 @@ def test_hz_reports_the_rate_of_the_bags_receive_times(run):
     log_time = read_bag(run["bag"]).joint_states().log_time
     inside = log_time[(log_time >= int(first) - 1_000_000) & (log_time <= int(last) + 1_000_000)]
     bag_rate = (inside.size - 1) / ((inside[-1] - inside[0]) * 1e-9)
+    print(f"hz: {float(rate):.1f} Hz, the bag's receive times: {bag_rate:.1f} Hz over "
+          f"{inside.size} states")
     assert float(rate) == pytest.approx(bag_rate, rel=0.10), (rate, bag_rate, inside.size)
 
 
