@@ -184,9 +184,9 @@ def test_render_gif_and_a_refused_name(run, tmp_path):
     from PIL import Image
 
     gif = tmp_path / "run.gif"
-    _render(run, gif, "--fps", "5", "--size", "160x120")
+    _render(run, gif, "--fps", "3", "--size", "160x120")
     with Image.open(gif) as image:
-        assert image.n_frames == round(DURATION * 5) and image.size == (160, 120)
+        assert image.n_frames == round(DURATION * 3) and image.size == (160, 120)
     bad = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]), str(tmp_path / "x.avi")],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "must end in .mp4 or .gif" in bad.stderr
