@@ -19,6 +19,7 @@ from typing import Optional, Sequence
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray
 
@@ -48,13 +49,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     progress = Progress(args.duration)
     latest = []
 
-    def on_status(msg: Float64MultiArray) -> None:
+    def on_status(msg: Float64MultiArray, info: dict) -> None:
         try:
-            latest.append(float(PLANT_STATUS_LAYOUT.decode(msg)["stamp"][0]))
+            sim = float(PLANT_STATUS_LAYOUT.decode(msg)["stamp"][0])
         except SchemaError:
-            pass  # not the plant's layout: no sim time in it
+            return  # not the plant's layout: no sim time in it
+        latest.append((info.get("received_timestamp") or time.time_ns(), sim))
 
-    node.create_subscription(Float64MultiArray, topics.PLANT_STATUS, on_status, qos.LOOP)
+    sub = node.create_subscription(Float64MultiArray, topics.PLANT_STATUS, on_status, qos.LOOP)
+    # with the receive time: the RTF is taken between the statuses' arrivals, not the reports
+    sub._callback_type = Subscription.CallbackType.WithMessageInfo
     executor = SingleThreadedExecutor()
     executor.add_node(node)
 
@@ -63,9 +67,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         deadline = time.monotonic() + 0.1
         while time.monotonic() < deadline:
             executor.spin_once(timeout_sec=0.02)
-        if latest:
-            progress.add(time.monotonic(), latest[-1])
-            latest.clear()
+        for received_ns, sim in latest:
+            progress.add(received_ns * 1e-9, sim)
+        latest.clear()
         text = progress.line(args.label, bar)
         out.write(f"\r{text}\033[K" if bar else text + "\n")
         out.flush()
