@@ -180,7 +180,7 @@ def test_render_mp4_frames_first_frame_and_moving_payload(run):
     assert moved > 10, f"the payload moved {moved:.1f} pixels"
 
 
-def test_render_gif_and_a_refused_name(run, tmp_path):
+def test_render_gif_and_refusals_that_lose_nothing(run, tmp_path):
     from PIL import Image
 
     gif = tmp_path / "run.gif"
@@ -190,3 +190,8 @@ def test_render_gif_and_a_refused_name(run, tmp_path):
     bad = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]), str(tmp_path / "x.avi")],
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "must end in .mp4 or .gif" in bad.stderr
+    before = gif.read_bytes()  # a failed render leaves the existing video as it was
+    bad = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]), str(gif),
+                          "--model", "arm3"], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 1 and "has joints ['q1', 'q2', 'q3'] that the bag's" in bad.stderr
+    assert gif.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["run.gif"]

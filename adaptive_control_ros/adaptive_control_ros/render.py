@@ -22,6 +22,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterator, Optional, Sequence
 
+_GL_BEFORE = None if "mujoco" not in sys.modules else os.environ.get("MUJOCO_GL", "")
+"""MUJOCO_GL as it was when mujoco was imported before this module (None: imported here)."""
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco  # noqa: E402
@@ -154,7 +156,13 @@ class RunRenderer:
         m.vis.global_.offwidth = max(m.vis.global_.offwidth, width)
         m.vis.global_.offheight = max(m.vis.global_.offheight, height)
         self.data = mujoco.MjData(m)
-        self.renderer = mujoco.Renderer(m, height=height, width=width)
+        try:
+            self.renderer = mujoco.Renderer(m, height=height, width=width)
+        except mujoco.FatalError as err:
+            when = (f"mujoco was imported with MUJOCO_GL={_GL_BEFORE!r} before this module"
+                    if _GL_BEFORE is not None else f"MUJOCO_GL={os.environ.get('MUJOCO_GL')!r}")
+            raise RenderError(f"no OpenGL context for offscreen rendering ({err}); {when}: set "
+                              "MUJOCO_GL=egl (or osmesa) before mujoco is imported") from err
         # shadows and reflections cost 4x the render time with software OpenGL (llvmpipe)
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
         self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
@@ -341,12 +349,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 1
     width, height = args.size
     args.out.parent.mkdir(parents=True, exist_ok=True)
+    # written beside OUT and renamed at the end: a failed render leaves an existing OUT as it was
+    partial = args.out.with_name(f".{args.out.stem}.partial{args.out.suffix}")
     try:
         count = write_video(frames(recording, args.fps, width, height, not args.no_paths),
-                            args.out, args.fps, width, height)
+                            partial, args.fps, width, height)
+        partial.replace(args.out)
     except RenderError as err:
         print(f"render: {err}", file=sys.stderr)
         return 1
+    finally:
+        partial.unlink(missing_ok=True)
     print(f"render: {args.out}: {count} frames at {args.fps:g} fps, {recording.duration:.3f} s "
           f"sim of {recording.model}")
     return 0
