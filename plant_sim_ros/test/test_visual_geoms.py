@@ -32,6 +32,8 @@ def test_every_model_has_contact_free_mass_free_visual_geoms(name):
     assert np.all(model.geom_contype == 0) and np.all(model.geom_conaffinity == 0)
     assert np.all(model.geom_group == 1)
     assert model.nlight > 0
+    spec = mujoco.MjSpec.from_file(str(model_path(name)))
+    assert all(g.density == 0 for g in spec.geoms)  # mass-free even without the <inertial>s
 
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
