@@ -66,7 +66,7 @@ def test_bag_holds_every_topic_and_one_message_per_step(experiment):
         # /parameter_events publishers before they declared use_sim_time)
         assert {"/plant", "/trajectory", "/controller"} <= snapshots
         assert snapshots <= {"/plant", "/trajectory", "/controller", "/param_client",
-                             "/wait_sim_time", "/sim_status"}, snapshots
+                             "/sim_status"}, snapshots
         js = bag.joint_states()
         assert np.all(np.diff(js.t) >= 0)
         np.testing.assert_allclose(np.unique(js.t), np.arange(STEPS + 1) * 1e-3, atol=1e-12)
