@@ -2,9 +2,10 @@
 
 The module's rclpy context (``msgs_schema.testing.rclpy_for_module``) and every process its tests
 start inherit the variable, so no test sees a participant that an earlier module's process left
-in discovery (seen: a recorder test counting a publisher of the previous module). Inside one
-module, each test stops and waits for the processes it started, and graph look-ups filter by
-node name.
+in discovery (seen: a recorder test counting a publisher of the previous module), and test files
+run in parallel (scripts/test.sh: pytest-xdist, one file per worker at a time) never meet.
+Inside one module, each test stops and waits for the processes it started, and graph look-ups
+filter by node name.
 """
 import os
 
@@ -12,7 +13,10 @@ import pytest
 
 from msgs_schema.testing import domain_ids
 
-_DOMAINS = domain_ids(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+# pytest-xdist runs test files in parallel worker processes gw0, gw1, ...: each its own domains
+_DOMAINS = domain_ids(int(os.environ.get("ROS_DOMAIN_ID", "0")),
+                      int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:]),
+                      int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1")))
 
 
 @pytest.fixture(scope="module", autouse=True)

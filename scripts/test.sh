@@ -12,11 +12,14 @@ source scripts/env.sh
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 quick=()
 if [ "${1:-}" = "--quick" ]; then shift; quick=(-m "not ros"); fi
+# test files in parallel, one per core (pytest-xdist; a file's tests stay on one worker, each
+# module on ROS_DOMAIN_IDs of its worker's own: conftest.py); -n 0 runs them one after another
+parallel=(-n "${TEST_WORKERS:-$(nproc)}" --dist loadfile)
 set +e
 # scripts/ns.sh: unshare -rnmpf --mount-proc --kill-child with only loopback up, a private
 # /dev/shm, LOCALHOST discovery and this ROS_DOMAIN_ID: no packet leaves the machine, no
 # process outlives the run
-scripts/ns.sh python -m pytest "${quick[@]+"${quick[@]}"}" "$@"
+scripts/ns.sh python -m pytest "${parallel[@]}" "${quick[@]+"${quick[@]}"}" "$@"
 rc=$?
 set -e
 if [ "$rc" -eq 5 ]; then echo "test.sh: no test ran" >&2; exit 1; fi

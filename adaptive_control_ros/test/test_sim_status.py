@@ -20,7 +20,8 @@ TIMEOUT = 60.0
 def status(stamp):
     return PLANT_STATUS_LAYOUT.encode({"stamp": stamp, "steps": stamp * 1000, "dropped_commands": 0,
                                        "clipped_commands": 0, "watchdog_timeouts": 0,
-                                       "watchdog_active": 0, "reannounced": 0, "divergences": 0})
+                                       "watchdog_active": 0, "reannounced": 0, "divergences": 0,
+                                       "paused": 0})
 
 
 def read_ready(fd, wait):

@@ -21,10 +21,11 @@ DOMAIN_IDS = range(1, 102)
 Linux's ephemeral port range."""
 
 
-def domain_ids(taken: int) -> Iterator[int]:
+def domain_ids(taken: int, share: int = 0, shares: int = 1) -> Iterator[int]:
     """ROS_DOMAIN_IDs for successive test modules, never ``taken`` (the suite's own), each one
-    different from the previous hundred."""
-    return itertools.cycle([d for d in DOMAIN_IDS if d != taken])
+    different from the previous ones of its cycle; with ``shares`` parallel runners (pytest-xdist
+    workers) runner ``share`` draws from its own residue class, so no two runners meet."""
+    return itertools.cycle([d for d in DOMAIN_IDS if d != taken and d % shares == share])
 
 
 def isolated_network() -> bool:
