@@ -26,7 +26,8 @@ setup(
             "bag_recorder = adaptive_control_ros.bag_recorder:main",
             "analyze = adaptive_control_ros.analysis:main",
             "param_client = adaptive_control_ros.param_client:main",
-            "wait_sim_time = adaptive_control_ros.wait_sim_time:main"
+            "wait_sim_time = adaptive_control_ros.wait_sim_time:main",
+            "live_view = adaptive_control_ros.live_view:main",
         ],
     },
 )

@@ -1,0 +1,195 @@
+"""live_view: the running graph live in Foxglove (or Lichtblick): plots and the robot in 3-D.
+
+A Foxglove WebSocket server on ``ws://host:port`` (default ``ws://127.0.0.1:8765``) speaking both
+``foxglove.sdk.v1`` and ``foxglove.websocket.v1`` (``live_servers``). It relays, as JSON with a
+JSON schema per channel (``live_schemas``: each labelled field of a layout a named field),
+``/joint_states``, ``/reference``, ``/controller/state``, ``/plant/status``,
+``/observer/joint_states`` and ``/parameter_events`` (the ``topics`` parameter), and on
+``/scene`` a ``foxglove.SceneUpdate`` of the ``model``'s geoms and skeleton at the latest joint
+state with the reference and achieved tip paths (``live_scene``).
+
+Bounded rate: each loop topic is subscribed best effort with depth 1 as raw bytes, and its
+callback only keeps the newest sample; a steady timer at ``rate`` Hz deserialises, encodes and
+sends the newest sample of each topic that has a new one (and the scene). So the bridge does
+``rate`` x topics encodings a second whatever the loop's rate, and, being best effort, never
+makes a reliable writer of the loop wait for it. Parameter events are kept (up to
+``PARAMETER_EVENT_BACKLOG`` between two ticks) and each sent.
+
+Read-only: the servers advertise no capability, so a viewer cannot publish, call services or set
+parameters. Bound to 127.0.0.1 unless ``host`` says otherwise (a warning then: anyone who reaches
+that address sees the run). Messages that do not match their layout are dropped and counted.
+"""
+from __future__ import annotations
+
+import ipaddress
+import sys
+from collections import deque
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rcl_interfaces.msg import ParameterEvent
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+
+from msgs_schema import topics
+from msgs_schema.layouts import SchemaError
+from msgs_schema.parameters import ParameterSet, ParameterSpec
+from msgs_schema.runtime import run_node
+from msgs_schema.validation import DROP_REPORT_S, DropCounter
+from plant_sim_ros.models import model_error
+
+from .live_scene import PathTrail, RobotScene, scene_update
+from .live_schemas import RELAYED, to_json_bytes
+from .live_servers import LiveServers
+
+SCENE_TOPIC = "/scene"
+PARAMETER_EVENT_BACKLOG = 1000
+MESSAGE_TYPES = {"sensor_msgs/msg/JointState": JointState,
+                 "std_msgs/msg/Float64MultiArray": Float64MultiArray,
+                 "rcl_interfaces/msg/ParameterEvent": ParameterEvent}
+NEWEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                    reliability=ReliabilityPolicy.BEST_EFFORT)
+"""Loop topics: the newest sample only, best effort (matches the reliable LOOP publishers)."""
+EVENTS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=PARAMETER_EVENT_BACKLOG,
+                    reliability=ReliabilityPolicy.RELIABLE)
+
+
+def _known_topics(values) -> str | None:
+    unknown = [t for t in values if t not in RELAYED]
+    if unknown:
+        return f"topics: {', '.join(unknown)} not relayable; choose from {', '.join(RELAYED)}"
+    return None
+
+
+def _host_error(host: str) -> str | None:
+    return None if host.strip() else "host: empty (127.0.0.1 serves this machine only)"
+
+
+SPECS = (
+    ParameterSpec("host", "string", "127.0.0.1", "address to serve on (127.0.0.1: this machine"
+                  " only; 0.0.0.0 exposes the run to the network)", read_only=True,
+                  check=_host_error),
+    ParameterSpec("port", "integer", 8765, "TCP port of ws://host:port (0: any free port, logged)",
+                  low=0, high=65535, read_only=True),
+    ParameterSpec("topics", "string_array", list(RELAYED), "topics relayed (remappable)",
+                  read_only=True, check=_known_topics),
+    ParameterSpec("rate", "double", 30.0, "messages per second at most on each channel [Hz]",
+                  low=0.1, high=1000.0, read_only=True),
+    ParameterSpec("scene", "bool", True, "publish the robot as a 3-D scene on /scene",
+                  read_only=True),
+    ParameterSpec("model", "string", "tr_robot", "MJCF model drawn in the scene (the plant's"
+                  " model parameter: a name or a path)", read_only=True, check=model_error),
+)
+
+
+def is_loopback(host: str) -> bool:
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+class LiveView(Node):
+    def __init__(self):
+        super().__init__("live_view")
+        self.params = p = ParameterSet(self, SPECS)
+        self.scene = RobotScene(p["model"]) if p["scene"] else None
+        self.reference_path, self.achieved_path = PathTrail(), PathTrail()
+        self.servers = LiveServers(p["host"], p["port"])
+        self.dropped = DropCounter(self.get_logger().warning, "messages")
+        self.sent = {t: 0 for t in p["topics"]}
+        self.channels, self._newest, self._events = {}, {}, deque(maxlen=PARAMETER_EVENT_BACKLOG)
+        for topic in p["topics"]:
+            relayed = RELAYED[topic]
+            self.channels[topic] = self.servers.add_channel(
+                topic, relayed.schema_name, "jsonschema", relayed.schema_text().encode(), "json")
+            kind = MESSAGE_TYPES[topics.TOPIC_TYPES[topic]]
+            if topic == topics.PARAMETER_EVENTS:
+                self.create_subscription(kind, topic, self._keep_event, EVENTS, raw=True)
+            else:
+                self.create_subscription(kind, topic, self._keeper(topic), NEWEST, raw=True)
+        if self.scene is not None:
+            from foxglove.messages import SceneUpdate
+            schema = SceneUpdate.get_schema()
+            self.scene_channel = self.servers.add_channel(
+                SCENE_TOPIC, schema.name, schema.encoding, schema.data, "protobuf")
+            self.sent[SCENE_TOPIC] = 0
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(1.0 / p["rate"], self._tick, clock=steady)
+        self.create_timer(DROP_REPORT_S, self.dropped.flush, clock=steady)
+        self._last_names: list[str] = []
+        if not is_loopback(p["host"]):
+            self.get_logger().warning(
+                f"serving on {p['host']}, not loopback: whoever reaches it sees the run")
+        self.get_logger().info(
+            f"Foxglove: {self.servers.url} (foxglove.sdk.v1, foxglove.websocket.v1), read-only;"
+            f" {', '.join(self.channels)}{' and ' + SCENE_TOPIC if self.scene else ''}"
+            f" at <= {p['rate']:g} Hz each")
+
+    def _keeper(self, topic: str):
+        newest = self._newest
+
+        def keep(data: bytes) -> None:
+            newest[topic] = data
+        return keep
+
+    def _keep_event(self, data: bytes) -> None:
+        self._events.append(data)
+
+    # -- the timer: newest sample of each topic out ----------------------------------------------
+    def _tick(self) -> None:
+        for topic, data in list(self._newest.items()):
+            del self._newest[topic]
+            self._relay(topic, data)
+        while self._events:
+            self._relay(topics.PARAMETER_EVENTS, self._events.popleft())
+        if self.scene is not None and self._scene_pending:
+            self._send_scene()
+
+    _scene_pending = False
+
+    def _relay(self, topic: str, data: bytes) -> None:
+        relayed = RELAYED[topic]
+        try:
+            msg = deserialize_message(data, MESSAGE_TYPES[topics.TOPIC_TYPES[topic]])
+            fields = relayed.encode(msg)
+        except (SchemaError, ValueError, TypeError) as err:
+            return self.dropped.drop(f"{topic}: {err}")
+        stamp_ns = relayed.stamp_ns(fields)
+        self.servers.log(self.channels[topic], to_json_bytes(fields), stamp_ns)
+        self.sent[topic] += 1
+        if self.scene is None:
+            return None
+        if topic == topics.JOINT_STATES and fields["position"]:
+            self._last_names = fields["name"]
+            self.scene.pose(fields["name"], fields["position"])
+            self.achieved_path.add(fields["stamp"], self.scene.tip())
+            self._scene_stamp_ns, self._scene_pending = stamp_ns, True
+        elif topic == topics.REFERENCE and len(fields["position"]) == len(self._last_names):
+            self.reference_path.add(fields["stamp"],
+                                    self.scene.tip_at(self._last_names, fields["position"]))
+        return None
+
+    def _send_scene(self) -> None:
+        update = scene_update(self.scene, self._scene_stamp_ns, self.reference_path,
+                              self.achieved_path)
+        self.servers.log(self.scene_channel, update.encode(), self._scene_stamp_ns)
+        self.sent[SCENE_TOPIC] += 1
+        self._scene_pending = False
+
+    def destroy_node(self):
+        self.dropped.flush()
+        self.servers.close()
+        return super().destroy_node()
+
+
+def main(args=None) -> int:
+    return run_node(LiveView, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
