@@ -32,4 +32,15 @@ if [ "$(cat install/.build-hash 2>/dev/null)" != "$build_hash" ]; then
     > .venv/colcon.log 2>&1 || { cat .venv/colcon.log; exit 1; }
   echo "$build_hash" > install/.build-hash
 fi
+# tests/js: Foxglove's npm protocol client (@foxglove/ws-protocol, foxglove.websocket.v1) for the
+# live_view test, from tests/js/package-lock.json; only where npm exists (the test skips otherwise)
+js_hash="$(sha256sum tests/js/package-lock.json | cut -d' ' -f1)"
+if command -v npm >/dev/null 2>&1 && [ "$(cat tests/js/node_modules/.lock-hash 2>/dev/null)" != "$js_hash" ]; then
+  echo "setup: npm ci in tests/js"
+  if (cd tests/js && npm ci --no-audit --no-fund --silent); then
+    echo "$js_hash" > tests/js/node_modules/.lock-hash
+  else
+    echo "setup: npm ci in tests/js failed: the foxglove.websocket.v1 viewer test will skip" >&2
+  fi
+fi
 echo "setup: ready (source scripts/env.sh for a shell with the project's environment)"
