@@ -69,11 +69,12 @@ class RobotScene:
         m = self.model
         self.qpos_address = {}
         for j in range(m.njnt):
-            if m.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
+            if int(m.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE),
+                                      int(mujoco.mjtJoint.mjJNT_SLIDE)):
                 self.qpos_address[mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j)] = \
                     int(m.jnt_qposadr[j])
         self.tip_body = m.nbody - 1
-        self.skipped_geoms = int(np.sum(m.geom_type == mujoco.mjtGeom.mjGEOM_MESH))
+        self.skipped_geoms = int(np.sum(m.geom_type == int(mujoco.mjtGeom.mjGEOM_MESH)))
         mujoco.mj_kinematics(m, self.data)
 
     def pose(self, names: Sequence[str], positions: Sequence[float]) -> None:
@@ -107,7 +108,7 @@ class RobotScene:
         m, d = self.model, self.data
         out = []
         for g in range(m.ngeom):
-            kind, size = m.geom_type[g], m.geom_size[g]
+            kind, size = mujoco.mjtGeom(int(m.geom_type[g])), m.geom_size[g]
             pos, quat, rgba = tuple(d.geom_xpos[g].tolist()), _quat(d.geom_xmat[g]), self._rgba(g)
             if kind == mujoco.mjtGeom.mjGEOM_BOX:
                 out.append(Primitive("cube", pos, quat, tuple((2 * size).tolist()), rgba))

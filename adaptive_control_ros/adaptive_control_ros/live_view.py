@@ -10,7 +10,10 @@ state with the reference and achieved tip paths (``live_scene``).
 
 Bounded rate: each loop topic is subscribed best effort with depth 1 as raw bytes, and its
 callback only keeps the newest sample; a steady timer at ``rate`` Hz deserialises, encodes and
-sends the newest sample of each topic that has a new one (and the scene). So the bridge does
+sends the newest sample of each topic that has a new one (and the scene). Every channel's log
+time is sim time: a message's stamp, and for a parameter event (whose stamp is its node's clock,
+wall time for nodes without use_sim_time) the latest sim time relayed, so Foxglove's timeline and
+plots run in sim seconds. So the bridge does
 ``rate`` x topics encodings a second whatever the loop's rate, and, being best effort, never
 makes a reliable writer of the loop wait for it. Parameter events are kept (up to
 ``PARAMETER_EVENT_BACKLOG`` between two ticks) and each sent.
@@ -122,6 +125,7 @@ class LiveView(Node):
         self.create_timer(1.0 / p["rate"], self._tick, clock=steady)
         self.create_timer(DROP_REPORT_S, self.dropped.flush, clock=steady)
         self._last_names: list[str] = []
+        self._sim_ns = 0  # the latest sim time relayed [ns]: the log time of parameter events
         if not is_loopback(p["host"]):
             self.get_logger().warning(
                 f"serving on {p['host']}, not loopback: whoever reaches it sees the run")
@@ -159,7 +163,10 @@ class LiveView(Node):
             fields = relayed.encode(msg)
         except (SchemaError, ValueError, TypeError) as err:
             return self.dropped.drop(f"{topic}: {err}")
-        stamp_ns = relayed.stamp_ns(fields)
+        if topic == topics.PARAMETER_EVENTS:  # stamped by each node's clock, often wall time
+            stamp_ns = self._sim_ns
+        else:
+            stamp_ns = self._sim_ns = relayed.stamp_ns(fields)
         self.servers.log(self.channels[topic], to_json_bytes(fields), stamp_ns)
         self.sent[topic] += 1
         if self.scene is None:

@@ -12,7 +12,8 @@ where each process spends its time. Variants, to see what moves the rate: ``--no
 (a /joint_states probe in this process takes the arrival stamps instead) and
 ``--trajectory-wall-time`` (trajectory_node with use_sim_time false: it takes no /clock);
 ``--no-publish-ahead`` (trajectory_node answers each state only when it arrives: the trajectory
-back on the loop's critical path).
+back on the loop's critical path); ``--live-view`` (live_view beside the graph, a Foxglove viewer
+subscribed to all its channels).
 
 Run inside scripts/ns.sh (scripts/bench.sh does).
 """
@@ -39,7 +40,7 @@ ROBOTS = {
 
 def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Path,
               profile_s: float = 0.0, recorder: bool = True, trajectory_sim_time: bool = True,
-              publish_ahead: bool = True) -> dict:
+              publish_ahead: bool = True, live_view: bool = False) -> dict:
     plant_cfg, traj_cfg, prefix = ROBOTS[robot]
     bag = workdir / "bag"
     shutil.rmtree(bag, ignore_errors=True)  # this benchmark's own bag of an earlier run
@@ -49,6 +50,7 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
         if recorder:
             graph.start("bag_recorder", "adaptive_control_ros", "bag_recorder",
                         ["-p", f"output:={bag}"])
+        viewer = _start_live_view(graph, robot) if live_view else None
         time.sleep(1.0)
         controller_args = ["--params-file", str(config("controller", f"{prefix}_{law}"))]
         if observer:
@@ -76,6 +78,8 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
         else:
             probe.spin(0.5)
             probe.close()
+        if viewer is not None:
+            viewer.close()
         codes = graph.stop()
     if rc != 0:
         raise RuntimeError(f"plant exited with {rc}; logs in {graph.logdir}")
@@ -89,6 +93,8 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
     result = _rates(stamps, arrivals, graph, started, finished)
     result["messages"] = counts
     result["exit_codes"] = codes
+    if viewer is not None:
+        result["live_view_messages"] = viewer.counts
     if profiler is not None:
         result["profile"] = _profile_summary(profiler)
     return result
@@ -151,6 +157,21 @@ def _rates(stamps: np.ndarray, log_time: np.ndarray, graph: Graph, started: floa
         "cpu_share": share,
         "cpu_us_per_cycle": {k: v / rate * 1e6 for k, v in share.items()},
     }
+
+
+def _start_live_view(graph: Graph, robot: str):
+    """live_view on a free port (defaults otherwise: 30 Hz per channel) and a foxglove.sdk.v1
+    viewer subscribed to every channel it advertises (``live_viewer.Viewer``)."""
+    from live_viewer import Viewer
+    graph.start("live_view", "adaptive_control_ros", "live_view",
+                ["-p", "port:=0", "-p", f"model:={robot}"])
+    log_file, deadline = graph.logdir / "live_view.log", time.monotonic() + 60
+    while "Foxglove: ws://" not in log_file.read_text():
+        if time.monotonic() > deadline or graph.procs["live_view"].poll() is not None:
+            raise RuntimeError(f"live_view did not start serving; see {log_file}")
+        time.sleep(0.1)
+    url = log_file.read_text().split("Foxglove: ", 1)[1].split()[0]
+    return Viewer(url)
 
 
 def _wait_for_loop(timeout: float = 60.0) -> None:
@@ -261,6 +282,8 @@ def main() -> None:
                         help="trajectory_node with use_sim_time false (it then takes no /clock)")
     parser.add_argument("--no-publish-ahead", action="store_true",
                         help="trajectory_node with publish_ahead false (on the critical path)")
+    parser.add_argument("--live-view", action="store_true",
+                        help="live_view beside the graph, with a viewer subscribed to everything")
     parser.add_argument("--profile", type=float, default=0.0, metavar="S",
                         help="py-spy every node for S wall seconds")
     parser.add_argument("--workdir", type=Path, default=None)
@@ -272,8 +295,8 @@ def main() -> None:
     result = run_graph(args.robot, args.law, args.duration, args.observer, workdir, args.profile,
                        recorder=not args.no_recorder,
                        trajectory_sim_time=not args.trajectory_wall_time,
-                       publish_ahead=not args.no_publish_ahead)
-    result.update(robot=args.robot, law=args.law, observer=args.observer,
+                       publish_ahead=not args.no_publish_ahead, live_view=args.live_view)
+    result.update(live_view=args.live_view, robot=args.robot, law=args.law, observer=args.observer,
                   recorder=not args.no_recorder, trajectory_sim_time=not args.trajectory_wall_time,
                   publish_ahead=not args.no_publish_ahead,
                   duration_sim_s=args.duration, workdir=str(workdir))

@@ -14,6 +14,7 @@ TARGETS = {
     "composite_arm3": 25.0,  # us, median step
     "in_process": 200.0,  # x real time on the TR-robot
     "jitter_500": 300.0,  # us, p99 period jitter at 500 Hz
+    "live_view_slowdown": 0.10,  # issue 16: live_view slows the lockstep loop by less
 }
 
 
@@ -143,6 +144,13 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         add(f"| realtime mode 1 kHz: p99 period jitter | - | "
             f"{_ba(rt1000['jitter_p99_us'], _get(_realtime(b, 1000.0), 'jitter_p99_us'), 0, ' us')} "
             f"(achieved {rt1000['achieved_rate_hz']:.1f} Hz) | - |")
+    live = r.get("live_view")
+    if live:
+        add(f"| live_view beside the lockstep graph (a viewer on every channel, 30 Hz each): "
+            f"slowdown of the loop, median of {live['pairs']} alternated runs "
+            f"({live['median_without']:.0f} -> {live['median_with']:.0f} cycles/s; issue 16) | "
+            f"< {100 * TARGETS['live_view_slowdown']:.0f} % | {100 * live['slowdown']:.1f} % | "
+            f"{_met(live['slowdown'] < TARGETS['live_view_slowdown'])} |")
     add("")
 
     # -- DDS limit ----------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 """Every benchmark of scripts/benchmarks in one run (what scripts/bench.sh starts inside the
 loopback-only namespace): ping-pong and ring round trips, the lockstep graph (with and without
 the observer, and a py-spy profile), controller step times, the in-process runner, realtime
-mode. Writes OUT/results.json and, unless --no-doc, docs/performance.md (report.py).
+mode, live_view's cost to the lockstep loop. Writes OUT/results.json and, unless --no-doc, docs/performance.md (report.py).
 
 ``--source DIR`` runs the benchmarks on another source tree (DIR/<package>/<package>, e.g. a
 ``git archive`` of an older commit; put first on PYTHONPATH), for a before/after comparison;
@@ -23,7 +23,7 @@ from benchlib import ROOT, log, machine, require_namespace
 
 HERE = Path(__file__).resolve().parent
 PACKAGES = ("adaptive_control_ros", "trajectory_ros", "plant_sim_ros", "msgs_schema")
-GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "realtime")
+GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "realtime", "live_view")
 
 
 def _jiffies() -> tuple[int, int, int]:
@@ -135,6 +135,10 @@ def main() -> None:
     if "realtime" in only:
         results["realtime"] = runner.run("realtime", "realtime.py", "--duration",
                                          "3" if q else "8", "--workdir", str(out / "realtime"))
+    if "live_view" in only:
+        results["live_view"] = runner.run("live_view", "live_view_overhead.py", "--duration",
+                                          duration, "--pairs", "1" if q else "2",
+                                          "--workdir", str(out / "lockstep_live_view"))
     results["load"] = runner.load
     results["machine"]["loadavg_end"] = list(os.getloadavg())
     if args.host_processes and args.host_processes.is_file():
