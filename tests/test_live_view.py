@@ -276,3 +276,25 @@ def test_ws_protocol_client_sees_channels_and_the_recorded_controller_states(run
     assert {e["topic"] for e in viewer.of("message")} == {topics.CONTROLLER_STATE}
     check_against_bag(received, run["bag"])
 
+
+
+@pytest.mark.parametrize("args, reason", [
+    (["-p", "topics:=[/joint_states, /cmd_vel]"], "topics: /cmd_vel not relayable; choose from"),
+    (["-p", "model:=no_such_robot"], "model 'no_such_robot' is neither one of"),
+    ("taken", "cannot serve on 127.0.0.1:"),
+])
+def test_live_view_refuses_a_bad_start_with_the_reason(tmp_path, args, reason):
+    require_isolated_network()
+    log = tmp_path / "live_view.log"
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        if args == "taken":
+            args = ["-p", f"port:={taken.getsockname()[1]}"]
+        else:
+            args = [*args, "-p", "port:=0"]
+        with NodeProcess("adaptive_control_ros", "live_view", ["--ros-args", *args],
+                         log=log) as node:
+            node.proc.wait(WAIT)
+    assert node.proc.returncode == 2, log.read_text()
+    assert reason in log.read_text()

@@ -108,13 +108,15 @@ class LiveView(Node):
         self.channels, self._newest, self._events = {}, {}, deque(maxlen=PARAMETER_EVENT_BACKLOG)
         for topic in p["topics"]:
             relayed = RELAYED[topic]
-            self.channels[topic] = self.servers.add_channel(
-                topic, relayed.schema_name, "jsonschema", relayed.schema_text().encode(), "json")
             kind = MESSAGE_TYPES[topics.TOPIC_TYPES[topic]]
             if topic == topics.PARAMETER_EVENTS:
-                self.create_subscription(kind, topic, self._keep_event, EVENTS, raw=True)
+                sub = self.create_subscription(kind, topic, self._keep_event, EVENTS, raw=True)
             else:
-                self.create_subscription(kind, topic, self._keeper(topic), NEWEST, raw=True)
+                sub = self.create_subscription(kind, topic, self._keeper(topic), NEWEST, raw=True)
+            # the channel has the topic's name after remapping (-r /joint_states:=/x: channel /x)
+            self.channels[topic] = self.servers.add_channel(
+                sub.topic_name, relayed.schema_name, "jsonschema", relayed.schema_text().encode(),
+                "json")
         if self.scene is not None:
             from foxglove.messages import SceneUpdate
             schema = SceneUpdate.get_schema()
@@ -131,7 +133,8 @@ class LiveView(Node):
                 f"serving on {p['host']}, not loopback: whoever reaches it sees the run")
         self.get_logger().info(
             f"Foxglove: {self.servers.url} (foxglove.sdk.v1, foxglove.websocket.v1), read-only;"
-            f" {', '.join(self.channels)}{' and ' + SCENE_TOPIC if self.scene else ''}"
+            f" {', '.join(c.topic for c in self.channels.values())}"
+            f"{' and ' + SCENE_TOPIC if self.scene else ''}"
             f" at <= {p['rate']:g} Hz each")
 
     def _keeper(self, topic: str):
