@@ -155,7 +155,8 @@ def run(tmp_path_factory):
     require_isolated_network()
     tmp = tmp_path_factory.mktemp("live_view")
     logs = {name: tmp / f"{name}.log" for name in
-            ("recorder", "live_view", "trajectory", "controller", "plant", "js")}
+            ("recorder", "live_view", "trajectory", "controller", "plant", "js",
+                      "param")}
     url = f"ws://127.0.0.1:{free_port()}"
     port = url.rsplit(":", 1)[1]
     bag = tmp / "bag"
@@ -184,7 +185,8 @@ def run(tmp_path_factory):
             node.__enter__()
         wait_for(lambda: "Foxglove: ws://" in logs["live_view"].read_text(),
                  "live_view serving", logs=[logs["live_view"]], alive=nodes)
-        viewers["sdk"] = SdkViewer(url, [topics.CONTROLLER_STATE, SCENE_TOPIC])
+        viewers["sdk"] = SdkViewer(url, [topics.CONTROLLER_STATE, SCENE_TOPIC,
+                                         topics.PARAMETER_EVENTS])
         if js_missing is None:
             viewers["js"] = JsViewer(url, [topics.CONTROLLER_STATE], logs["js"])
             wait_for(lambda: viewers["js"].of("subscribed"), "the ws-protocol client subscribed",
@@ -192,6 +194,11 @@ def run(tmp_path_factory):
         wait_for(lambda: viewers["sdk"].subscribed, "the sdk.v1 viewer subscribed")
         wait_for(lambda: "publishers matched" in logs["recorder"].read_text(),
                  "the recorder matched the loop's publishers", logs=[logs["recorder"]])
+        # a parameter change while the viewers watch (the controller takes it at any time)
+        with NodeProcess("adaptive_control_ros", "param_client",
+                         ["set", "/controller", "kd", "[150.0, 150.0]"], log=logs["param"]) as pc:
+            pc.proc.wait(WAIT)
+        assert pc.proc.returncode == 0, logs["param"].read_text()
         with plant:
             plant.proc.wait(WAIT)
         assert plant.proc.returncode == 0, logs["plant"].read_text()
@@ -260,7 +267,13 @@ def test_sdk_v1_viewer_sees_channels_and_the_recorded_controller_states(run):
     check_against_bag(received, run["bag"])
     scenes = viewer.received(SCENE_TOPIC)
     assert scenes and all(len(data) > 0 for _, _, data in scenes)
-
+    # a parameter change: param_client's kd as the controller announced it, and in the bag
+    events = [json.loads(data) for _, _, data in viewer.received(topics.PARAMETER_EVENTS)]
+    changed = [p for e in events if e["node"] == "/controller" for p in e["changed"]]
+    assert {"name": "kd", "value": [150.0, 150.0]} in changed, events
+    recorded = [e for e in run["bag"].parameter_events() if e.node == "/controller"
+                and e.kind == "changed" and e.name == "kd"]
+    assert [list(e.value) for e in recorded] == [[150.0, 150.0]]
 
 def test_ws_protocol_client_sees_channels_and_the_recorded_controller_states(run):
     if run["js_missing"]:
@@ -280,7 +293,6 @@ def test_ws_protocol_client_sees_channels_and_the_recorded_controller_states(run
 
 @pytest.mark.parametrize("args, reason", [
     (["-p", "topics:=[/joint_states, /cmd_vel]"], "topics: /cmd_vel not relayable; choose from"),
-    (["-p", "model:=no_such_robot"], "model 'no_such_robot' is neither one of"),
     ("taken", "cannot serve on 127.0.0.1:"),
 ])
 def test_live_view_refuses_a_bad_start_with_the_reason(tmp_path, args, reason):

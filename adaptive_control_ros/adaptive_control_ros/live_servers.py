@@ -14,7 +14,8 @@ Both servers are read-only: they advertise no capability (no client publishing, 
 no services), so a viewer cannot send anything into the graph.
 
 ``add_channel`` advertises one channel on both servers; ``log`` sends one payload (bytes) on
-both, stamped with ``log_time_ns``. The sdk.v1 server queues at most ``message_backlog_size``
+both, stamped with ``log_time_ns`` (to websocket.v1 clients at the next ``flush``: one wake-up of
+its thread per batch, none while no such client is connected). The sdk.v1 server queues at most ``message_backlog_size``
 messages per client and drops the oldest; for websocket.v1 at most ``LEGACY_BACKLOG`` sends wait
 for slow clients, later messages are dropped (``legacy_dropped``) until they drain.
 """
@@ -78,7 +79,7 @@ class LiveServers:
                                          message_backlog_size=message_backlog_size)
         self.legacy_dropped = 0
         self.connections = {SDK_SUBPROTOCOL: 0, LEGACY_SUBPROTOCOL: 0, None: 0}
-        self._pending = 0
+        self._pending, self._batch = 0, []
         self._loop = asyncio.new_event_loop()
         self._thread = threading.Thread(target=self._loop.run_forever, name="live_view_ws",
                                         daemon=True)
@@ -125,19 +126,28 @@ class LiveServers:
         return LiveChannel(topic, sdk, legacy_id)
 
     def log(self, channel: LiveChannel, payload: bytes, log_time_ns: int) -> None:
+        """Send on sdk.v1 now; keep for websocket.v1 until ``flush`` (when a client is there)."""
         channel.sdk.log(payload, log_time=log_time_ns)
-        self._loop.call_soon_threadsafe(self._send_legacy, channel.legacy_id, log_time_ns,
-                                        payload)
+        if self.legacy._clients:  # a tuple the server's thread replaces whole: safe to read
+            self._batch.append((channel.legacy_id, log_time_ns, payload))
 
-    def _send_legacy(self, channel_id: int, log_time_ns: int, payload: bytes) -> None:
-        if not any(channel_id in c.subscriptions_by_channel for c in self.legacy._clients):
-            return
-        if self._pending >= LEGACY_BACKLOG:
-            self.legacy_dropped += 1
-            return
-        self._pending += 1
-        task = self._loop.create_task(self.legacy.send_message(channel_id, log_time_ns, payload))
-        task.add_done_callback(self._sent)
+    def flush(self) -> None:
+        """Hand what ``log`` kept to the websocket.v1 server's thread, in one wake-up."""
+        if self._batch:
+            batch, self._batch = self._batch, []
+            self._loop.call_soon_threadsafe(self._send_legacy, batch)
+
+    def _send_legacy(self, batch: list) -> None:
+        for channel_id, log_time_ns, payload in batch:
+            if not any(channel_id in c.subscriptions_by_channel for c in self.legacy._clients):
+                continue
+            if self._pending >= LEGACY_BACKLOG:
+                self.legacy_dropped += 1
+                continue
+            self._pending += 1
+            task = self._loop.create_task(
+                self.legacy.send_message(channel_id, log_time_ns, payload))
+            task.add_done_callback(self._sent)
 
     def _sent(self, _task) -> None:
         self._pending -= 1

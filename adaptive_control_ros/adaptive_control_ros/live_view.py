@@ -8,15 +8,17 @@ JSON schema per channel (``live_schemas``: each labelled field of a layout a nam
 ``/scene`` a ``foxglove.SceneUpdate`` of the ``model``'s geoms and skeleton at the latest joint
 state with the reference and achieved tip paths (``live_scene``).
 
-Bounded rate: each loop topic is subscribed best effort with depth 1 as raw bytes, and its
-callback only keeps the newest sample; a steady timer at ``rate`` Hz deserialises, encodes and
-sends the newest sample of each topic that has a new one (and the scene). Every channel's log
-time is sim time: a message's stamp, and for a parameter event (whose stamp is its node's clock,
-wall time for nodes without use_sim_time) the latest sim time relayed, so Foxglove's timeline and
-plots run in sim seconds. So the bridge does
-``rate`` x topics encodings a second whatever the loop's rate, and, being best effort, never
-makes a reliable writer of the loop wait for it. Parameter events are kept (up to
-``PARAMETER_EVENT_BACKLOG`` between two ticks) and each sent.
+Bounded rate: each loop topic is subscribed best effort with depth 1 as raw bytes by a
+``NewestSample`` that no executor dispatches; a steady timer at ``rate`` Hz takes the newest
+sample of each topic that has a new one, deserialises, encodes and sends it (and the scene). So
+the bridge does ``rate`` x topics takes and encodings a second whatever the loop's rate (with a
+callback per message it spent 60 % of its CPU, 0.11 cores, dispatching 1400 messages a second),
+and, being best effort, never makes a reliable writer of the loop wait for it. Parameter events
+are kept (up to ``PARAMETER_EVENT_BACKLOG`` between two ticks) and each sent.
+
+Every channel's log time is sim time: a message's stamp, and for a parameter event (whose stamp
+is its node's clock, wall time for nodes without use_sim_time) the latest sim time relayed, so
+Foxglove's timeline and plots run in sim seconds.
 
 Read-only: the servers advertise no capability, so a viewer cannot publish, call services or set
 parameters. Bound to 127.0.0.1 unless ``host`` says otherwise (a warning then: anyone who reaches
@@ -29,9 +31,11 @@ import sys
 from collections import deque
 
 from rclpy.clock import Clock, ClockType
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from rclpy.type_support import check_is_valid_msg_type
 from rcl_interfaces.msg import ParameterEvent
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -57,6 +61,30 @@ NEWEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
 """Loop topics: the newest sample only, best effort (matches the reliable LOOP publishers)."""
 EVENTS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=PARAMETER_EVENT_BACKLOG,
                     reliability=ReliabilityPolicy.RELIABLE)
+
+
+class NewestSample:
+    """A raw subscription that no executor dispatches: ``take()`` returns the bytes of the
+    newest sample not taken yet (best effort, depth 1: the middleware keeps only the newest), or
+    None. So a loop topic costs live_view nothing per message, only one take per tick. (rclpy's
+    own subscription object, from ``_rclpy.Subscription`` as ``Node.create_subscription`` makes
+    it, but not registered with the node, so the executor never sees it.)"""
+
+    def __init__(self, node: Node, msg_type, topic: str):
+        check_is_valid_msg_type(msg_type)  # imports the type support
+        self.msg_type = msg_type
+        with node.handle:
+            self.handle = _rclpy.Subscription(node.handle, msg_type, topic,
+                                              NEWEST.get_c_qos_profile())
+        self.topic_name = self.handle.get_topic_name()
+
+    def take(self) -> bytes | None:
+        with self.handle:
+            taken = self.handle.take_message(self.msg_type, True)
+        return None if taken is None else taken[0]
+
+    def destroy(self) -> None:
+        self.handle.destroy_when_not_in_use()
 
 
 def _known_topics(values) -> str | None:
@@ -105,14 +133,15 @@ class LiveView(Node):
         self.servers = LiveServers(p["host"], p["port"])
         self.dropped = DropCounter(self.get_logger().warning, "messages")
         self.sent = {t: 0 for t in p["topics"]}
-        self.channels, self._newest, self._events = {}, {}, deque(maxlen=PARAMETER_EVENT_BACKLOG)
+        self.channels, self.samplers = {}, {}
+        self._events = deque(maxlen=PARAMETER_EVENT_BACKLOG)
         for topic in p["topics"]:
             relayed = RELAYED[topic]
             kind = MESSAGE_TYPES[topics.TOPIC_TYPES[topic]]
             if topic == topics.PARAMETER_EVENTS:
                 sub = self.create_subscription(kind, topic, self._keep_event, EVENTS, raw=True)
             else:
-                sub = self.create_subscription(kind, topic, self._keeper(topic), NEWEST, raw=True)
+                sub = self.samplers[topic] = NewestSample(self, kind, topic)
             # the channel has the topic's name after remapping (-r /joint_states:=/x: channel /x)
             self.channels[topic] = self.servers.add_channel(
                 sub.topic_name, relayed.schema_name, "jsonschema", relayed.schema_text().encode(),
@@ -137,25 +166,20 @@ class LiveView(Node):
             f"{' and ' + SCENE_TOPIC if self.scene else ''}"
             f" at <= {p['rate']:g} Hz each")
 
-    def _keeper(self, topic: str):
-        newest = self._newest
-
-        def keep(data: bytes) -> None:
-            newest[topic] = data
-        return keep
-
     def _keep_event(self, data: bytes) -> None:
         self._events.append(data)
 
     # -- the timer: newest sample of each topic out ----------------------------------------------
     def _tick(self) -> None:
-        for topic, data in list(self._newest.items()):
-            del self._newest[topic]
-            self._relay(topic, data)
+        for topic, sampler in self.samplers.items():
+            data = sampler.take()
+            if data is not None:
+                self._relay(topic, data)
         while self._events:
             self._relay(topics.PARAMETER_EVENTS, self._events.popleft())
         if self.scene is not None and self._scene_pending:
             self._send_scene()
+        self.servers.flush()
 
     _scene_pending = False
 
@@ -194,6 +218,8 @@ class LiveView(Node):
     def destroy_node(self):
         self.dropped.flush()
         self.servers.close()
+        for sampler in self.samplers.values():
+            sampler.destroy()
         return super().destroy_node()
 
 
