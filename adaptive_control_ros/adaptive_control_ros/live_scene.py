@@ -12,8 +12,9 @@ path). ``pose(names, positions)`` writes the named joints' positions into ``qpos
   (``skipped_geoms`` counts them);
 - the kinematic skeleton: a line from each body's parent origin to its origin and a small sphere
   at each body origin, so a model of inertials only (no geom) still shows its links;
-- the tip: the origin of the model's last body (the payload of the TR-robot), whose paths at the
-  reference and at the achieved joint positions ``PathTrail`` keeps.
+- the tip: the model's first site (arm3's ``tool``), else the origin of its last body (the
+  payload of the TR-robot), whose paths at the reference and at the achieved joint positions
+  ``PathTrail`` keeps (the XY-tables model their wheels only: their tip stays put).
 
 ``scene_update`` turns it into a ``foxglove.messages.SceneUpdate``: one entity ``robot`` (replaced
 at each update) and one ``paths`` entity (reference path in green, achieved path in orange).
@@ -74,6 +75,7 @@ class RobotScene:
                 self.qpos_address[mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j)] = \
                     int(m.jnt_qposadr[j])
         self.tip_body = m.nbody - 1
+        self.tip_site = 0 if m.nsite else None
         self.skipped_geoms = int(np.sum(m.geom_type == int(mujoco.mjtGeom.mjGEOM_MESH)))
         mujoco.mj_kinematics(m, self.data)
 
@@ -87,7 +89,9 @@ class RobotScene:
         mujoco.mj_kinematics(self.model, self.data)
 
     def tip(self) -> np.ndarray:
-        """World position of the last body's origin at the current pose."""
+        """World position of the tip (first site, else last body's origin) at the current pose."""
+        if self.tip_site is not None:
+            return self.data.site_xpos[self.tip_site].copy()
         return self.data.xpos[self.tip_body].copy()
 
     def tip_at(self, names: Sequence[str], positions: Sequence[float]) -> np.ndarray:

@@ -15,6 +15,7 @@ from adaptive_control_ros.live_scene import PathTrail, RobotScene, scene_update
 from adaptive_control_ros.live_schemas import RELAYED, to_json_bytes
 from adaptive_control_ros.live_servers import LiveServers, chosen_subprotocol
 from msgs_schema import topics
+from plant_sim_ros.models import MODEL_NAMES
 from msgs_schema.layouts import (CONTROLLER_STATE_FIELDS, Layout, SchemaError,
                                  controller_state_layout, reference_layout)
 
@@ -79,6 +80,12 @@ def test_joint_state_and_parameter_event_encoding():
                                   {"name": "gamma", "value": "inf"}]}
 
 
+def test_arm3_tip_is_its_tool_site():
+    scene = RobotScene("arm3")
+    scene.pose(["q1", "q2", "q3"], [np.pi / 2, 0.0, 0.0])  # links along +x turned to +y
+    np.testing.assert_allclose(scene.tip(), [0, 1.0, 0.4], atol=1e-12)
+
+
 def test_tr_robot_scene_tip_is_the_payload_at_x_plus_l_cos_phi():
     scene = RobotScene("tr_robot")
     for x, phi in ((0.0, 0.0), (0.3, 1.0), (-0.2, -2.5)):
@@ -92,6 +99,19 @@ def test_tr_robot_scene_tip_is_the_payload_at_x_plus_l_cos_phi():
     np.testing.assert_allclose(scene.tip_at(["x", "phi"], [0.0, np.pi / 2]), [0, 0.75, 0],
                                atol=1e-12)
     np.testing.assert_array_equal(scene.tip(), before)
+
+
+@pytest.mark.parametrize("model", MODEL_NAMES)
+def test_every_robot_scene_follows_its_joints(model):
+    scene = RobotScene(model)
+    names = list(scene.qpos_address)
+    assert names  # every robot has hinge or slide joints
+    home = (scene.data.xpos.copy(), scene.data.xquat.copy())
+    scene.pose(names, [0.3] * len(names))
+    moved = max(np.abs(scene.data.xpos - home[0]).max(), np.abs(scene.data.xquat - home[1]).max())
+    assert np.all(np.isfinite(scene.tip())) and moved > 1e-3
+    segments, _ = scene.skeleton()
+    assert len(segments) == scene.model.nbody - 1
 
 
 GEOMS = """<mujoco><worldbody>
