@@ -108,8 +108,8 @@ SPECS = (
                   read_only=True, check=_known_topics),
     ParameterSpec("rate", "double", 30.0, "messages per second at most on each channel [Hz]",
                   low=0.1, high=1000.0, read_only=True),
-    ParameterSpec("scene", "bool", True, "publish the robot as a 3-D scene on /scene",
-                  read_only=True),
+    ParameterSpec("scene", "bool", True, "publish the robot as a 3-D scene on /scene (posed by"
+                  " the relayed /joint_states)", read_only=True),
     ParameterSpec("model", "string", "tr_robot", "MJCF model drawn in the scene (the plant's"
                   " model parameter: a name or a path)", read_only=True, check=model_error),
 )
@@ -155,7 +155,8 @@ class LiveView(Node):
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0 / p["rate"], self._tick, clock=steady)
         self.create_timer(DROP_REPORT_S, self.dropped.flush, clock=steady)
-        self._last_names: list[str] = []
+        self._last_names: list[str] = []  # joint order of the references (the states')
+        self._scene_pending, self._scene_stamp_ns = False, 0
         self._sim_ns = 0  # the latest sim time relayed [ns]: the log time of parameter events
         if not is_loopback(p["host"]):
             self.get_logger().warning(
@@ -180,8 +181,6 @@ class LiveView(Node):
         if self.scene is not None and self._scene_pending:
             self._send_scene()
         self.servers.flush()
-
-    _scene_pending = False
 
     def _relay(self, topic: str, data: bytes) -> None:
         relayed = RELAYED[topic]
@@ -216,6 +215,7 @@ class LiveView(Node):
         self._scene_pending = False
 
     def destroy_node(self):
+        self.get_logger().info(f"relayed {self.sent}")
         self.dropped.flush()
         self.servers.close()
         for sampler in self.samplers.values():

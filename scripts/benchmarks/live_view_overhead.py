@@ -1,8 +1,10 @@
 """What live_view costs a lockstep loop: the lockstep graph of lockstep_graph.py (TR-robot,
 composite, bag_recorder) without and with live_view beside it (a foxglove.sdk.v1 viewer
-subscribed to every channel, 30 Hz per channel), alternated ``--pairs`` times in one run so
-that both see the same machine. Slowdown = 1 - (median cycles/s with) / (median without);
-the issue's bound is 10 %.
+subscribed to every channel, 30 Hz per channel), ``--pairs`` pairs of runs one right after the
+other (the order swapped from one pair to the next, so a drift of the machine's load cancels).
+Slowdown = 1 - median over the pairs of (cycles/s with) / (cycles/s without); the issue's bound
+is 10 %. On a machine shared with other work the single ratios scatter by tens of percent: the
+CPU live_view takes per loop cycle is reported too, which the load moves much less.
 
 Run inside scripts/ns.sh (scripts/bench.sh does).
 """
@@ -29,7 +31,7 @@ def main() -> None:
     workdir = args.workdir or Path(tempfile.mkdtemp(prefix="live_view_"))
     runs = {False: [], True: []}
     for k in range(args.pairs):
-        for live in (False, True):
+        for live in ((False, True) if k % 2 == 0 else (True, False)):
             run_dir = workdir / f"{'with' if live else 'without'}_{k}"
             result = run_graph("tr_robot", "composite", args.duration, False, run_dir,
                                live_view=live)
@@ -37,15 +39,20 @@ def main() -> None:
             runs[live].append(result)
             log(f"  {'with' if live else 'without'} live_view: {result['cycles_per_s']:.0f}"
                 f" cycles/s{'; relayed ' + str(result['live_view_messages']) if live else ''}")
-    without = float(np.median([r["cycles_per_s"] for r in runs[False]]))
-    with_live = float(np.median([r["cycles_per_s"] for r in runs[True]]))
+    ratios = [w["cycles_per_s"] / wo["cycles_per_s"] for w, wo in zip(runs[True], runs[False])]
+    cpu = [r["cpu_share"].get("live_view") for r in runs[True]]
+    us_per_cycle = [c / r["cycles_per_s"] * 1e6 for c, r in zip(cpu, runs[True]) if c is not None]
     emit({
         "duration_sim_s": args.duration, "pairs": args.pairs,
         "without_cycles_per_s": [r["cycles_per_s"] for r in runs[False]],
         "with_cycles_per_s": [r["cycles_per_s"] for r in runs[True]],
-        "median_without": without, "median_with": with_live,
-        "slowdown": 1.0 - with_live / without,
-        "live_view_cpu_share": [r["cpu_share"].get("live_view") for r in runs[True]],
+        "median_without": float(np.median([r["cycles_per_s"] for r in runs[False]])),
+        "median_with": float(np.median([r["cycles_per_s"] for r in runs[True]])),
+        "ratios": ratios,
+        "slowdown": 1.0 - float(np.median(ratios)),
+        "live_view_cpu_share": cpu,
+        "live_view_cpu_us_per_cycle": us_per_cycle,
+        "median_cpu_us_per_cycle": float(np.median(us_per_cycle)) if us_per_cycle else None,
         "live_view_messages": [r["live_view_messages"] for r in runs[True]],
     })
 

@@ -137,7 +137,7 @@ def main() -> None:
                                          "3" if q else "8", "--workdir", str(out / "realtime"))
     if "live_view" in only:
         results["live_view"] = runner.run("live_view", "live_view_overhead.py", "--duration",
-                                          duration, "--pairs", "1" if q else "2",
+                                          "3" if q else "5", "--pairs", "2" if q else "4",
                                           "--workdir", str(out / "lockstep_live_view"))
     results["load"] = runner.load
     results["machine"]["loadavg_end"] = list(os.getloadavg())
