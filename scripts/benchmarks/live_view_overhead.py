@@ -4,7 +4,8 @@ subscribed to every channel, 30 Hz per channel), ``--pairs`` pairs of runs one r
 other (the order swapped from one pair to the next, so a drift of the machine's load cancels).
 Slowdown = 1 - median over the pairs of (cycles/s with) / (cycles/s without); the issue's bound
 is 10 %. On a machine shared with other work the single ratios scatter by tens of percent: the
-CPU live_view takes per loop cycle is reported too, which the load moves much less.
+CPU live_view takes (cores, from /proc) is reported too: bounded by ``rate``, not by the loop's
+speed, and moved much less by the load.
 
 Run inside scripts/ns.sh (scripts/bench.sh does).
 """
@@ -41,7 +42,6 @@ def main() -> None:
                 f" cycles/s{'; relayed ' + str(result['live_view_messages']) if live else ''}")
     ratios = [w["cycles_per_s"] / wo["cycles_per_s"] for w, wo in zip(runs[True], runs[False])]
     cpu = [r["cpu_share"].get("live_view") for r in runs[True]]
-    us_per_cycle = [c / r["cycles_per_s"] * 1e6 for c, r in zip(cpu, runs[True]) if c is not None]
     emit({
         "duration_sim_s": args.duration, "pairs": args.pairs,
         "without_cycles_per_s": [r["cycles_per_s"] for r in runs[False]],
@@ -51,8 +51,7 @@ def main() -> None:
         "ratios": ratios,
         "slowdown": 1.0 - float(np.median(ratios)),
         "live_view_cpu_share": cpu,
-        "live_view_cpu_us_per_cycle": us_per_cycle,
-        "median_cpu_us_per_cycle": float(np.median(us_per_cycle)) if us_per_cycle else None,
+        "median_cpu_share": float(np.median([c for c in cpu if c is not None] or [np.nan])),
         "live_view_messages": [r["live_view_messages"] for r in runs[True]],
     })
 

@@ -149,7 +149,7 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         add(f"| live_view beside the lockstep graph (a viewer on every channel, 30 Hz each): "
             f"slowdown of the loop, median over {live['pairs']} pairs of runs "
             f"({live['median_without']:.0f} -> {live['median_with']:.0f} cycles/s; live_view "
-            f"{live['median_cpu_us_per_cycle']:.0f} us CPU per cycle; issue 16) | "
+            f"{live['median_cpu_share']:.2f} cores; issue 16) | "
             f"< {100 * TARGETS['live_view_slowdown']:.0f} % | {100 * live['slowdown']:.1f} % | "
             f"{_met(live['slowdown'] < TARGETS['live_view_slowdown'])} |")
     add("")
