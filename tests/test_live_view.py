@@ -155,8 +155,7 @@ def run(tmp_path_factory):
     require_isolated_network()
     tmp = tmp_path_factory.mktemp("live_view")
     logs = {name: tmp / f"{name}.log" for name in
-            ("recorder", "live_view", "trajectory", "controller", "plant", "js",
-                      "param")}
+            ("recorder", "live_view", "trajectory", "controller", "plant", "js", "param")}
     url = f"ws://127.0.0.1:{free_port()}"
     port = url.rsplit(":", 1)[1]
     bag = tmp / "bag"
