@@ -17,7 +17,8 @@ path). ``pose(names, positions)`` writes the named joints' positions into ``qpos
   ``PathTrail`` keeps (the XY-tables model their wheels only: their tip stays put).
 
 ``scene_update`` turns it into a ``foxglove.messages.SceneUpdate``: one entity ``robot`` (replaced
-at each update) and one ``paths`` entity (reference path in green, achieved path in orange).
+at each update) and, when asked, one ``paths`` entity (reference path in green, achieved path in
+orange).
 """
 from __future__ import annotations
 
@@ -182,8 +183,10 @@ def _line(points, rgba, messages, line_type):
         color=messages.Color(r=r, g=g, b=b, a=a))
 
 
-def scene_update(scene: RobotScene, stamp_ns: int, reference: PathTrail, achieved: PathTrail):
-    """The ``foxglove.messages.SceneUpdate`` of the current pose and both paths."""
+def scene_update(scene: RobotScene, stamp_ns: int, paths: tuple[PathTrail, PathTrail] | None):
+    """The ``foxglove.messages.SceneUpdate`` of the current pose and, when ``paths`` (reference,
+    achieved) are given, of both paths: an entity lives until replaced, so the paths (the bulk of
+    the bytes: 2 x 2000 points) need not come with every pose."""
     from foxglove import messages
 
     kinds = {"cube": messages.CubePrimitive, "sphere": messages.SpherePrimitive,
@@ -195,11 +198,13 @@ def scene_update(scene: RobotScene, stamp_ns: int, reference: PathTrail, achieve
         drawn[p.kind].append(_fox(kinds[p.kind], p, messages))
     bones = _line([end for seg in segments for end in seg], SKELETON_COLOR, messages,
                   messages.LinePrimitiveLineType.LineList)
-    robot = messages.SceneEntity(timestamp=stamp, frame_id=FRAME, id="robot",
-                                 cubes=drawn["cube"], spheres=drawn["sphere"],
-                                 cylinders=drawn["cylinder"], lines=[bones])
-    strip = messages.LinePrimitiveLineType.LineStrip
-    paths = messages.SceneEntity(timestamp=stamp, frame_id=FRAME, id="paths", lines=[
-        _line(reference.points, REFERENCE_COLOR, messages, strip),
-        _line(achieved.points, ACHIEVED_COLOR, messages, strip)])
-    return messages.SceneUpdate(entities=[robot, paths])
+    entities = [messages.SceneEntity(timestamp=stamp, frame_id=FRAME, id="robot",
+                                     cubes=drawn["cube"], spheres=drawn["sphere"],
+                                     cylinders=drawn["cylinder"], lines=[bones])]
+    if paths is not None:
+        strip = messages.LinePrimitiveLineType.LineStrip
+        reference, achieved = paths
+        entities.append(messages.SceneEntity(timestamp=stamp, frame_id=FRAME, id="paths", lines=[
+            _line(reference.points, REFERENCE_COLOR, messages, strip),
+            _line(achieved.points, ACHIEVED_COLOR, messages, strip)]))
+    return messages.SceneUpdate(entities=entities)

@@ -151,7 +151,8 @@ def test_geoms_drawn_at_their_mujoco_poses(tmp_path):
     for stamp, point in ((0.0, [0, 0, 0]), (0.1, [1, 0, 0]), (0.1, [1, 0, 0]), (0.05, [2, 0, 0])):
         trail.add(stamp, np.array(point))
     assert list(trail.points) == [(2.0, 0.0, 0.0)]  # a stamp back in time starts it again
-    assert len(scene_update(scene, 1_000_000, trail, trail).encode()) > 0
+    with_paths = scene_update(scene, 1_000_000, (trail, trail)).encode()
+    assert len(with_paths) > len(scene_update(scene, 1_000_000, None).encode()) > 0
 
 
 def test_router_picks_the_subprotocol_from_the_upgrade_request():
