@@ -11,7 +11,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml", "README.md"]),
-        ("share/" + package_name + "/config", glob("config/*.yaml")),
+        ("share/" + package_name + "/config", glob("config/*.yaml") + glob("config/*.json")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,
@@ -30,6 +30,7 @@ setup(
             "render = adaptive_control_ros.render:main",
             "topic_tool = adaptive_control_ros.topic_tool:main",
             "sim_status = adaptive_control_ros.sim_status:main",
+            "live_view = adaptive_control_ros.live_view:main",
         ],
     },
 )
