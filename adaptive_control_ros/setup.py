@@ -31,6 +31,7 @@ setup(
             "topic_tool = adaptive_control_ros.topic_tool:main",
             "sim_status = adaptive_control_ros.sim_status:main",
             "live_view = adaptive_control_ros.live_view:main",
+            "container = adaptive_control_ros.container:main",
         ],
     },
 )

@@ -193,11 +193,22 @@ def run(tmp_path_factory):
         wait_for(lambda: viewers["sdk"].subscribed, "the sdk.v1 viewer subscribed")
         wait_for(lambda: "publishers matched" in logs["recorder"].read_text(),
                  "the recorder matched the loop's publishers", logs=[logs["recorder"]])
-        # a parameter change while the viewers watch (the controller takes it at any time)
-        with NodeProcess("adaptive_control_ros", "param_client",
-                         ["set", "/controller", "kd", "[150.0, 150.0]"], log=logs["param"]) as pc:
-            pc.proc.wait(WAIT)
-        assert pc.proc.returncode == 0, logs["param"].read_text()
+        # a parameter change while the viewers watch (the controller takes it at any time);
+        # again with a new value until the viewer has one: live_view's reader of
+        # /parameter_events matches the controller's writer in its own time (unobservable from
+        # here), and a change before that reaches the bag only
+        kd_values = []
+        while not kd_events(viewers["sdk"]):
+            assert len(kd_values) < 30, "no kd change reached the sdk.v1 viewer in 30 tries"
+            kd_values.append(150.0 + len(kd_values))
+            with NodeProcess("adaptive_control_ros", "param_client",
+                             ["set", "/controller", "kd", f"[{kd_values[-1]}, {kd_values[-1]}]"],
+                             log=logs["param"]) as pc:
+                pc.proc.wait(WAIT)
+            assert pc.proc.returncode == 0, logs["param"].read_text()
+            deadline = time.monotonic() + 2.0  # pacing of the tries, not an assertion
+            while not kd_events(viewers["sdk"]) and time.monotonic() < deadline:
+                time.sleep(0.05)
         with plant:
             plant.proc.wait(WAIT)
         assert plant.proc.returncode == 0, logs["plant"].read_text()
@@ -216,7 +227,14 @@ def run(tmp_path_factory):
                                        if p.exists()}
     from adaptive_control_ros.bag_reader import read_bag
     return {"viewers": viewers, "bag": read_bag(bag), "js_missing": js_missing,
-            "log": logs["live_view"].read_text()}
+            "log": logs["live_view"].read_text(), "kd_values": kd_values}
+
+
+def kd_events(viewer) -> list:
+    """The kd values of /controller's parameter events the viewer received."""
+    events = [json.loads(data) for _, _, data in viewer.received(topics.PARAMETER_EVENTS)]
+    return [p["value"] for e in events if e["node"] == "/controller"
+            for p in e["changed"] if p["name"] == "kd"]
 
 
 def bag_states(bag) -> dict:
@@ -266,13 +284,14 @@ def test_sdk_v1_viewer_sees_channels_and_the_recorded_controller_states(run):
     check_against_bag(received, run["bag"])
     scenes = viewer.received(SCENE_TOPIC)
     assert scenes and all(len(data) > 0 for _, _, data in scenes)
-    # a parameter change: param_client's kd as the controller announced it, and in the bag
-    events = [json.loads(data) for _, _, data in viewer.received(topics.PARAMETER_EVENTS)]
-    changed = [p for e in events if e["node"] == "/controller" for p in e["changed"]]
-    assert {"name": "kd", "value": [150.0, 150.0]} in changed, events
-    recorded = [e for e in run["bag"].parameter_events() if e.node == "/controller"
+    # parameter changes: param_client's kd values as the controller announced them, those
+    # from the viewer's (and the recorder's) reader's match on: the last ones sent
+    sent = [[v, v] for v in run["kd_values"]]
+    seen = kd_events(viewer)
+    recorded = [list(e.value) for e in run["bag"].parameter_events() if e.node == "/controller"
                 and e.kind == "changed" and e.name == "kd"]
-    assert [list(e.value) for e in recorded] == [[150.0, 150.0]]
+    assert seen and seen == sent[len(sent) - len(seen):], (seen, sent)
+    assert len(recorded) >= len(seen) and recorded == sent[len(sent) - len(recorded):], recorded
 
 def test_ws_protocol_client_sees_channels_and_the_recorded_controller_states(run):
     if run["js_missing"]:

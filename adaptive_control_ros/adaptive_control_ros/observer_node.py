@@ -63,8 +63,8 @@ def observer_gain(period: float, values) -> np.ndarray:
 
 
 class ObserverNode(Node):
-    def __init__(self):
-        super().__init__("observer")
+    def __init__(self, **kwargs):
+        super().__init__("observer", **kwargs)
         fixed = ParameterSet(self, [
             ParameterSpec("model", "string", "xy_table", "MJCF model name or path: the joints"
                           " (actuated, actuator order) and the default inertia and friction",

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 import time
-from typing import Callable, Optional
+from typing import Callable, Optional, Sequence
 
 import rclpy
 from rclpy.duration import Duration
@@ -30,25 +30,37 @@ lost them when the plant exited at stop_after)."""
 
 
 def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) -> int:
+    return run_nodes([factory], args)
+
+
+def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str]] = None) -> int:
+    """``run_node`` for several nodes in one process on one EventsExecutor (composition: see
+    adaptive_control_ros.container); the process ends when one of them has finished."""
     rclpy.init(args=args)
+    nodes = []
     try:
-        node = factory()
+        for factory in factories:
+            nodes.append(factory())
     except STARTUP_REFUSALS as err:
         name = getattr(factory, "__name__", "node")
         print(f"{name}: refused to start: {err}", file=sys.stderr)
+        for node in nodes:
+            node.destroy_node()
         rclpy.try_shutdown()
         return 2
     executor = EventsExecutor()
-    executor.add_node(node)
+    for node in nodes:
+        executor.add_node(node)
+    finished = lambda: any(getattr(node, "finished", False) for node in nodes)  # noqa: E731
     try:
-        while rclpy.ok() and not getattr(node, "finished", False):
+        while rclpy.ok() and not finished():
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
-        if getattr(node, "finished", False):
+        if finished():
             deadline = time.monotonic() + LINGER_S
             while time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.05)
             acked_by = time.monotonic() + ACK_TIMEOUT_S  # one budget for all publishers
-            for publisher in node.publishers:
+            for publisher in (p for node in nodes for p in node.publishers):
                 left = max(0.0, acked_by - time.monotonic())
                 publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
     except (KeyboardInterrupt, ExternalShutdownException):
@@ -59,9 +71,10 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
         if rclpy.ok():
             raise
     finally:
-        # destroy the node while its executor lives: destroy_node wakes the executor, and
+        # destroy the nodes while their executor lives: destroy_node wakes the executor, and
         # waking a shut-down EventsExecutor was seen to spin forever
-        node.destroy_node()
+        for node in nodes:
+            node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
     return 0
