@@ -20,15 +20,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from builtin_interfaces.msg import Time
 
-from adaptive_control_ros.controller_node import LAWS, gain_specs, make_gains
-from adaptive_control_ros.robot_model import RobotModel
+from adaptive_control_ros.build import build_law, build_plant, build_reference, ros_parameters
 from adaptive_control_ros.runner import LoopLog, run_closed_loop
 from msgs_schema.layouts import stamp_seconds
-from plant_sim_ros.plant import MujocoPlant
-from trajectory_ros.generators import Schedule, default_data, make_trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
 PLANT_CONFIG = ROOT / "plant_sim_ros" / "config" / "tr_robot.yaml"
@@ -38,40 +34,12 @@ DURATION = 1.0
 TOLERANCE = 1e-12
 
 
-def ros_parameters(path: Path, node: str) -> dict:
-    """The ``ros__parameters`` of ``node`` (or of ``/**``) in a parameter file."""
-    content = yaml.safe_load(path.read_text())
-    return dict(content.get(node, content.get("/**"))["ros__parameters"])
-
-
-def _as_kind(kind: str, value):
-    """A parameter value as the node holds it (integers become doubles where declared)."""
-    if kind == "double":
-        return float(value)
-    if kind == "double_array":
-        return [float(v) for v in value]
-    return value
-
-
 def experiment():
     """(plant, law, reference) built from the three parameter files as plant_node,
-    controller_node and trajectory_node build theirs. The plant node's default effort limit
-    (1e9, the model has no ctrlrange) is no limit here: the run stays below 60 N."""
-    p = ros_parameters(PLANT_CONFIG, "plant")
-    plant = MujocoPlant(p["model"], control_period=p["control_period"],
-                        physics_dt=p["physics_dt"], initial_position=p["initial_position"],
-                        initial_velocity=p["initial_velocity"])
-    c = ros_parameters(CONTROLLER_CONFIG, "controller")
-    law_type, gains_type = LAWS[c["controller"]]
-    robot = RobotModel(c["model"])
-    values = {s.name: _as_kind(s.kind, c.get(s.name, s.default))
-              for s in gain_specs(gains_type, robot.n)}
-    law = law_type(robot, make_gains(gains_type, values),
-                   c.get("control_period", p["control_period"]))
-    t = ros_parameters(TRAJECTORY_CONFIG, "trajectory")
-    data = {key: t[key] for key in default_data(t["trajectory"], t["model"]) if key in t}
-    reference = Schedule(make_trajectory(t["trajectory"], t["model"], **data),
-                         t.get("start_time", 0.0), t.get("time_scale", 1.0))
+    controller_node and trajectory_node build theirs (adaptive_control_ros.build)."""
+    plant = build_plant(ros_parameters(PLANT_CONFIG, "plant"))
+    law = build_law(ros_parameters(CONTROLLER_CONFIG, "controller"))
+    reference = build_reference(ros_parameters(TRAJECTORY_CONFIG, "trajectory"))
     return plant, law, reference
 
 

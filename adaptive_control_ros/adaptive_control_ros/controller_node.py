@@ -28,8 +28,7 @@ once per ``DROP_REPORT_S`` (a log line costs more than the check).
 from __future__ import annotations
 
 import sys
-from dataclasses import MISSING, fields
-from typing import Any, Optional
+from typing import Optional
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -48,12 +47,8 @@ from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from plant_sim_ros.models import model_error
 
-from .adaptive import ADAPTIVE_LAWS
-from .pid_family import PID_LAWS
+from .build import LAWS, gain_fields, make_gains
 from .robot_model import RobotModel
-
-LAWS = {**ADAPTIVE_LAWS, **PID_LAWS}
-"""Law name -> (law class, gains dataclass): the values of the ``controller`` parameter."""
 
 BUFFERED = 16
 """States and references kept while waiting for their partner of the same stamp."""
@@ -75,53 +70,11 @@ def _structure_specs() -> list[ParameterSpec]:
     ]
 
 
-def _kind(default: Any) -> str:
-    if isinstance(default, bool):
-        return "bool"
-    if isinstance(default, int):
-        return "integer"
-    if isinstance(default, float):
-        return "double"
-    if isinstance(default, str):
-        return "string"
-    return "double_array"
-
-
-def _default(f) -> Any:
-    return f.default_factory() if f.default is MISSING else f.default
-
-
 def gain_specs(gains_type, n: int) -> list[ParameterSpec]:
-    """One parameter per field of a gains dataclass (laws.py convention). Array lengths
-    ("joints", "parameters") and broadcasting are the law's to check in ``validate_gains``."""
-    specs = []
-    for f in fields(gains_type):
-        meta, default = f.metadata, _default(f)
-        kind = _kind(default)
-        text = meta.get("description", f.name)
-        length = meta.get("length")
-        if length == "joints":
-            text += f" [{n} values, one per joint, or one for all]"
-        elif length == "parameters":
-            text += " [one value per parameter a_i (listed at start-up), or one for all]"
-        elif isinstance(length, int):
-            text += f" [{length} values]"
-        specs.append(ParameterSpec(
-            f.name, kind, list(default) if kind == "double_array" else default, text,
-            low=meta.get("low"), high=meta.get("high"), read_only=meta.get("read_only", False),
-            choices=tuple(meta["choices"]) if "choices" in meta else None,
-        ))
-    return specs
-
-
-def make_gains(gains_type, values: dict):
-    """The gains dataclass from parameter values (arrays in the type of the field's default)."""
-    kwargs = {}
-    for f in fields(gains_type):
-        value = values[f.name]
-        default = _default(f)
-        kwargs[f.name] = type(default)(value) if isinstance(default, (list, tuple)) else value
-    return gains_type(**kwargs)
+    """One parameter per field of a gains dataclass (``build.gain_fields``)."""
+    return [ParameterSpec(f.name, f.kind, f.default, f.description, low=f.low, high=f.high,
+                          read_only=f.read_only, choices=f.choices)
+            for f in gain_fields(gains_type, n)]
 
 
 class ControllerNode(Node):
