@@ -1,0 +1,91 @@
+"""Studies: gain tuning (Optuna TPE) and sweeps over plant conditions, from one YAML spec
+(``spec``), each trial an in-process run on a Dask worker (``engine``). No rclpy here; the
+tune's confirmation runs the ROS graph through scripts/studies/confirm.sh.
+
+From a notebook::
+
+    from adaptive_control_ros.studies import run_study
+    summary = run_study("scripts/studies/tune_tr_composite.yaml", "results/tune", workers=2)
+
+``scripts/study.sh`` is the same from the command line (``python -m
+adaptive_control_ros.studies``).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Optional
+
+from .engine import Engine
+from .outputs import (best_record, sweep_figures, sweep_summary, tune_figures, tune_summary,
+                      write_best_yaml, write_json, write_trials_csv)
+from .spec import Spec, SpecError, load_spec
+from .store import Store, StoreError
+from .sweep import run_sweep, sweep_points
+from .trial import Case, run_case
+from .tune import compare_key, full_law, run_tune, trial_law
+
+__all__ = ["run_study", "load_spec", "SpecError", "StoreError", "Spec"]
+
+
+def run_study(spec: Spec | str | Path, out: str | Path, workers: Optional[int] = None,
+              scheduler: Optional[str] = None, security=None, trials: Optional[int] = None,
+              resume: bool = False, confirm: bool = True, isolate: bool = True,
+              dashboard: Optional[str] = None) -> dict:
+    """Run a study into ``out``; its summary (also DIR/summary.json). An interrupted study
+    (KeyboardInterrupt) writes the outputs of what finished and re-raises."""
+    if not isinstance(spec, Spec):
+        spec = load_spec(spec, trials)
+    elif trials is not None:
+        spec.trials = trials
+    out = Path(out)
+    store = Store(out, spec.text + (f"\n# trials: {spec.trials}\n" if spec.kind == "tune" else ""),
+                  resume)
+    try:
+        with Engine(workers, scheduler, security, dashboard) as engine:
+            if spec.kind == "tune":
+                run_tune(spec, engine, store)
+            else:
+                run_sweep(spec, engine, store)
+    except KeyboardInterrupt:
+        write_outputs(spec, store, out, complete=False)
+        raise
+    finally:
+        store.close()
+    summary = write_outputs(spec, store, out, complete=True)
+    if spec.kind == "tune" and confirm and summary.get("best"):
+        from .confirm import confirm as run_confirmation
+        best = store.records[str(summary["best"]["trial"])]
+        summary["confirmation"] = run_confirmation(spec, best_law(spec, best), best, out, isolate)
+        write_json(out / "summary.json", summary)
+    return summary
+
+
+def best_law(spec: Spec, record: dict) -> dict:
+    """The controller_node parameters of a tune record."""
+    law = trial_law(spec, full_law(spec), record["values"])
+    return {k: (list(v) if isinstance(v, tuple) else v) for k, v in law.items()}
+
+
+def write_outputs(spec: Spec, store: Store, out: Path, complete: bool) -> dict:
+    records = store.records
+    write_trials_csv(spec, records, out / "trials.csv")
+    if spec.kind == "tune":
+        summary = tune_summary(spec, records, spec.trials)
+        best = best_record(records)
+        logs = {}
+        if best is not None and complete:
+            write_best_yaml(spec, best_law(spec, best), out / "best.yaml", best)
+            runs = [("baseline", records.get("baseline"), None), ("best", best, None)]
+            runs += [(label, records.get(compare_key(label)), law) for label, law in spec.compare]
+            for label, record, law in runs:
+                if record and record["status"] == "ok":
+                    case = Case(spec.plant, law or best_law(spec, record), spec.reference,
+                                spec.duration, spec.metric)
+                    logs[label] = run_case(case, keep_log=True)["log"]
+        summary["figures"] = tune_figures(spec, records, out, logs)
+    else:
+        summary = sweep_summary(spec, records, len(sweep_points(spec)))
+        summary["figures"] = sweep_figures(spec, records, out)
+    summary["complete"] = complete
+    write_json(out / "summary.json", summary)
+    return summary

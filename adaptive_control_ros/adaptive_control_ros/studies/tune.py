@@ -1,0 +1,158 @@
+"""A tune: Optuna's TPE sampler over the spec's gains, one trial per task, as many in flight as
+the cluster has worker threads (ask-and-tell; ``constant_liar`` so that trials in flight are
+not proposed twice).
+
+The sampler is ``TPESampler(seed=seed + trials already in the study)``; the Optuna study lives
+in ``DIR/optuna.journal`` (JournalStorage), the trial records in ``DIR/trials.jsonl``. A trial
+is recorded before it is told to Optuna, so on ``--resume`` a trial left running is told from
+its record when it finished, else run again with its sampled values: none is repeated, none
+lost. Refused gains (the law's ``validate_gains``) are recorded and told as FAIL without
+running; so is a failed (diverged) run. The spec's own gains run once as trial "baseline",
+each law of ``tune.compare`` once as trial "compare:NAME".
+"""
+from __future__ import annotations
+
+import copy
+from typing import Optional
+
+import optuna
+from optuna.distributions import FloatDistribution
+from optuna.storages import JournalStorage
+from optuna.storages.journal import JournalFileBackend
+from optuna.trial import TrialState
+
+from ..build import GainsRefused, as_kind, check_gains, gain_fields, law_gain_values
+from .engine import Engine, Progress
+from .spec import Spec, apply_value
+from .store import Store
+from .trial import Case, run_case
+
+BASELINE = "baseline"
+
+
+def compare_key(label: str) -> str:
+    """The trial id of a law run once for comparison."""
+    return f"compare:{label}"
+
+
+def distributions(spec: Spec) -> dict:
+    return {d.key: FloatDistribution(d.low, d.high, log=d.log) for d in spec.space}
+
+
+def full_law(spec: Spec) -> dict:
+    """The baseline law's parameters with every gain present (defaults filled in)."""
+    _, _, _, gains = law_gain_values(spec.law)
+    return {**spec.law, **gains}
+
+
+def trial_law(spec: Spec, base: dict, values: dict) -> dict:
+    law = copy.deepcopy(base)
+    for d in spec.space:
+        apply_value(law, d, float(values[d.key]))
+    return law
+
+
+def open_study(spec: Spec, store: Store) -> optuna.Study:
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    storage = JournalStorage(JournalFileBackend(str(store.out / "optuna.journal")))
+    existing = 0
+    if spec.name in [s.study_name for s in optuna.get_all_study_summaries(storage)]:
+        existing = len(optuna.load_study(study_name=spec.name, storage=storage).trials)
+    sampler = optuna.samplers.TPESampler(seed=spec.seed + existing, constant_liar=True)
+    return optuna.create_study(study_name=spec.name, storage=storage, sampler=sampler,
+                               direction="minimize", load_if_exists=True)
+
+
+def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
+    """Run the baseline and ``spec.trials`` trials (those not finished yet)."""
+    study = open_study(spec, store)
+    base = full_law(spec)
+    law_type, gains_type, robot, _ = law_gain_values(base)
+    names = [f.name for f in gain_fields(gains_type, robot.n)]
+    dt = float(base.get("control_period", 0.001))
+    space = distributions(spec)
+    total = spec.trials + 1 + len(spec.compare)
+    done = (sum(1 for t in study.trials if t.state.is_finished()) + (BASELINE in store)
+            + sum(compare_key(label) in store for label, _ in spec.compare))
+    progress = Progress(total, min(done, total), spec.name)
+    pending: dict = {}
+
+    def finish(number, values: dict, record: dict, label: str = "") -> None:
+        record = {**record, "trial": number, "law": label or base.get("controller", ""),
+                  "values": values}
+        store.add(record)
+        progress.update(record.get("objective"))
+        if not isinstance(number, int):  # the baseline, a law compared
+            return
+        if record["status"] == "ok":
+            study.tell(number, record["objective"])
+        else:
+            study.tell(number, state=TrialState.FAIL)
+
+    kinds = {f.name: f.kind for f in gain_fields(gains_type, robot.n)}
+
+    def start(number, values: dict, law: Optional[dict] = None, label: str = ""):
+        """The trial's future, or None when its gains are refused (recorded, never run)."""
+        if law is None:
+            law = trial_law(spec, base, values)
+            try:
+                check_gains(law_type, gains_type, robot,
+                            {n: as_kind(kinds[n], law[n]) for n in names}, dt)
+            except GainsRefused as err:
+                finish(number, values, {"status": "refused", "reason": str(err), "worker": "",
+                                        "objective": None, "wall_s": 0.0})
+                return None
+        case = Case(copy.deepcopy(spec.plant), law, copy.deepcopy(spec.reference),
+                    spec.duration, spec.metric)
+        future = engine.submit(run_case, case, key=f"{spec.name}-trial-{number}-{id(values)}")
+        pending[future] = (number, values, label)
+        return future
+
+    capacity = engine.capacity()
+
+    def refill() -> list:
+        """Ask Optuna for trials until ``capacity`` are in flight or the budget is spent."""
+        new = []
+        while len(pending) < capacity and len(study.trials) < spec.trials:
+            trial = study.ask(space)
+            future = start(trial.number, dict(trial.params))
+            if future is not None:
+                new.append(future)
+        return new
+
+    try:
+        first = []
+        if BASELINE not in store:
+            first.append(start(BASELINE, {d.key: _baseline_value(base, d) for d in spec.space}))
+        for label, law in spec.compare:  # other laws, run once each
+            if compare_key(label) not in store:
+                first.append(start(compare_key(label), {}, copy.deepcopy(law), label))
+        for t in study.trials:  # left running by a stopped study
+            if t.state != TrialState.RUNNING:
+                continue
+            if t.number in store:  # finished, not told
+                r = store.records[str(t.number)]
+                if r["status"] == "ok":
+                    study.tell(t.number, r["objective"])
+                else:
+                    study.tell(t.number, state=TrialState.FAIL)
+            else:
+                first.append(start(t.number, dict(t.params)))
+        first = [f for f in first if f is not None] + refill()
+        for future, record in engine.completed(first):
+            number, values, label = pending.pop(future)
+            finish(number, values, record, label)
+            for new in refill():
+                engine.add(new)
+    except BaseException:
+        engine.cancel(pending)
+        raise
+    finally:
+        progress.close()
+    return study
+
+
+def _baseline_value(base: dict, d) -> float:
+    value = base[d.name]
+    return float(value[d.index] if d.index is not None else
+                 (value[0] if isinstance(value, list) else value))
