@@ -12,6 +12,7 @@ adaptive_control_ros.studies``).
 """
 from __future__ import annotations
 
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Optional
 
@@ -30,9 +31,10 @@ __all__ = ["run_study", "load_spec", "SpecError", "StoreError", "Spec"]
 def run_study(spec: Spec | str | Path, out: str | Path, workers: Optional[int] = None,
               scheduler: Optional[str] = None, security=None, trials: Optional[int] = None,
               resume: bool = False, confirm: bool = True, isolate: bool = True,
-              dashboard: Optional[str] = None) -> dict:
+              dashboard: Optional[str] = None, engine: Optional[Engine] = None) -> dict:
     """Run a study into ``out``; its summary (also DIR/summary.json). An interrupted study
-    (KeyboardInterrupt) writes the outputs of what finished and re-raises."""
+    (KeyboardInterrupt) writes the outputs of what finished and re-raises. ``engine``: an open
+    ``Engine`` to run on (several studies on one cluster), else one is opened and closed."""
     if not isinstance(spec, Spec):
         spec = load_spec(spec, trials)
     elif trials is not None:
@@ -41,11 +43,12 @@ def run_study(spec: Spec | str | Path, out: str | Path, workers: Optional[int] =
     store = Store(out, spec.text + (f"\n# trials: {spec.trials}\n" if spec.kind == "tune" else ""),
                   resume)
     try:
-        with Engine(workers, scheduler, security, dashboard) as engine:
+        with (nullcontext(engine) if engine is not None
+              else Engine(workers, scheduler, security, dashboard)) as opened:
             if spec.kind == "tune":
-                run_tune(spec, engine, store)
+                run_tune(spec, opened, store)
             else:
-                run_sweep(spec, engine, store)
+                run_sweep(spec, opened, store)
     except KeyboardInterrupt:
         write_outputs(spec, store, out, complete=False)
         raise

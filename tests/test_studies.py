@@ -1,0 +1,245 @@
+"""Studies (adaptive_control_ros.studies): spec checks, a tiny tune and sweep on an embedded
+Dask cluster, the cluster's listening addresses, SIGINT and --resume, and a real
+``dask scheduler`` with two ``dask worker`` processes on loopback, one of them killed mid-sweep.
+
+Trials are short (0.5-1 s of sim time on the TR-robot); every wait is on a condition (a trial
+recorded, workers registered, a process exited), with generous upper bounds.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import psutil
+import pytest
+import yaml
+
+from adaptive_control_ros.studies import SpecError, load_spec, run_study
+from adaptive_control_ros.studies.__main__ import main as study_main
+from adaptive_control_ros.studies.engine import Engine
+from adaptive_control_ros.studies.spec import parse_spec
+from adaptive_control_ros.studies.sweep import point_case, sweep_points
+from adaptive_control_ros.studies.trial import run_case
+
+PLANT = {"file": "plant_sim_ros/config/tr_robot.yaml"}
+REFERENCE = {"file": "trajectory_ros/config/tr_circle.yaml"}
+COMPOSITE = "adaptive_control_ros/config/tr_composite.yaml"
+DIRECT = "adaptive_control_ros/config/tr_direct.yaml"
+METRICS = ("rms_position_error", "max_position_error", "rms_effort", "settling_time")
+
+
+def tune_spec(**tune) -> dict:
+    """Composite with weak gains (kd = 10, Lambda = 2) as the baseline, 1 s."""
+    return copy.deepcopy({"name": "tiny_tune", "plant": PLANT, "reference": REFERENCE,
+            "law": {"file": COMPOSITE, "set": {"kd": [10.0, 10.0], "lam": [2.0, 2.0]}},
+            "duration": 1.0, "metric": {"window": [0.5, 1.0]},
+            "tune": {"trials": 8, "seed": 4, "space": {"kd": {"low": 100.0, "high": 800.0, "log": True},
+                                                     "lam": {"low": 5.0, "high": 50.0}}, **tune}})
+
+
+def sweep_spec(points_per_law: int = 4, duration: float = 0.5) -> dict:
+    """direct and composite x b on phi x random initial x offsets."""
+    return copy.deepcopy({"name": "tiny_sweep", "plant": {**PLANT, "set": {"joint_damping": [0.0, 0.0]}},
+            "reference": REFERENCE, "duration": duration,
+            "metric": {"window": [0.0, duration]},
+            "sweep": {"laws": [{"name": "direct", "file": DIRECT},
+                               {"name": "composite", "file": COMPOSITE}],
+                      "grid": {"joint_damping[1]": [0.0, 100.0]},
+                      "random": {"samples": points_per_law // 2, "seed": 9,
+                                 "ranges": {"initial_position[0]": {"low": -0.36, "high": -0.34}}}}})
+
+
+def write(tmp_path: Path, name: str, spec: dict) -> Path:
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return path
+
+
+def records(out: Path) -> list[dict]:
+    return [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines() if line]
+
+
+def wait_for(condition, timeout: float, what: str, poll: float = 0.05) -> None:
+    end = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > end:
+            raise AssertionError(f"within {timeout} s: {what} did not happen")
+        time.sleep(poll)
+
+
+# -- spec errors ----------------------------------------------------------------------------
+@pytest.mark.parametrize("change, named", [
+    (lambda s: s.update(colour="red"), "colour"),
+    (lambda s: s["metric"].update(windw=[0, 1]), "windw"),
+    (lambda s: s["tune"]["space"]["kd"].update(low=900.0), "tune.space.kd"),
+    (lambda s: s["tune"]["space"]["kd"].update(low=-1.0), "tune.space.kd"),
+    (lambda s: s["tune"]["space"].update(kp={"low": 1.0, "high": 2.0}), "kp"),
+    (lambda s: s["tune"]["space"].update(lam={"low": 1.0, "high": 1e9}), "tune.space.lam"),
+    (lambda s: s["law"]["set"].update(controller="slotine"), "slotine"),
+    (lambda s: s["plant"].update(set={"joint_dampng": [0.0, 1.0]}), "joint_dampng"),
+    (lambda s: s["metric"].update(window=[0.8, 2.0]), "metric.window"),
+])
+def test_spec_errors_name_the_key(change, named):
+    spec = tune_spec()
+    change(spec)
+    with pytest.raises(SpecError, match=named.replace("[", r"\[").replace(".", r"\.")):
+        parse_spec(spec)
+
+
+def test_bad_spec_refused_before_anything_runs(tmp_path, capsys):
+    spec = sweep_spec()
+    spec["sweep"]["laws"].append({"name": "pd", "set": {"controller": "pd"}})
+    out = tmp_path / "never"
+    assert study_main([str(write(tmp_path, "bad", spec)), "--out", str(out)]) == 2
+    stderr = capsys.readouterr().err
+    assert "sweep.laws[2]" in stderr and "unknown law 'pd'" in stderr, stderr
+    assert not out.exists()
+
+
+# -- embedded cluster -----------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def engine():
+    """One embedded cluster of two workers for the in-process studies of this module."""
+    with Engine(workers=2) as opened:
+        yield opened
+
+
+def test_embedded_cluster_listens_on_loopback_only(engine):
+    assert len(engine.worker_addresses()) == 2
+    listening = []
+    for proc in [psutil.Process(), *psutil.Process().children(recursive=True)]:
+        listening += [(proc.pid, c.laddr.ip, c.laddr.port) for c in proc.net_connections("inet")
+                      if c.status == psutil.CONN_LISTEN]
+    # the scheduler here, two nannies and two workers in child processes
+    assert len({pid for pid, _, _ in listening}) >= 3, listening
+    assert {ip for _, ip, _ in listening} == {"127.0.0.1"}, listening
+    assert all(a.startswith("tcp://127.0.0.1:") for a in engine.worker_addresses())
+
+
+def test_tiny_tune_beats_the_baseline(tmp_path, engine):
+    spec = load_spec(write(tmp_path, "tune", tune_spec()))
+    summary = run_study(spec, tmp_path / "out", engine=engine, confirm=False)
+    rows = records(tmp_path / "out")
+    assert len(rows) == 9 and summary["trials_recorded"] == 8  # the baseline and 8 trials
+    assert summary["status"] == {"ok": 9}
+    assert summary["best"]["objective"] < summary["baseline"]["objective"], summary
+    assert len({r["worker"] for r in rows}) == 2  # both workers ran trials
+    best = yaml.safe_load((tmp_path / "out" / "best.yaml").read_text())["controller"]["ros__parameters"]
+    assert best["controller"] == "composite" and best["kd"] == [summary["best"]["values"]["kd"]] * 2
+    for name in ("trials.csv", "summary.json", "objective.png", "best_vs_baseline.png"):
+        assert (tmp_path / "out" / name).is_file(), name
+
+
+def test_refused_gains_recorded_and_never_run(tmp_path, engine):
+    """kd up to 5000 passes the sampled-data limit (about 1070 on the TR-robot at 1 ms)."""
+    spec = tune_spec(trials=6, space={"kd": {"low": 3000.0, "high": 5000.0}})
+    summary = run_study(load_spec(write(tmp_path, "refused", spec)), tmp_path / "out",
+                        engine=engine, confirm=False)
+    rows = [r for r in records(tmp_path / "out") if r["trial"] != "baseline"]
+    assert summary["status"] == {"ok": 1, "refused": 6}
+    assert all("sampled-data stability limit" in r["reason"] and r["worker"] == "" for r in rows)
+
+
+def test_tiny_sweep_equals_serial_inprocess_runs(tmp_path, engine):
+    spec = load_spec(write(tmp_path, "sweep", sweep_spec()))
+    summary = run_study(spec, tmp_path / "out", engine=engine)
+    rows = {r["trial"]: r for r in records(tmp_path / "out")}
+    points = sweep_points(spec)
+    assert len(points) == 8 and sorted(rows) == list(range(8)) and summary["status"] == {"ok": 8}
+    for point in points:
+        serial = run_case(point_case(spec, point))
+        for m in METRICS:
+            assert rows[point["trial"]][m] == serial[m], (point, m)  # bit for bit
+    assert len({r["values"]["initial_position[0]"] for r in rows.values()}) == 2
+
+
+def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
+    """study.sh's process on the module's cluster (--scheduler: no cluster start-up twice)."""
+    path = write(tmp_path, "sweep", sweep_spec(points_per_law=4))
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "adaptive_control_ros.studies", str(path), "--out", str(out),
+               "--scheduler", engine.cluster.scheduler_address]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        wait_for(lambda: (out / "trials.jsonl").is_file() and len(records(out)) >= 1, 120,
+                 "a first point recorded")
+        proc.send_signal(signal.SIGINT)
+        text = proc.communicate(timeout=120)[0]
+    finally:
+        proc.kill()
+        proc.wait()
+    assert proc.returncode == 130, text
+    kept = records(out)
+    assert 1 <= len(kept) < 8, text
+    assert "--resume" in text
+    resumed = subprocess.run(command + ["--resume"], capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    final = records(out)
+    assert final[: len(kept)] == kept  # finished points kept as they were
+    assert sorted(r["trial"] for r in final) == list(range(8))  # each point once
+    assert len(final) == 8
+
+
+# -- a real cluster on loopback ---------------------------------------------------------------
+@pytest.mark.ros
+def test_external_cluster_sweep_survives_a_killed_worker(tmp_path):
+    from distributed import Client
+
+    from msgs_schema.testing import require_isolated_network
+
+    require_isolated_network()
+    dask = str(Path(sys.executable).with_name("dask"))
+    scheduler_file = tmp_path / "scheduler.json"
+    logs = {name: (tmp_path / f"{name}.log").open("w") for name in ("scheduler", "a", "b")}
+    procs = {"scheduler": subprocess.Popen(
+        [dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+         "--scheduler-file", str(scheduler_file)], stdout=logs["scheduler"], stderr=subprocess.STDOUT)}
+    study = None
+    try:
+        wait_for(scheduler_file.is_file, 120, "the scheduler file written")
+        for name in ("a", "b"):
+            procs[name] = subprocess.Popen(
+                [dask, "worker", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
+                 "--nthreads", "1", "--no-nanny", "--no-dashboard", "--name", f"worker-{name}"],
+                stdout=logs[name], stderr=subprocess.STDOUT)
+        address = json.loads(scheduler_file.read_text())["address"]
+        with Client(address, timeout=60) as client:
+            wait_for(lambda: len(client.scheduler_info()["workers"]) == 2, 120, "two workers registered")
+            workers = {w["name"]: a for a, w in client.scheduler_info()["workers"].items()}
+        assert all(a.startswith("tcp://127.0.0.1:") for a in workers.values()), workers
+        out = tmp_path / "out"
+        path = write(tmp_path, "sweep", sweep_spec(points_per_law=6))
+        study = subprocess.Popen([sys.executable, "-m", "adaptive_control_ros.studies", str(path),
+                                  "--out", str(out), "--scheduler", address],
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        wait_for(lambda: (out / "trials.jsonl").is_file() and len(records(out)) >= 1, 120,
+                 "a first point recorded")
+        victim = next(n for n, a in workers.items() if a == records(out)[0]["worker"])
+        procs[victim.split("-")[1]].kill()
+        at_kill = len(records(out))
+        text = study.communicate(timeout=300)[0]
+        assert study.returncode == 0, text
+    finally:
+        for p in [study, *procs.values()]:
+            if p is not None and p.poll() is None:
+                p.terminate()
+                try:
+                    p.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
+        for f in logs.values():
+            f.close()
+    rows = records(out)
+    assert sorted(r["trial"] for r in rows) == list(range(12)) and len(rows) == 12
+    assert all(r["status"] == "ok" for r in rows), rows
+    assert {r["worker"] for r in rows} <= set(workers.values())
+    assert at_kill < 12, "the sweep finished before the worker was killed"
+    survivor = next(a for n, a in workers.items() if n != victim)
+    assert all(r["worker"] == survivor for r in rows[at_kill + 1:]), rows  # after the kill
