@@ -14,6 +14,8 @@ TARGETS = {
     "composite_arm3": 25.0,  # us, median step
     "in_process": 200.0,  # x real time on the TR-robot
     "jitter_500": 300.0,  # us, p99 period jitter at 500 Hz
+    "study_speedup": 1.8,  # trials/min with 2 workers over 1 (issue 15)
+    "study_overhead": 0.05,  # scheduling and result overhead per trial, share of a 6 s TR trial
 }
 
 
@@ -143,6 +145,17 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         add(f"| realtime mode 1 kHz: p99 period jitter | - | "
             f"{_ba(rt1000['jitter_p99_us'], _get(_realtime(b, 1000.0), 'jitter_p99_us'), 0, ' us')} "
             f"(achieved {rt1000['achieved_rate_hz']:.1f} Hz) | - |")
+    study = r.get("study")
+    if study:
+        one, two = study["runs"]
+        add(f"| study trials per minute, 2 workers over 1 (TR composite, {one['duration_sim_s']:g} s "
+            f"trials, {one['trials']} each; study.py) | >= {TARGETS['study_speedup']}x | "
+            f"{study['speedup_2_over_1']:.2f}x ({one['trials_per_min']:.1f} -> "
+            f"{two['trials_per_min']:.1f}) | {_met(study['speedup_2_over_1'] >= TARGETS['study_speedup'])} |")
+        add(f"| study scheduling and result overhead per trial, 1 worker | < "
+            f"{100 * TARGETS['study_overhead']:.0f} % of a trial | "
+            f"{1e3 * one['overhead_per_trial_s']:.0f} ms ({100 * one['overhead_share']:.1f} % of "
+            f"{one['trial_wall_mean_s']:.2f} s) | {_met(one['overhead_share'] < TARGETS['study_overhead'])} |")
     add("")
 
     # -- DDS limit ----------------------------------------------------------------------------

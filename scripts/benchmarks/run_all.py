@@ -1,7 +1,7 @@
 """Every benchmark of scripts/benchmarks in one run (what scripts/bench.sh starts inside the
 loopback-only namespace): ping-pong and ring round trips, the lockstep graph (with and without
 the observer, and a py-spy profile), controller step times, the in-process runner, realtime
-mode. Writes OUT/results.json and, unless --no-doc, docs/performance.md (report.py).
+mode, study throughput on the embedded Dask cluster. Writes OUT/results.json and, unless --no-doc, docs/performance.md (report.py).
 
 ``--source DIR`` runs the benchmarks on another source tree (DIR/<package>/<package>, e.g. a
 ``git archive`` of an older commit; put first on PYTHONPATH), for a before/after comparison;
@@ -23,7 +23,7 @@ from benchlib import ROOT, log, machine, require_namespace
 
 HERE = Path(__file__).resolve().parent
 PACKAGES = ("adaptive_control_ros", "trajectory_ros", "plant_sim_ros", "msgs_schema")
-GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "realtime")
+GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "realtime", "study")
 
 
 def _jiffies() -> tuple[int, int, int]:
@@ -135,6 +135,8 @@ def main() -> None:
     if "realtime" in only:
         results["realtime"] = runner.run("realtime", "realtime.py", "--duration",
                                          "3" if q else "8", "--workdir", str(out / "realtime"))
+    if "study" in only:
+        results["study"] = runner.run("study", "study.py", "--trials", "4" if q else "12")
     results["load"] = runner.load
     results["machine"]["loadavg_end"] = list(os.getloadavg())
     if args.host_processes and args.host_processes.is_file():
