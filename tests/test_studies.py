@@ -159,6 +159,19 @@ def test_tiny_sweep_equals_serial_inprocess_runs(tmp_path, engine):
     assert len({r["values"]["initial_position[0]"] for r in rows.values()}) == 2
 
 
+def test_diverged_run_recorded_as_failed(tmp_path, engine):
+    """Direct with Gamma = 1e7 I: MuJoCo diverges within 10 ms; the sweep goes on."""
+    spec = sweep_spec()
+    spec["sweep"] = {"laws": [{"name": "direct", "file": DIRECT},
+                              {"name": "wild", "file": DIRECT, "set": {"gamma": [1e7] * 3}}],
+                     "grid": {"joint_damping[1]": [0.0]}}
+    summary = run_study(load_spec(write(tmp_path, "diverge", spec)), tmp_path / "out", engine=engine)
+    rows = {r["law"]: r for r in records(tmp_path / "out")}
+    assert summary["status"] == {"ok": 1, "failed": 1}
+    assert rows["wild"]["status"] == "failed" and "SimulationDiverged" in rows["wild"]["reason"]
+    assert rows["direct"]["status"] == "ok" and rows["direct"]["max_position_error"] < 0.01
+
+
 def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
     """study.sh's process on the module's cluster (--scheduler: no cluster start-up twice)."""
     path = write(tmp_path, "sweep", sweep_spec(points_per_law=4))

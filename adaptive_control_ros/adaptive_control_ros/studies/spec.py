@@ -18,6 +18,8 @@ tune:                              # or sweep (exactly one)
   space:                           # law gains: shared (one value for every element) or per joint
     kd:  {low: 10.0, high: 1000.0, log: true}
     lam: {low: 1.0, high: 100.0, log: true, per_joint: true}
+  compare:                         # optional: other laws run once each on the same case
+    - {name: autotuning, file: adaptive_control_ros/config/arm3_autotuning_pid.yaml}
 sweep:
   laws:                            # each with the params of its controller_node
     - {name: direct, file: adaptive_control_ros/config/tr_direct.yaml}
