@@ -16,7 +16,7 @@ metric:
   settling_threshold: 0.02
   diverged_above: 3.0
 tune:
-  trials: 30
+  trials: 24
   seed: 3
   space:
     K: {low: 1.0, high: 2000.0, log: true, per_joint: true}
