@@ -4,7 +4,7 @@ of ``--trials`` TR-robot composite trials (tr_robot.yaml, tr_circle, tr_composit
 without noise) with 1 worker, then with 2 workers, in one run.
 
 Per run: trials per minute over the sweep (cluster start-up and one warm-up trial per worker
-excluded), and the scheduling and result overhead per trial with 1 worker:
+excluded), a trial's wall and CPU time (wall above CPU: the worker waited for a core), and the scheduling and result overhead per trial with 1 worker:
 (sweep wall - sum of the trials' own wall times) / trials, also as a share of a trial's wall.
 The embedded cluster binds 127.0.0.1 only; run inside scripts/ns.sh like the other benchmarks.
 """
@@ -51,11 +51,12 @@ def one_run(workers: int, trials: int, duration: float, work: Path) -> dict:
     result = {"workers": workers, "trials": len(rows), "duration_sim_s": duration,
               "wall_s": wall, "trials_per_min": 60.0 * len(rows) / wall,
               "trial_wall_mean_s": mean_trial,
+              "trial_cpu_mean_s": sum(r["cpu_s"] for r in rows) / len(rows),
               "overhead_per_trial_s": overhead, "overhead_share": overhead / mean_trial,
               "workers_used": len({r["worker"] for r in rows}),
               "statuses": sorted({r["status"] for r in rows})}
     log(f"  {workers} worker(s): {result['trials_per_min']:.1f} trials/min, trial "
-        f"{mean_trial:.2f} s, overhead {overhead * 1e3:.0f} ms per trial "
+        f"{mean_trial:.2f} s wall ({result['trial_cpu_mean_s']:.2f} s CPU), overhead {overhead * 1e3:.0f} ms per trial "
         f"({100 * result['overhead_share']:.1f} %)")
     return result
 

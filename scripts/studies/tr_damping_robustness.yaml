@@ -22,5 +22,5 @@ sweep:
     - {name: indirect, file: adaptive_control_ros/config/tr_indirect.yaml}
     - {name: composite, file: adaptive_control_ros/config/tr_composite.yaml}
   grid:
-    "joint_damping[1]": [0.0, 25.0, 50.0, 75.0, 100.0, 125.0, 150.0, 175.0, 200.0]
+    "joint_damping[1]": [0.0, 2.0, 5.0, 10.0, 25.0, 50.0, 100.0, 150.0, 200.0]
     "mass_schedule[0]": [1.0, 2.0, 3.0]

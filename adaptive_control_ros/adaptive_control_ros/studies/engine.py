@@ -87,7 +87,7 @@ class Engine:
                 yield future, future.result()
             except Exception as err:  # KilledWorker after the allowed failures, or retries spent
                 yield future, {"status": "failed", "reason": f"{type(err).__name__}: {err}",
-                               "worker": "", "objective": None, "wall_s": 0.0}
+                               "worker": "", "objective": None, "wall_s": 0.0, "cpu_s": 0.0}
 
     def add(self, future) -> None:
         self._completed.add(future)

@@ -1,7 +1,7 @@
 """A study's outputs in DIR: trials.csv, summary.json, figures and (tune) best.yaml.
 
 trials.csv: one row per trial or point (baseline first): its values, metrics, objective,
-status, refusal or failure reason, wall time and the address of the worker that ran it.
+status, refusal or failure reason, wall and CPU time and the address of the worker that ran it.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ import yaml  # noqa: E402
 
 from .spec import METRICS, Spec  # noqa: E402
 
-COLUMNS_AFTER = [*METRICS, "objective", "status", "reason", "wall_s", "worker"]
+COLUMNS_AFTER = [*METRICS, "objective", "status", "reason", "wall_s", "cpu_s", "worker"]
 
 
 def _order(trial) -> tuple:
@@ -70,7 +70,7 @@ def _metrics(r: Optional[dict]) -> Optional[dict]:
 def tune_summary(spec: Spec, records: dict, expected: int) -> dict:
     baseline, best = records.get("baseline"), best_record(records)
     summary = {"name": spec.name, "kind": "tune", "trials_expected": expected,
-               "trials_recorded": len(records) - ("baseline" in records),
+               "trials_recorded": sum(isinstance(r["trial"], int) for r in records.values()),
                "status": status_counts(records), "window": list(spec.metric.window),
                "weights": spec.metric.weights, "baseline": _metrics(baseline),
                "best": _metrics(best),

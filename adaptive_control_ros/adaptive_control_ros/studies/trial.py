@@ -41,12 +41,12 @@ def _worker_address() -> str:
 
 def run_case(case: Case, keep_log: bool = False) -> dict:
     """Run ``case``; the record of its outcome (and the LoopLog with ``keep_log``)."""
-    t_start = time.perf_counter()
+    t_start, cpu_start = time.perf_counter(), time.process_time()
     record = {"status": "ok", "reason": "", "worker": _worker_address(), "objective": None}
     try:
         law = build_law(case.law)
     except GainsRefused as err:
-        return {**record, "status": "refused", "reason": str(err), "wall_s": 0.0}
+        return {**record, "status": "refused", "reason": str(err), "wall_s": 0.0, "cpu_s": 0.0}
     plant = build_plant(case.plant)
     reference = build_reference(case.reference)
     log = None
@@ -64,6 +64,7 @@ def run_case(case: Case, keep_log: bool = False) -> dict:
         else:
             record["objective"] = objective(values, case.metric)
     record["wall_s"] = time.perf_counter() - t_start
+    record["cpu_s"] = time.process_time() - cpu_start  # below wall_s on a loaded machine
     if keep_log:
         record["log"] = log
     return record

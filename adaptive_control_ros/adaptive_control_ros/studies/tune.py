@@ -100,7 +100,7 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
                             {n: as_kind(kinds[n], law[n]) for n in names}, dt)
             except GainsRefused as err:
                 finish(number, values, {"status": "refused", "reason": str(err), "worker": "",
-                                        "objective": None, "wall_s": 0.0})
+                                        "objective": None, "wall_s": 0.0, "cpu_s": 0.0})
                 return None
         case = Case(copy.deepcopy(spec.plant), law, copy.deepcopy(spec.reference),
                     spec.duration, spec.metric)
