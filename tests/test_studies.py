@@ -215,12 +215,13 @@ def test_external_cluster_sweep_survives_a_killed_worker(tmp_path):
          "--scheduler-file", str(scheduler_file)], stdout=logs["scheduler"], stderr=subprocess.STDOUT)}
     study = None
     try:
-        wait_for(scheduler_file.is_file, 120, "the scheduler file written")
-        for name in ("a", "b"):
+        for name in ("a", "b"):  # they wait for the scheduler file
             procs[name] = subprocess.Popen(
                 [dask, "worker", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
                  "--nthreads", "1", "--no-nanny", "--no-dashboard", "--name", f"worker-{name}"],
                 stdout=logs[name], stderr=subprocess.STDOUT)
+        wait_for(lambda: scheduler_file.is_file() and scheduler_file.read_text().rstrip().endswith("}"),
+                 120, "the scheduler file written")
         address = json.loads(scheduler_file.read_text())["address"]
         with Client(address, timeout=60) as client:
             wait_for(lambda: len(client.scheduler_info()["workers"]) == 2, 120, "two workers registered")
