@@ -40,20 +40,24 @@ def run_study(spec: Spec | str | Path, out: str | Path, workers: Optional[int] =
     elif trials is not None:
         spec.trials = trials
     out = Path(out)
-    store = Store(out, spec.text + (f"\n# trials: {spec.trials}\n" if spec.kind == "tune" else ""),
-                  resume)
+    text = spec.text + (f"\n# trials: {spec.trials}\n" if spec.kind == "tune" else "")
+    Store.check(out, text, resume)
+    store = None
     try:
         with (nullcontext(engine) if engine is not None
               else Engine(workers, scheduler, security, dashboard)) as opened:
+            store = Store(out, text, resume)  # once the cluster is reached
             if spec.kind == "tune":
                 run_tune(spec, opened, store)
             else:
                 run_sweep(spec, opened, store)
     except KeyboardInterrupt:
-        write_outputs(spec, store, out, complete=False)
+        if store is not None:
+            write_outputs(spec, store, out, complete=False)
         raise
     finally:
-        store.close()
+        if store is not None:
+            store.close()
     summary = write_outputs(spec, store, out, complete=True)
     if spec.kind == "tune" and confirm and summary.get("best"):
         from .confirm import confirm as run_confirmation

@@ -56,7 +56,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                             security=security, resume=args.resume,
                             confirm=not args.no_confirm, isolate=not args.no_isolation,
                             dashboard=args.dashboard)
-    except StoreError as err:
+    except (StoreError, ConnectionError) as err:
         print(f"study: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -58,7 +58,14 @@ class Engine:
             self.client = Client(self.cluster)
         else:
             kwargs = {"security": self.security} if self.security is not None else {}
-            self.client = Client(self.scheduler, timeout=60, **kwargs)
+            try:
+                self.client = Client(self.scheduler, timeout=60, **kwargs)
+            except (OSError, TypeError, ValueError) as err:  # TimeoutError is an OSError
+                hint = (" (a tls:// scheduler needs --tls-ca-file, --tls-cert and --tls-key or "
+                        "a Dask TLS configuration)" if self.scheduler.startswith("tls://")
+                        and self.security is None else "")
+                raise ConnectionError(f"cannot connect to the scheduler {self.scheduler}: "
+                                      f"{type(err).__name__}: {err}{hint}") from None
         return self
 
     def __exit__(self, *exc) -> None:

@@ -16,18 +16,25 @@ class StoreError(RuntimeError):
 
 
 class Store:
+    @staticmethod
+    def check(out: Path, spec_text: str, resume: bool) -> None:
+        """StoreError unless ``out`` can take this study (new, or the same one resumed)."""
+        out = Path(out)
+        spec_path = out / "spec.yaml"
+        if resume:
+            if not spec_path.is_file():
+                raise StoreError(f"--resume: {out} holds no study (no spec.yaml)")
+            if spec_path.read_text() != spec_text:
+                raise StoreError(f"--resume: {spec_path} differs from the spec given (and "
+                                 "--trials); resume with the same or choose another --out")
+        elif spec_path.exists() or (out / "trials.jsonl").exists():
+            raise StoreError(f"{out} holds a study already: --resume it or choose another --out")
+
     def __init__(self, out: Path, spec_text: str, resume: bool):
         self.out = Path(out)
         self.path = self.out / "trials.jsonl"
         spec_path = self.out / "spec.yaml"
-        if resume:
-            if not spec_path.is_file():
-                raise StoreError(f"--resume: {self.out} holds no study (no spec.yaml)")
-            if spec_path.read_text() != spec_text:
-                raise StoreError(f"--resume: {spec_path} differs from the spec given; resume "
-                                 "with the same spec or choose another --out")
-        elif spec_path.exists() or self.path.exists():
-            raise StoreError(f"{self.out} holds a study already: --resume it or choose another --out")
+        self.check(self.out, spec_text, resume)
         self.out.mkdir(parents=True, exist_ok=True)
         spec_path.write_text(spec_text)
         self.records: dict[str, dict] = {}
