@@ -54,7 +54,6 @@ def sweep_table(d: Path, metric: str = "max_position_error", threshold: float = 
     out = [f"### {s['name']}\n",
            f"{s['points_recorded']} points ({', '.join(f'{k}: {v}' for k, v in s['status'].items())}). "
            f"Late error: max |e_j| over [{s['window'][0]:g}, {s['window'][1]:g}] s (mm):\n"]
-    keys = sorted({k for r in rows for k in r["values"]})
     b_key, m_key = "joint_damping[1]", "mass_schedule[0]"
     bs = sorted({r["values"][b_key] for r in rows})
     ms = sorted({r["values"][m_key] for r in rows})
@@ -78,7 +77,6 @@ def sweep_table(d: Path, metric: str = "max_position_error", threshold: float = 
                                                                or table[(law, b, m)][metric] > threshold)]
             first.append(f"m = {m:g} kg: " + (f"b >= {above[0]:g}" if above else "never in [0, 200]"))
         out.append(f"- {law}: late error above {threshold * 1e3:g} mm from " + "; ".join(first))
-    del keys
     return out
 
 
