@@ -11,6 +11,10 @@
 # T NODE NAME VALUE` has set the value, then goes on (every step from T uses the new value), e.g.
 # SET_AT=(3.0 /controller kd "[400.0, 400.0]").
 #
+# --composed: the loop nodes (trajectory, [observer,] controller, plant) in one process on one
+# executor (adaptive_control_ros container: each node with exactly its own arguments, as with
+# separate processes); the recorder stays a process of its own, on the other core.
+#
 # Isolation: by default every case runs inside a loopback-only network namespace
 # (scripts/ns.sh, when unshare works): nothing leaves the machine and no process outlives the
 # run. --no-isolation runs on the host network (discovery still LOCALHOST) so that other
@@ -23,6 +27,7 @@ CONFIG_TRAJ="$EXP_ROOT/trajectory_ros/config"
 CONFIG_CTRL="$EXP_ROOT/adaptive_control_ros/config"
 OUT=""
 ISOLATE=1
+COMPOSED=0
 RECORDER=()
 OBSERVER=()
 SET_AT=()
@@ -34,7 +39,8 @@ experiment_init() {  # experiment_init NAME "$@": parse --out DIR [--no-isolatio
     case "$1" in
       --out) OUT="$2"; shift 2 ;;
       --no-isolation) ISOLATE=0; shift ;;
-      -h|--help) echo "usage: $0 [--out DIR] [--no-isolation]"; exit 0 ;;
+      --composed) COMPOSED=1; shift ;;
+      -h|--help) echo "usage: $0 [--out DIR] [--no-isolation] [--composed]"; exit 0 ;;
       *) echo "$0: unknown argument $1" >&2; exit 2 ;;
     esac
   done
@@ -66,22 +72,30 @@ run_case() {
     printf '%q ' "$ROS2RUN" adaptive_control_ros bag_recorder --ros-args -p "output:=$dir/bag" \
       -p "expect_publishers:=$expect" "${RECORDER[@]+"${RECORDER[@]}"}"
     echo "> logs/bag_recorder.log 2>&1 &"
-    if [ "${#OBSERVER[@]}" -gt 0 ]; then
-      printf '%q ' "$ROS2RUN" adaptive_control_ros observer_node --ros-args "${OBSERVER[@]}"
-      echo "> logs/observer.log 2>&1 &"
-    fi
-    printf '%q ' "$ROS2RUN" trajectory_ros trajectory_node --ros-args "${TRAJECTORY[@]}"
-    echo "> logs/trajectory.log 2>&1 &"
-    printf '%q ' "$ROS2RUN" adaptive_control_ros controller_node --ros-args "${CONTROLLER[@]}"
-    echo "> logs/controller.log 2>&1 &"
-    # the plant starts once the recorder has matched the other nodes' publishers and recorded
-    # their parameters; the plant's own are recorded during its start gate (1 s)
     local nodes="/trajectory /controller"
     [ "${#OBSERVER[@]}" -gt 0 ] && nodes="$nodes /observer"
-    echo "for _ in \$(seq 600); do grep -q 'publishers matched' logs/bag_recorder.log && break; sleep 0.1; done"
-    for n in $nodes; do
-      echo "for _ in \$(seq 600); do grep -q 'parameters of $n recorded' logs/bag_recorder.log && break; sleep 0.1; done"
-    done
+    if [ "$COMPOSED" = 0 ]; then
+      if [ "${#OBSERVER[@]}" -gt 0 ]; then
+        printf '%q ' "$ROS2RUN" adaptive_control_ros observer_node --ros-args "${OBSERVER[@]}"
+        echo "> logs/observer.log 2>&1 &"
+      fi
+      printf '%q ' "$ROS2RUN" trajectory_ros trajectory_node --ros-args "${TRAJECTORY[@]}"
+      echo "> logs/trajectory.log 2>&1 &"
+      printf '%q ' "$ROS2RUN" adaptive_control_ros controller_node --ros-args "${CONTROLLER[@]}"
+      echo "> logs/controller.log 2>&1 &"
+      # the plant starts once the recorder has matched the other nodes' publishers and
+      # recorded their parameters; the plant's own are recorded during its start gate (1 s)
+      echo "for _ in \$(seq 600); do grep -q 'publishers matched' logs/bag_recorder.log && break; sleep 0.1; done"
+      for n in $nodes; do
+        echo "for _ in \$(seq 600); do grep -q 'parameters of $n recorded' logs/bag_recorder.log && break; sleep 0.1; done"
+      done
+    else
+      # the recorder's subscriptions exist before the container's publishers appear; the
+      # plant's start gate then waits for its subscribers, and the recorder records every
+      # node's parameters while the loop runs
+      echo "for _ in \$(seq 600); do grep -q 'recording' logs/bag_recorder.log && break; sleep 0.1; done"
+      nodes="$nodes /plant"
+    fi
     local pause=()
     if [ "${#SET_AT[@]}" -gt 0 ]; then
       [ "${#SET_AT[@]}" -eq 4 ] || { echo "$EXPERIMENT: SET_AT=(T NODE NAME VALUE), got ${SET_AT[*]}" >&2; exit 2; }
@@ -94,11 +108,26 @@ run_case() {
     echo "&"
     # /joint_states subscribers: recorder, trajectory and the controller (or the observer,
     # whose output the controller then reads)
-    printf '%q ' "$ROS2RUN" plant_sim_ros plant_node --ros-args "${PLANT[@]}" \
-      -p "stop_after:=$duration" -p "wait_for_subscribers:=3" "${pause[@]+"${pause[@]}"}"
-    echo "> logs/plant.log 2>&1"
+    local plant=(--ros-args "${PLANT[@]}" -p "stop_after:=$duration" -p "wait_for_subscribers:=3"
+                 "${pause[@]+"${pause[@]}"}")
+    if [ "$COMPOSED" = 0 ]; then
+      printf '%q ' "$ROS2RUN" plant_sim_ros plant_node "${plant[@]}"
+      echo "> logs/plant.log 2>&1"
+      nodes="/plant"
+    else  # one process: it ends when the plant reaches stop_after
+      printf '%q ' "$ROS2RUN" adaptive_control_ros container
+      if [ "${#OBSERVER[@]}" -gt 0 ]; then
+        printf '%q ' adaptive_control_ros/observer_node --ros-args "${OBSERVER[@]}" --
+      fi
+      printf '%q ' trajectory_ros/trajectory_node --ros-args "${TRAJECTORY[@]}" -- \
+        adaptive_control_ros/controller_node --ros-args "${CONTROLLER[@]}" -- \
+        plant_sim_ros/plant_node "${plant[@]}"
+      echo "> logs/container.log 2>&1"
+    fi
     echo "rc=\$?"
-    echo "grep -q 'parameters of /plant recorded' logs/bag_recorder.log || echo '$case_name: the parameters of /plant are not in the bag' >&2"
+    for n in $nodes; do
+      echo "grep -q 'parameters of $n recorded' logs/bag_recorder.log || echo '$case_name: the parameters of $n are not in the bag' >&2"
+    done
     echo "sleep 0.5"
     # SIGINT, 10 s to finish (the recorder finalises its bag), then SIGKILL what hangs
     echo "kill -INT \$(jobs -p) 2>/dev/null"
