@@ -24,9 +24,12 @@ SCRIPT = """#!/usr/bin/env bash
 source "{root}/scripts/experiments/lib.sh"
 experiment_init e2e --out "{out}" --no-isolation
 PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml")
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml" -p "a0:=[2.5, 1.25, 1.1666666666666667]")
 run_case fixed {duration}
+COMPOSED=1  # the same case with the loop nodes in one container process
+run_case composed {duration}
+COMPOSED=0
 SET_AT=({set_at} /controller kd "[400.0, 400.0]")
 run_case retuned {duration}
 analyze_cases "fixed retuned" --windows 0:0.4 0.4:
@@ -45,7 +48,7 @@ def experiment(tmp_path_factory):
 
 
 def test_bag_holds_every_topic_and_one_message_per_step(experiment):
-    for case in ("fixed", "retuned"):
+    for case in ("fixed", "retuned", "composed"):
         bag = read_bag(experiment / case / "bag")
         counts = bag.counts
         status = bag.arrays(topics.PLANT_STATUS).fields
@@ -113,3 +116,33 @@ def test_mid_run_param_set_is_in_the_bag_and_changes_the_efforts_after_it(experi
     np.testing.assert_array_equal(fixed.fields["effort"][before], retuned.fields["effort"][before])
     assert not np.array_equal(fixed.fields["effort"][at], retuned.fields["effort"][at])
     assert np.abs(fixed.fields["effort"][at:] - retuned.fields["effort"][at:]).max() > 1e-3
+
+
+def _by_stamp(t, *columns):
+    """Rows of ``columns`` at each stamp once (a re-announced state repeats its stamp)."""
+    _, first = np.unique(t, return_index=True)
+    return [np.asarray(c)[first] for c in (t, *columns)]
+
+
+def test_composed_run_equals_the_separate_processes_bit_for_bit(experiment):
+    """--composed (trajectory, controller and plant in one container process) against one
+    process per node, same case: every loop value in the bags identical to the bit."""
+    separate, composed = (read_bag(experiment / case / "bag") for case in ("fixed", "composed"))
+    a, b = separate.joint_states(), composed.joint_states()
+    for x, y in zip(_by_stamp(a.t, a.position, a.velocity, a.effort),
+                    _by_stamp(b.t, b.position, b.velocity, b.effort)):
+        np.testing.assert_array_equal(x, y)
+    for topic in (topics.REFERENCE, topics.CONTROLLER_STATE, topics.EFFORT_COMMANDS):
+        x, y = separate.arrays(topic), composed.arrays(topic)
+        assert x.fields.keys() == y.fields.keys(), topic
+        for label in x.fields:
+            if topic == topics.EFFORT_COMMANDS:  # no stamp: in order, one per answered state
+                np.testing.assert_array_equal(x.fields[label][:STEPS + 1],
+                                              y.fields[label][:STEPS + 1], err_msg=topic)
+            else:
+                np.testing.assert_array_equal(*(_by_stamp(z.t, z.fields[label])[1] for z in (x, y)),
+                                              err_msg=f"{topic} {label}")
+    # the recorder saw the same graph: every node's parameters, from one process or four
+    for bag in (separate, composed):
+        assert {"/plant", "/trajectory", "/controller"} <= {
+            e.node for e in bag.parameter_events() if e.kind == "new"}

@@ -170,7 +170,7 @@ def run(tmp_path_factory):
             log=logs["live_view"]),
         NodeProcess("trajectory_ros", "trajectory_node", [
             "--ros-args", "--params-file", config("trajectory_ros", "tr_circle"),
-            "-p", "use_sim_time:=true"], log=logs["trajectory"]),
+            ], log=logs["trajectory"]),
         NodeProcess("adaptive_control_ros", "controller_node", [
             "--ros-args", "--params-file", config("adaptive_control_ros", "tr_composite")],
             log=logs["controller"]),

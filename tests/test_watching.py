@@ -30,7 +30,7 @@ SCRIPT = """#!/usr/bin/env bash
 source "{root}/scripts/experiments/lib.sh"
 experiment_init watching --out "{out}" --no-isolation
 PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml")
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_composite.yaml")
 run_case composite {duration}
 """

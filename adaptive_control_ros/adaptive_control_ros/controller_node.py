@@ -33,7 +33,6 @@ from typing import Optional
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
@@ -81,9 +80,9 @@ class ControllerNode(Node):
     """The controller on the ROS graph; see the module docstring."""
 
     def __init__(self, **kwargs):
+        # driven by the stamps of its input, it reads no clock: no use_sim_time, so no /clock
+        # subscription (one take less per cycle)
         super().__init__("controller", **kwargs)
-        if "use_sim_time" not in self._parameter_overrides:
-            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         structure = ParameterSet(self, _structure_specs())
         self.law_name = structure["controller"]
         self.law_type, self.gains_type = LAWS[self.law_name]

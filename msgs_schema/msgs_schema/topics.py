@@ -3,7 +3,10 @@
 JOINT_STATES = "/joint_states"
 """sensor_msgs/JointState, as ros2_control's joint_state_broadcaster publishes it."""
 CLOCK = "/clock"
-"""rosgraph_msgs/Clock, published by the plant; every other node runs with use_sim_time."""
+"""rosgraph_msgs/Clock, published by the plant, for whatever reads sim time (a node with
+``use_sim_time``, wait_sim_time, the bag); trajectory and controller are driven by the stamps of
+/joint_states and read no clock, so they run without use_sim_time and take no /clock (one take
+less per cycle)."""
 EFFORT_COMMANDS = "/effort_controller/commands"
 """std_msgs/Float64MultiArray, one effort per actuated joint in joint order, no layout
 (what ros2_control's JointGroupEffortController takes)."""

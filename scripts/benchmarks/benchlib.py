@@ -107,10 +107,13 @@ class Graph:
         self.procs: dict[str, subprocess.Popen] = {}
         self.samples: list[tuple[float, dict[str, Optional[float]]]] = []
 
-    def start(self, label: str, package: str, exe: str, args: list[str]) -> subprocess.Popen:
+    def start(self, label: str, package: str, exe: str, args: list[str],
+              ros_args: bool = True) -> subprocess.Popen:
+        """``exe --ros-args ARGS`` (``ros_args=False``: ``exe ARGS``, e.g. a container)."""
         from msgs_schema.testing import executable
         out = open(self.logdir / f"{label}.log", "w")
-        proc = subprocess.Popen([str(executable(package, exe)), "--ros-args", *args],
+        proc = subprocess.Popen([str(executable(package, exe)), *(["--ros-args"] if ros_args
+                                                                   else []), *args],
                                 stdout=out, stderr=subprocess.STDOUT)
         self.procs[label] = proc
         return proc

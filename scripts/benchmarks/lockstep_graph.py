@@ -10,7 +10,8 @@ comes from /proc (user + system time). ``--profile S`` also samples every node w
 S wall seconds mid-run (a separate run; py-spy slows what it samples) and reports the functions
 where each process spends its time. Variants, to see what moves the rate: ``--no-recorder``
 (a /joint_states probe in this process takes the arrival stamps instead) and
-``--trajectory-wall-time`` (trajectory_node with use_sim_time false: it takes no /clock);
+``--trajectory-sim-time`` (trajectory_node with use_sim_time true: a /clock take per cycle);
+``--composed`` (the loop nodes in one container process, the recorder in its own);
 ``--no-publish-ahead`` (trajectory_node answers each state only when it arrives: the trajectory
 back on the loop's critical path); ``--live-view`` (live_view beside the graph, a Foxglove viewer
 subscribed to all its channels).
@@ -39,8 +40,9 @@ ROBOTS = {
 
 
 def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Path,
-              profile_s: float = 0.0, recorder: bool = True, trajectory_sim_time: bool = True,
-              publish_ahead: bool = True, live_view: bool = False) -> dict:
+              profile_s: float = 0.0, recorder: bool = True, trajectory_sim_time: bool = False,
+              publish_ahead: bool = True, live_view: bool = False,
+              composed: bool = False) -> dict:
     plant_cfg, traj_cfg, prefix = ROBOTS[robot]
     bag = workdir / "bag"
     shutil.rmtree(bag, ignore_errors=True)  # this benchmark's own bag of an earlier run
@@ -53,24 +55,36 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
         viewer = _start_live_view(graph, robot) if live_view else None
         time.sleep(1.0)
         controller_args = ["--params-file", str(config("controller", f"{prefix}_{law}"))]
+        nodes = []  # (label, package, executable, arguments after --ros-args)
         if observer:
-            graph.start("observer", "adaptive_control_ros", "observer_node",
-                        ["-p", "use_sim_time:=true", "-p", f"model:={robot}",
-                         "-p", "control_period:=0.001", "-p", "use_measured_velocity:=true"])
+            nodes.append(("observer", "adaptive_control_ros", "observer_node",
+                          ["-p", f"model:={robot}", "-p", "control_period:=0.001",
+                           "-p", "use_measured_velocity:=true"]))
             controller_args += ["-r", "/joint_states:=/observer/joint_states"]
-        graph.start("trajectory", "trajectory_ros", "trajectory_node",
-                    ["--params-file", str(config("trajectory", traj_cfg)),
-                     "-p", f"use_sim_time:={str(trajectory_sim_time).lower()}",
-                     "-p", f"publish_ahead:={str(publish_ahead).lower()}"])
-        graph.start("controller", "adaptive_control_ros", "controller_node", controller_args)
-        started = time.monotonic()
-        graph.start("plant", "plant_sim_ros", "plant_node",
-                    ["--params-file", str(config("plant", plant_cfg)),
-                     "-p", f"stop_after:={duration}", "-p", "wait_for_subscribers:=3"])
+        nodes.append(("trajectory", "trajectory_ros", "trajectory_node",
+                      ["--params-file", str(config("trajectory", traj_cfg)),
+                       "-p", f"use_sim_time:={str(trajectory_sim_time).lower()}",
+                       "-p", f"publish_ahead:={str(publish_ahead).lower()}"]))
+        nodes.append(("controller", "adaptive_control_ros", "controller_node", controller_args))
+        nodes.append(("plant", "plant_sim_ros", "plant_node",
+                      ["--params-file", str(config("plant", plant_cfg)),
+                       "-p", f"stop_after:={duration}", "-p", "wait_for_subscribers:=3"]))
+        if composed:  # one container process (it ends with the plant)
+            segments = []
+            for _, package, exe, args in nodes:
+                segments += [f"{package}/{exe}", "--ros-args", *args, "--"]
+            started = time.monotonic()
+            graph.start("loop", "adaptive_control_ros", "container", segments[:-1],
+                        ros_args=False)
+        else:
+            for label, package, exe, args in nodes[:-1]:
+                graph.start(label, package, exe, args)
+            started = time.monotonic()
+            graph.start(*nodes[-1])
         profiler = None
         if profile_s > 0:
             profiler = _start_profilers(graph, workdir, profile_s)
-        rc = graph.wait("plant", timeout=120.0 + 20 * duration,
+        rc = graph.wait("loop" if composed else "plant", timeout=120.0 + 20 * duration,
                         idle=time.sleep if probe is None else probe.spin)
         finished = time.monotonic()
         if probe is None:
@@ -278,10 +292,14 @@ def main() -> None:
     parser.add_argument("--observer", action="store_true")
     parser.add_argument("--no-recorder", action="store_true",
                         help="a /joint_states probe in this process instead of the bag_recorder")
-    parser.add_argument("--trajectory-wall-time", action="store_true",
-                        help="trajectory_node with use_sim_time false (it then takes no /clock)")
+    parser.add_argument("--trajectory-sim-time", action="store_true",
+                        help="trajectory_node with use_sim_time true (it then takes /clock, which "
+                             "it does not read: the experiments' setting until issue 13)")
     parser.add_argument("--no-publish-ahead", action="store_true",
                         help="trajectory_node with publish_ahead false (on the critical path)")
+    parser.add_argument("--composed", action="store_true",
+                        help="trajectory, [observer,] controller and plant in one container "
+                             "process (the recorder in its own)")
     parser.add_argument("--live-view", action="store_true",
                         help="live_view beside the graph, with a viewer subscribed to everything")
     parser.add_argument("--profile", type=float, default=0.0, metavar="S",
@@ -294,10 +312,12 @@ def main() -> None:
         f"{args.duration} s sim in {workdir}")
     result = run_graph(args.robot, args.law, args.duration, args.observer, workdir, args.profile,
                        recorder=not args.no_recorder,
-                       trajectory_sim_time=not args.trajectory_wall_time,
-                       publish_ahead=not args.no_publish_ahead, live_view=args.live_view)
+                       trajectory_sim_time=args.trajectory_sim_time,
+                       publish_ahead=not args.no_publish_ahead, live_view=args.live_view,
+                       composed=args.composed)
     result.update(live_view=args.live_view, robot=args.robot, law=args.law, observer=args.observer,
-                  recorder=not args.no_recorder, trajectory_sim_time=not args.trajectory_wall_time,
+                  composed=args.composed,
+                  recorder=not args.no_recorder, trajectory_sim_time=args.trajectory_sim_time,
                   publish_ahead=not args.no_publish_ahead,
                   duration_sim_s=args.duration, workdir=str(workdir))
     log(f"  {result['cycles_per_s']:.0f} cycles/s; CPU share {result['cpu_share']}")

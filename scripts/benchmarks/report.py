@@ -191,6 +191,10 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
             ("full graph + observer", lock_obs, _get(b, "lockstep", 1))]
     if len(r["lockstep"]) > 2:
         rows.append(("full graph, again (run-to-run spread)", r["lockstep"][2], _get(b, "lockstep", 2)))
+    for k, label in ((3, "full graph, composed (loop nodes in one container process)"),
+                     (4, "full graph + observer, composed")):
+        if len(r["lockstep"]) > k:
+            rows.append((label, r["lockstep"][k], _get(b, "lockstep", k)))
     for label, row, brow in rows:
         cyc = 1e6 / row["cycles_per_s"]
         add(f"| {label} | {_ba(row['cycles_per_s'], _get(brow, 'cycles_per_s'))} | "
@@ -200,10 +204,13 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         "serve the whole graph, so the sum bounds the rate as much as the critical path plant -> "
         "controller -> plant does; the trajectory publishes each reference one period ahead, "
         "publish_ahead, beside that path):\n")
-    procs = list(dict.fromkeys([*lock["cpu_us_per_cycle"], *lock_obs["cpu_us_per_cycle"]]))
+    cpu_rows = [("full graph", lock), ("+ observer", lock_obs)]
+    cpu_rows += [(label, r["lockstep"][k]) for k, label in ((3, "composed"), (4, "composed + observer"))
+                 if len(r["lockstep"]) > k]
+    procs = list(dict.fromkeys(p for _, row in cpu_rows for p in row["cpu_us_per_cycle"]))
     add("| graph | " + " | ".join(procs) + " | sum | 2 cores / sum (cycles/s) |")
     add("|---|" + "---:|" * (len(procs) + 2))
-    for label, row in (("full graph", lock), ("+ observer", lock_obs)):
+    for label, row in cpu_rows:
         cpu = row["cpu_us_per_cycle"]
         total = sum(cpu.values())
         add(f"| {label} | " + " | ".join(f"{cpu[p]:.0f}" if p in cpu else "-" for p in procs)

@@ -107,14 +107,20 @@ def main() -> None:
                        "--observer", "--workdir", str(out / "lockstep_observer")),
             runner.run("lockstep_repeat", "lockstep_graph.py", "--duration", duration,
                        "--workdir", str(out / "lockstep_repeat")),
+            # composed (issue 13): trajectory, [observer,] controller, plant in one container
+            runner.run("lockstep_composed", "lockstep_graph.py", "--duration", duration,
+                       "--composed", "--workdir", str(out / "lockstep_composed")),
+            runner.run("lockstep_observer_composed", "lockstep_graph.py", "--duration", duration,
+                       "--observer", "--composed",
+                       "--workdir", str(out / "lockstep_observer_composed")),
         ]
     if "variants" in only:
         results["lockstep_variants"] = [
             dict(runner.run("lockstep_" + key, "lockstep_graph.py", "--duration", duration, flag,
                             "--workdir", str(out / f"lockstep_{key}")), label=label)
             for key, flag, label in (
-                ("trajectory_wall_time", "--trajectory-wall-time",
-                 "trajectory_node with use_sim_time false (no /clock take)"),
+                ("trajectory_sim_time", "--trajectory-sim-time",
+                 "trajectory_node with use_sim_time true (a /clock take per cycle)"),
                 ("no_recorder", "--no-recorder", "no bag_recorder (a /joint_states probe instead)"),
                 ("no_publish_ahead", "--no-publish-ahead",
                  "trajectory_node without publish_ahead (plant -> trajectory -> controller)"),

@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init choi_autotuning "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/arm3_choi.yaml" -p "effort_limit:=[500.0, 500.0, 500.0]")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/arm_lines.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/arm_lines.yaml")
 CONTROLLER=(--params-file "$CONFIG_CTRL/arm3_autotuning_pid.yaml")
 run_case tuning 9.0
 CONTROLLER=(--params-file "$CONFIG_CTRL/arm3_autotuning_pid.yaml" -p "tuning_rate:=[0.0, 0.0, 0.0]")

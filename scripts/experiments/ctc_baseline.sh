@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init ctc_baseline "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml")
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml")
 run_case true_parameters 6.0
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml" -p "a0:=[2.5, 1.25, 1.1666666666666667]")

@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init nicosia_robust "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/arm3_line.yaml" -p control_period:=5.0e-5 -p physics_dt:=5.0e-5)
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/arm_trapezoid_line.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/arm_trapezoid_line.yaml")
 for k1 in 0.0 100.0 1000.0; do
   CONTROLLER=(--params-file "$CONFIG_CTRL/arm3_robust.yaml" -p control_period:=5.0e-5 -p "k1:=$k1")
   run_case "k1_${k1%.0}" 1.5

@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init nicosia_self_tuning "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/arm3.yaml" -p control_period:=5.0e-4 -p physics_dt:=5.0e-4)
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/arm_setpoint.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/arm_setpoint.yaml")
 CONTROLLER=(--params-file "$CONFIG_CTRL/arm3_self_tuning.yaml" -p control_period:=5.0e-4
             -p "estimate_rate:=[0.0, 200.0, 200.0]")
 run_case adaptive 12.0

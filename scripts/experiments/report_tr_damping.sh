@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init report_tr_damping "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/tr_robot_damping.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml")
 for law in direct indirect composite; do
   CONTROLLER=(--params-file "$CONFIG_CTRL/tr_$law.yaml")
   run_case "$law" 6.0

@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init report_tr_gamma_sweep "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml")
 for g in 100.0 1000.0 3000.0; do
   CONTROLLER=(--params-file "$CONFIG_CTRL/tr_direct.yaml" -p "gamma:=[$g, $g, $g]")
   run_case "gamma_${g%.0}" 6.0

@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init report_xy_flexible "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/xy_table_flexible.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/xy_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/xy_circle.yaml")
 for law in direct indirect composite; do
   CONTROLLER=(--params-file "$CONFIG_CTRL/xy_$law.yaml")
   run_case "$law" 4.0

@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init report_xy_observer "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/xy_table_encoder.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/xy_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/xy_circle.yaml")
 OBSERVER=(--params-file "$CONFIG_CTRL/xy_observer.yaml")
 for law in direct indirect composite; do
   CONTROLLER=(--params-file "$CONFIG_CTRL/xy_experiment_$law.yaml" -r /joint_states:=/observer/joint_states)

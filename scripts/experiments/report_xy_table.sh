@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init report_xy_table "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/xy_table.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/xy_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/xy_circle.yaml")
 cases=()
 for law in direct indirect composite; do
   CONTROLLER=(--params-file "$CONFIG_CTRL/xy_$law.yaml")

@@ -5,7 +5,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init retune_live "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
-TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml" -p use_sim_time:=true)
+TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml")
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml" -p "a0:=[2.5, 1.25, 1.1666666666666667]")
 # set at sim time 3 s exactly (the plant pauses there until the value is set)
 SET_AT=(3.0 /controller kd "[400.0, 400.0]")
