@@ -105,7 +105,7 @@ def test_mid_run_param_set_is_in_the_bag_and_changes_the_efforts_after_it(experi
     assert len(changes) == 1 and changes[0]["value"] == [400.0, 400.0]
     # the event's sim time is that of the last state the recorder had when it came: the plant
     # held the state of SET_AT unpublished while kd was set, so the last one is the step before
-    t_change = changes[0]["stamp"]
+    t_change = changes[0]["time"]
     assert t_change == pytest.approx(SET_AT - 0.001, abs=1e-9), t_change
     fixed = read_bag(experiment / "fixed" / "bag").arrays(topics.CONTROLLER_STATE)
     retuned = read_bag(experiment / "retuned" / "bag").arrays(topics.CONTROLLER_STATE)

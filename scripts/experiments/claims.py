@@ -214,7 +214,7 @@ def _retune(r: Results):
     changes = [c for c in r.runs["retune"]["parameter_changes"] if c["name"] == "kd"]
     if not changes:
         return "no kd change in the bag's /parameter_events", False
-    t = changes[0]["stamp"]
+    t = changes[0]["time"]  # sim time of the last state before the change (any node clock)
     bag = read_bag(r.dir / "retune" / "bag")
     state = bag.arrays(topics.CONTROLLER_STATE)
     e = np.abs(state.fields["position_error"][:, 0])
