@@ -24,7 +24,9 @@ STARTUP_S = 3.0
 command take up to a few seconds; only the periods after the loop closed are measured."""
 
 
-def measure(rate_hz: float, duration: float, workdir: Path) -> dict:
+def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = False) -> dict:
+    """One realtime run at ``rate_hz``; ``composed``: trajectory, controller and the plant's
+    tick in one container process."""
     import rclpy
     from rclpy.experimental import EventsExecutor
     from sensor_msgs.msg import JointState
@@ -51,23 +53,34 @@ def measure(rate_hz: float, duration: float, workdir: Path) -> dict:
     executor.add_node(node)
     graph = Graph(workdir / "logs")
     try:
+        nodes = [
+            ("trajectory", "trajectory_ros", "trajectory_node",
+             ["--params-file", str(config("trajectory", "tr_circle"))]),
+            ("controller", "adaptive_control_ros", "controller_node",
+             ["--params-file", str(config("controller", "tr_composite")),
+              "-p", f"control_period:={period}",
+              # newest state only: a controller slower than the plant skips stale ones
+              "-p", "latest_state_only:=true"]),
+            ("plant", "plant_sim_ros", "plant_node",
+             ["--params-file", str(config("plant", "tr_robot")),
+              "-p", "mode:=realtime", "-p", f"control_period:={period}",
+              "-p", f"stop_after:={duration + STARTUP_S}",
+              # trajectory, controller and this probe matched before the first tick: the
+              # controller's first states all get references
+              "-p", "wait_for_subscribers:=3"]),
+        ]
         with graph:
-            graph.start("trajectory", "trajectory_ros", "trajectory_node",
-                        ["--params-file", str(config("trajectory", "tr_circle")),
-                         "-p", "use_sim_time:=true"])
-            graph.start("controller", "adaptive_control_ros", "controller_node",
-                        ["--params-file", str(config("controller", "tr_composite")),
-                         "-p", f"control_period:={period}",
-                         # newest state only: a controller slower than the plant skips stale ones
-                         "-p", "latest_state_only:=true"])
-            time.sleep(3.0)  # the controller and the trajectory up before the plant runs
-            plant = graph.start("plant", "plant_sim_ros", "plant_node",
-                                ["--params-file", str(config("plant", "tr_robot")),
-                                 "-p", "mode:=realtime", "-p", f"control_period:={period}",
-                                 "-p", f"stop_after:={duration + STARTUP_S}",
-                                 # trajectory, controller and this probe matched before the
-                                 # first tick: the controller's first states all get references
-                                 "-p", "wait_for_subscribers:=3"])
+            if composed:
+                segments = []
+                for _, package, exe, args in nodes:
+                    segments += [f"{package}/{exe}", "--ros-args", *args, "--"]
+                plant = graph.start("loop", "adaptive_control_ros", "container", segments[:-1],
+                                    ros_args=False)
+            else:
+                for node_args in nodes[:2]:
+                    graph.start(*node_args)
+                time.sleep(3.0)  # the controller and the trajectory up before the plant runs
+                plant = graph.start(*nodes[2])
             deadline = time.monotonic() + 60.0 + 3 * (duration + STARTUP_S)
             while plant.poll() is None and time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.05)
@@ -83,10 +96,10 @@ def measure(rate_hz: float, duration: float, workdir: Path) -> dict:
         rclpy.try_shutdown()
     if rc != 0 or not commands:
         raise RuntimeError(f"plant exited with {rc}, {len(commands)} commands seen; logs in {graph.logdir}")
-    controller_log = (graph.logdir / "controller.log").read_text()
+    controller_log = (graph.logdir / ("loop.log" if composed else "controller.log")).read_text()
     start = commands[0] * 1e-9 + 0.5
     return _periods(np.array(arrivals) * 1e-9, np.array(sources) * 1e-9, period, start) | {
-        "rate_hz": rate_hz, "duration_sim_s": duration,
+        "rate_hz": rate_hz, "duration_sim_s": duration, "composed": composed,
         "controller_errors": controller_log.count("no command"),
     }
 
@@ -116,13 +129,15 @@ def main() -> None:
     parser.add_argument("--rates", type=float, nargs="+", default=[500.0, 1000.0])
     parser.add_argument("--duration", type=float, default=6.0, help="sim (= wall) seconds")
     parser.add_argument("--workdir", type=Path, default=None)
+    parser.add_argument("--composed", action="store_true",
+                        help="trajectory, controller and plant in one container process")
     args = parser.parse_args()
     require_namespace()
     workdir = args.workdir or Path(tempfile.mkdtemp(prefix="realtime_"))
     results = []
     for rate in args.rates:
-        log(f"realtime {rate:g} Hz, {args.duration} s")
-        r = measure(rate, args.duration, workdir / f"{rate:g}Hz")
+        log(f"realtime {rate:g} Hz, {args.duration} s{' composed' if args.composed else ''}")
+        r = measure(rate, args.duration, workdir / f"{rate:g}Hz", args.composed)
         log(f"  {r['achieved_rate_hz']:.1f} Hz, jitter p99 {r['jitter_p99_us']:.0f} us, "
             f"missed {r['missed_ticks']}")
         results.append(r)

@@ -146,6 +146,13 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         add(f"| realtime mode 1 kHz: p99 period jitter | - | "
             f"{_ba(rt1000['jitter_p99_us'], _get(_realtime(b, 1000.0), 'jitter_p99_us'), 0, ' us')} "
             f"(achieved {rt1000['achieved_rate_hz']:.1f} Hz) | - |")
+    for row in (r.get("realtime_composed") or {}).get("runs", []):
+        add(f"| realtime composed (trajectory, controller, plant tick in one process) "
+            f"{row['rate_hz']:g} Hz over {row['duration_sim_s']:g} s: achieved rate, p99 period "
+            f"jitter (issue 13) | >= {0.99 * row['rate_hz']:g} Hz, < "
+            f"{'1 ms' if row['rate_hz'] >= 1000 else '0.5 ms'} | {row['achieved_rate_hz']:.1f} Hz, "
+            f"{row['jitter_p99_us']:.0f} us | "
+            f"{_met(row['achieved_rate_hz'] >= 0.99 * row['rate_hz'] and row['jitter_p99_us'] < (1000 if row['rate_hz'] >= 1000 else 500))} |")
     live = r.get("live_view")
     if live:
         add(f"| live_view beside the lockstep graph (a viewer on every channel, 30 Hz each): "

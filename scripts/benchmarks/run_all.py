@@ -143,6 +143,9 @@ def main() -> None:
     if "realtime" in only:
         results["realtime"] = runner.run("realtime", "realtime.py", "--duration",
                                          "3" if q else "8", "--workdir", str(out / "realtime"))
+        results["realtime_composed"] = runner.run(
+            "realtime_composed", "realtime.py", "--composed", "--duration", "3" if q else "30",
+            "--workdir", str(out / "realtime_composed"))
     if "live_view" in only:
         results["live_view"] = runner.run("live_view", "live_view_overhead.py", "--duration",
                                           "3" if q else "5", "--pairs", "2" if q else "4",
