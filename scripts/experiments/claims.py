@@ -295,7 +295,33 @@ def markdown(rows, results_dir: Path, page: Path) -> str:
                 shutil.copyfile(f, figures / f.name)
                 lines.append(f"![{experiment} {f.stem}]({os.path.relpath(figures / f.name, page.parent)})")
             lines.append("")
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + beyond_the_claims(page)) + "\n"
+
+
+WATCHING_GIFS = ("arm3", "tr_robot", "xy_table", "xy_table_flexible")
+"""docs/figures/watching/ROBOT.gif: a short run of each robot, rendered from its bag
+(scripts/render.sh; docs/watching.md says how they were made)."""
+
+
+def beyond_the_claims(page: Path) -> list[str]:
+    """The page's last sections: the robots as rendered runs, and the studies (their own
+    page, docs/studies.md, generated from the studies' outputs)."""
+    lines = ["", "## The runs, rendered", "",
+             "One short run per robot, rendered from its bag by `scripts/render.sh` (the robot at "
+             "the bag's joint states in sim time, the reference path green, the achieved path "
+             "blue); how, in [watching.md](watching.md).", ""]
+    for robot in WATCHING_GIFS:
+        gif = page.parent / "figures" / "watching" / f"{robot}.gif"
+        if gif.is_file():
+            lines.append(f"![{robot}]({os.path.relpath(gif, page.parent)})")
+    lines += ["", "## Studies: tuning and sweeps", "",
+              "Gain tuning (Optuna) and robustness sweeps over many in-process runs on Dask "
+              "(`scripts/study.sh`), each claim settled over a range rather than at one point: "
+              "the composite law's gains on the TR-robot against the report's, direct / indirect "
+              "/ composite over damping b in [0, 200] and payload mass 1-3 kg, a tuned fixed PID "
+              "against Choi's auto-tuning PID on arm3. The measured results, with their budgets "
+              "and the machine's load, are in [studies.md](studies.md).", ""]
+    return lines
 
 
 def claims_figures_due(rows, claim) -> bool:
