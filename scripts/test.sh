@@ -13,7 +13,7 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 quick=()
 if [ "${1:-}" = "--quick" ]; then shift; quick=(-m "not ros"); fi
 # test files in parallel, one per core (pytest-xdist; a file's tests stay on one worker, each
-# module on ROS_DOMAIN_IDs of its worker's own: conftest.py); -n 0 runs them one after another
+# module on ROS_DOMAIN_IDs of its worker's own: conftest.py); TEST_WORKERS=1 for one at a time
 parallel=(-n "${TEST_WORKERS:-$(nproc)}" --dist loadfile)
 set +e
 # scripts/ns.sh: unshare -rnmpf --mount-proc --kill-child with only loopback up, a private
