@@ -173,7 +173,9 @@ def test_diverged_run_recorded_as_failed(tmp_path, engine):
 
 def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
     """study.sh's process on the module's cluster (--scheduler: no cluster start-up twice)."""
-    path = write(tmp_path, "sweep", sweep_spec(points_per_law=4))
+    # 40 points: after the first is recorded, the rest take seconds, so SIGINT lands mid-study
+    # however loaded the machine (with 8 the sweep was once done before the signal was handled)
+    path = write(tmp_path, "sweep", sweep_spec(points_per_law=20))
     out = tmp_path / "out"
     command = [sys.executable, "-m", "adaptive_control_ros.studies", str(path), "--out", str(out),
                "--scheduler", engine.cluster.scheduler_address]
@@ -188,14 +190,14 @@ def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
         proc.wait()
     assert proc.returncode == 130, text
     kept = records(out)
-    assert 1 <= len(kept) < 8, text
+    assert 1 <= len(kept) < 40, text
     assert "--resume" in text
     resumed = subprocess.run(command + ["--resume"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     final = records(out)
     assert final[: len(kept)] == kept  # finished points kept as they were
-    assert sorted(r["trial"] for r in final) == list(range(8))  # each point once
-    assert len(final) == 8
+    assert sorted(r["trial"] for r in final) == list(range(40))  # each point once
+    assert len(final) == 40
 
 
 # -- a real cluster on loopback ---------------------------------------------------------------

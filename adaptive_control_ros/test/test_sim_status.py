@@ -44,7 +44,9 @@ def test_bar_on_a_terminal_up_to_the_end(ros):
     proc = subprocess.Popen([str(executable("adaptive_control_ros", "sim_status")), "--duration", "2.0",
                              "--label", "case", "--interval", "0.2"],
                             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=follower)
-    os.close(follower)
+    # the test keeps its own end of the terminal open until it has read everything: once every
+    # slave end is closed, Linux may answer the master's read with EIO before the last output
+    # (the final 100 % line was seen lost that way under load)
     text = b""
     try:
         assert spin_until(node, lambda: pub.get_subscription_count() > 0, TIMEOUT), "no subscriber"
@@ -55,12 +57,14 @@ def test_bar_on_a_terminal_up_to_the_end(ros):
             pub.publish(status(stamp))
             text += read_ready(leader, 0.3)
         assert proc.wait(TIMEOUT) == 0, text
-        while chunk := read_ready(leader, 0.2):
-            text += chunk
+        deadline = time.monotonic() + TIMEOUT
+        while b"(100 %)" not in text and time.monotonic() < deadline:
+            text += read_ready(leader, 0.2)
     finally:
         if proc.poll() is None:
             proc.kill()
         proc.wait()
+        os.close(follower)
         os.close(leader)
         node.destroy_node()
     lines = [part for part in text.decode().split("\r") if part.strip()]
