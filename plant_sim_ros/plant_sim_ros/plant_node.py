@@ -72,6 +72,11 @@ def _structure_specs() -> list[ParameterSpec]:
         ParameterSpec("stop_after", "double", 0.0, "sim seconds after which the plant publishes "
                       "its last state and exits (0 = run until stopped)", low=0.0, high=1e9,
                       read_only=True),
+        ParameterSpec("stop_action", "string", "exit", "at stop_after: exit (once the readers "
+                      "have acknowledged), or idle (step no more, stay until SIGINT, so that a "
+                      "lagging recorder still takes the last messages: a writer that leaves "
+                      "takes its unread samples with it)", read_only=True,
+                      choices=("exit", "idle")),
         ParameterSpec("wait_for_subscribers", "integer", 0, "publish the first state (realtime: "
                       "start ticking) only once /joint_states has this many subscriptions and "
                       "/effort_controller/commands a publisher (so a recorder misses nothing)",
@@ -170,6 +175,8 @@ class PlantNode(Node):
         self.reannounced = 0
         self.watchdog_active = False
         self.paused = False
+        self.stopped = False
+        """stop_after reached: no more steps (finished too when stop_action is exit)."""
         self._last_command_wall = None
         self._last_publish_wall = time.monotonic()
         self._command = np.zeros(self.plant.n_actuators)
@@ -261,7 +268,7 @@ class PlantNode(Node):
             self.viewer.sync()
 
     def _on_command(self, msg: Float64MultiArray) -> None:
-        if not self._started or self.finished:
+        if not self._started or self.stopped:
             return
         try:
             effort = decode_effort_command(msg, self.plant.n_actuators)
@@ -319,17 +326,19 @@ class PlantNode(Node):
             return True
         except SimulationDiverged as err:
             self.get_logger().fatal(f"{err}: diverged with zero effort too, the plant stops")
-            self.finished = True
+            self.finished = self.stopped = True
             self._publish_status()
             return False
 
     def _check_finished(self) -> None:
         stop = self.structure["stop_after"]
-        if stop > 0 and self.plant.time >= stop - 1e-12 and not self.finished:
-            self.finished = True
+        if stop > 0 and self.plant.time >= stop - 1e-12 and not self.stopped:
+            self.stopped = True
+            self.finished = self.structure["stop_action"] == "exit"
             self._publish_status()  # the final counters; run_node lingers so they leave
             self.get_logger().info(f"stop_after reached: {self.plant.steps} steps, "
-                                   f"t = {self.plant.time:.6f} s; exiting")
+                                   f"t = {self.plant.time:.6f} s; "
+                                   + ("exiting" if self.finished else "idle until SIGINT"))
 
     def _command_age(self) -> float:
         ref = self._last_command_wall
@@ -339,7 +348,7 @@ class PlantNode(Node):
         if not self._started:
             self._maybe_start()
             return
-        if self.finished or self.paused:
+        if self.stopped or self.paused:
             return
         if time.monotonic() - self._last_publish_wall >= self.params["resend_period"]:
             self._publish_state(tick_clock=False)  # same stamp: still waiting for its command
@@ -356,7 +365,7 @@ class PlantNode(Node):
         if not self._started:  # the start gate
             self._maybe_start()
             return
-        if self.finished:
+        if self.stopped:
             return
         if self._command_age() > self.params["command_timeout"]:
             if not self.watchdog_active:

@@ -72,6 +72,7 @@ run_case() {
     printf '%q ' "$ROS2RUN" adaptive_control_ros bag_recorder --ros-args -p "output:=$dir/bag" \
       -p "expect_publishers:=$expect" "${RECORDER[@]+"${RECORDER[@]}"}"
     echo "> logs/bag_recorder.log 2>&1 &"
+    echo "recorder_pid=\$!"
     local nodes="/trajectory /controller"
     [ "${#OBSERVER[@]}" -gt 0 ] && nodes="$nodes /observer"
     if [ "$COMPOSED" = 0 ]; then
@@ -108,13 +109,18 @@ run_case() {
     echo "&"
     # /joint_states subscribers: recorder, trajectory and the controller (or the observer,
     # whose output the controller then reads)
-    local plant=(--ros-args "${PLANT[@]}" -p "stop_after:=$duration" -p "wait_for_subscribers:=3"
-                 "${pause[@]+"${pause[@]}"}")
+    # at stop_after the plant idles (stop_action idle): its last messages stay in the graph
+    # until the recorder has taken them (a writer that exits takes its unread samples along:
+    # a recorder 184 states behind under load lost them when the plant exited)
+    local plant=(--ros-args "${PLANT[@]}" -p "stop_after:=$duration" -p "stop_action:=idle"
+                 -p "wait_for_subscribers:=3" "${pause[@]+"${pause[@]}"}")
+    local plant_log=logs/plant.log
     if [ "$COMPOSED" = 0 ]; then
       printf '%q ' "$ROS2RUN" plant_sim_ros plant_node "${plant[@]}"
-      echo "> logs/plant.log 2>&1"
+      echo "> logs/plant.log 2>&1 &"
       nodes="/plant"
-    else  # one process: it ends when the plant reaches stop_after
+    else  # one process for the loop nodes
+      plant_log=logs/container.log
       printf '%q ' "$ROS2RUN" adaptive_control_ros container
       if [ "${#OBSERVER[@]}" -gt 0 ]; then
         printf '%q ' adaptive_control_ros/observer_node --ros-args "${OBSERVER[@]}" --
@@ -122,14 +128,18 @@ run_case() {
       printf '%q ' trajectory_ros/trajectory_node --ros-args "${TRAJECTORY[@]}" -- \
         adaptive_control_ros/controller_node --ros-args "${CONTROLLER[@]}" -- \
         plant_sim_ros/plant_node "${plant[@]}"
-      echo "> logs/container.log 2>&1"
+      echo "> logs/container.log 2>&1 &"
     fi
-    echo "rc=\$?"
+    echo "plant_pid=\$!"
+    echo "while kill -0 \$plant_pid 2>/dev/null && ! grep -q 'stop_after reached' $plant_log; do sleep 0.1; done"
+    echo "rc=0; grep -q 'stop_after reached' $plant_log || { wait \$plant_pid; rc=\$?; [ \$rc = 0 ] && rc=1; }"
+    # the recorder first (it takes what it has not yet and closes the bag), then the others
+    echo "kill -INT \$recorder_pid 2>/dev/null"
+    echo "for _ in \$(seq 600); do kill -0 \$recorder_pid 2>/dev/null || break; sleep 0.1; done"
     for n in $nodes; do
       echo "grep -q 'parameters of $n recorded' logs/bag_recorder.log || echo '$case_name: the parameters of $n are not in the bag' >&2"
     done
-    echo "sleep 0.5"
-    # SIGINT, 10 s to finish (the recorder finalises its bag), then SIGKILL what hangs
+    # SIGINT, 10 s to finish, then SIGKILL what hangs
     echo "kill -INT \$(jobs -p) 2>/dev/null"
     echo "for _ in \$(seq 100); do [ -z \"\$(jobs -pr)\" ] && break; sleep 0.1; done"
     echo "if [ -n \"\$(jobs -pr)\" ]; then echo \"$case_name: killed after SIGINT: \$(jobs -pr)\" >&2; kill -KILL \$(jobs -pr); fi"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
 from pathlib import Path
 from typing import Optional, Sequence
@@ -43,6 +44,10 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    # SIGINT stops a study (KeyboardInterrupt) even when it was started where SIGINT is ignored:
+    # a background job of a non-interactive shell inherits SIG_IGN, and Python then installs no
+    # handler of its own (seen: the SIGINT test of a suite started by such a script)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     args = parse_args(argv)
     try:
         spec = load_spec(args.spec, args.trials)
