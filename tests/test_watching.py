@@ -21,7 +21,9 @@ from msgs_schema.testing import require_isolated_network
 pytestmark = pytest.mark.ros
 ROOT = Path(__file__).resolve().parents[1]
 DURATION = 1.0
-HZ_COUNT = 200
+HZ_COUNT = 600
+"""States the hz tool's rate is taken over: each receiver's own delay at the window's two ends
+enters the rate (200 states, 0.66 s here, gave 248 against the bag's 301 Hz with a CPU hog)."""
 FPS = 10
 SIZE = (320, 240)
 TIMEOUT = 240
