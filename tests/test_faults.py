@@ -572,9 +572,12 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
         controller.send_signal(signal.SIGKILL)
         assert controller.wait(10) == -signal.SIGKILL
         t_kill = time.time()
-        # the plant reports the outage in a status taken after the kill, and 20 zero states
-        n_status = len(probe.status)
-        assert probe.spin_until(lambda: len(probe.status) > n_status
+        # the plant reports the outage in a status of a sim time after the kill (a lagging
+        # probe may still take older ones: one of sim time 0.91 s, before the controller had
+        # released the start-up watchdog, came after the kill under two CPU hogs), and 20
+        # zero states
+        killed_sim = stamp_ns(probe.states[-1][1]) * 1e-9
+        assert probe.spin_until(lambda: probe.status_value("stamp") > killed_sim
                                 and probe.status_value("watchdog_active") == 1.0
                                 and sum(not nonzero(m) for t, m in probe.states[-200:]
                                         if t > t_kill) >= 20, 60), graph.logs()
