@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from typing import Optional, Sequence
 
 import rclpy
@@ -46,6 +47,20 @@ def _call(node, future, timeout: float, what: str):
     return future.result()
 
 
+def _call_again(node, request, timeout: float, what: str, attempt_s: float = 2.0):
+    """A request that may be sent twice (it changes nothing), sent again until answered: a
+    service whose response writer has not yet matched this client's reader drops the answer
+    ("failed to send response (timeout)" in its log; seen with the plant's get_parameters)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        left = deadline - time.monotonic()
+        try:
+            return _call(node, request(), max(0.1, min(attempt_s, left)), what)
+        except NoAnswer:
+            if time.monotonic() >= deadline:
+                raise NoAnswer(f"no reply to {what} within {timeout} s") from None
+
+
 def _set(node, client, name: str, value, timeout: float):
     """SetParameters of one value: (successful, reason)."""
     result = _call(node, client.set_parameters([ParameterMsg(name=name, value=value)]), timeout,
@@ -64,7 +79,8 @@ def set_at_sim_time(node, args: argparse.Namespace) -> int:
     plant = AsyncParameterClient(node, args.plant)
     if not plant.wait_for_services(timeout_sec=args.timeout):
         raise NoAnswer(f"plant {args.plant} not found within {args.timeout} s")
-    current = _call(node, plant.get_parameters(["pause_at"]), args.timeout, "get_parameters")
+    current = _call_again(node, lambda: plant.get_parameters(["pause_at"]), args.timeout,
+                          "get_parameters")
     if parameter_value_to_python(current.values[0]) != args.at:
         ok, reason = _set(node, plant, "pause_at", get_parameter_value(str(float(args.at))),
                           args.timeout)
@@ -99,20 +115,21 @@ def run(node, args: argparse.Namespace) -> int:
             f"{args.timeout} s"
         )
     if args.command == "list":
-        result = _call(node, client.list_parameters(), args.timeout, "list_parameters")
+        result = _call_again(node, client.list_parameters, args.timeout, "list_parameters")
         for name in sorted(result.result.names):
             print(f"  {name}")
         return 0
     if args.command == "get":
-        values = _call(node, client.get_parameters([args.name]), args.timeout, "get_parameters").values
+        values = _call_again(node, lambda: client.get_parameters([args.name]), args.timeout,
+                             "get_parameters").values
         if not values or values[0].type == ParameterType.PARAMETER_NOT_SET:
             print(f"Parameter not set: {args.node} has no parameter {args.name}")
             return 1
         print(f"{TYPE_NAMES[values[0].type]} {args.name} = {parameter_value_to_python(values[0])}")
         return 0
     if args.command == "describe":
-        descriptors = _call(node, client.describe_parameters([args.name]), args.timeout,
-                            "describe_parameters").descriptors
+        descriptors = _call_again(node, lambda: client.describe_parameters([args.name]),
+                                  args.timeout, "describe_parameters").descriptors
         if not descriptors or descriptors[0].type == ParameterType.PARAMETER_NOT_SET:
             print(f"Parameter not set: {args.node} has no parameter {args.name}")
             return 1
