@@ -50,11 +50,14 @@ def test_bar_on_a_terminal_up_to_the_end(ros):
     text = b""
     try:
         assert spin_until(node, lambda: pub.get_subscription_count() > 0, TIMEOUT), "no subscriber"
-        stamps = iter([0.5, 1.0, 1.5, 2.0])
+        # a quarter first, until the bar shows it (a condition: under load every status could
+        # otherwise come between two redraws), then the end
         deadline = time.monotonic() + TIMEOUT
+        while b"(25 %)" not in text and time.monotonic() < deadline:
+            pub.publish(status(0.5))
+            text += read_ready(leader, 0.3)
         while proc.poll() is None and time.monotonic() < deadline:
-            stamp = next(stamps, 2.0)
-            pub.publish(status(stamp))
+            pub.publish(status(2.0))
             text += read_ready(leader, 0.3)
         assert proc.wait(TIMEOUT) == 0, text
         deadline = time.monotonic() + TIMEOUT
