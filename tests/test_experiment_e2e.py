@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from adaptive_control_ros.bag_reader import pair_by_stamp, read_bag
+from adaptive_control_ros.recording.bag_reader import pair_by_stamp, read_bag
 from msgs_schema import topics
 from msgs_schema.testing import require_isolated_network
 

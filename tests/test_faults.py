@@ -25,8 +25,8 @@ from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from adaptive_control_ros.observer import JointObserver
-from adaptive_control_ros.observer_node import REPORT_POLE, observer_gain
+from adaptive_control_ros.estimation.observer import JointObserver
+from adaptive_control_ros.nodes.observer_node import REPORT_POLE, observer_gain
 from adaptive_control_ros.runner import run_closed_loop
 from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Layout, SchemaError, reference_layout
@@ -387,7 +387,7 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
                           == probe.loop_stamp // PERIOD_NS)
         assert probe.spin_until(halted, 60), graph.logs()
         codes.update({name: graph.stop(name) for name in ("plant", "observer", "recorder")})
-        from adaptive_control_ros.bag_reader import read_bag
+        from adaptive_control_ros.recording.bag_reader import read_bag
 
         bag = read_bag(tmp_path / "bag")
         # the plant waited for its readers' acknowledgements: the probe takes the rest
@@ -671,7 +671,7 @@ def test_recorder_sigint_bag_holds_every_message_up_to_the_stop(ros, tmp_path):
     first message to one at or after the stop, nothing missing."""
     from rosbags.rosbag2 import Reader
 
-    from adaptive_control_ros.bag_reader import read_bag
+    from adaptive_control_ros.recording.bag_reader import read_bag
 
     bag_dir = tmp_path / "bag"
     probe = Probe("recorder_probe")

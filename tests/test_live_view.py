@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from adaptive_control_ros.live_schemas import RELAYED
+from adaptive_control_ros.watching.live_schemas import RELAYED
 from msgs_schema import topics
 from msgs_schema.layouts import CONTROLLER_STATE_FIELDS
 from msgs_schema.testing import NodeProcess, require_isolated_network
@@ -225,7 +225,7 @@ def run(tmp_path_factory):
         codes = [node.stop() for node in reversed(nodes)]
     assert codes == [0] * len(nodes), {p.name: p.read_text()[-2000:] for p in logs.values()
                                        if p.exists()}
-    from adaptive_control_ros.bag_reader import read_bag
+    from adaptive_control_ros.recording.bag_reader import read_bag
     return {"viewers": viewers, "bag": read_bag(bag), "js_missing": js_missing,
             "log": logs["live_view"].read_text(), "kd_values": kd_values}
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from adaptive_control_ros.bag_reader import read_bag, stamp_ns
+from adaptive_control_ros.recording.bag_reader import read_bag, stamp_ns
 from msgs_schema import topics
 from msgs_schema.testing import require_isolated_network
 
@@ -131,8 +131,8 @@ DIRECT = """
 import os, sys
 os.environ["MUJOCO_GL"] = "egl"
 import mujoco, numpy as np
-from adaptive_control_ros.bag_reader import read_bag
-from adaptive_control_ros import render
+from adaptive_control_ros.recording.bag_reader import read_bag
+from adaptive_control_ros.watching import render
 from plant_sim_ros.models import model_path
 bag, out = sys.argv[1], sys.argv[2]
 js = read_bag(bag).joint_states()

@@ -24,9 +24,9 @@ from typing import Any, Optional
 import numpy as np
 import yaml
 
-from .adaptive import ADAPTIVE_LAWS
-from .pid_family import PID_LAWS
-from .robot_model import RobotModel
+from .laws.adaptive import ADAPTIVE_LAWS
+from .laws.pid_family import PID_LAWS
+from .model.robot_model import RobotModel
 
 LAWS = {**ADAPTIVE_LAWS, **PID_LAWS}
 """Law name -> (law class, gains dataclass): the values of the ``controller`` parameter."""

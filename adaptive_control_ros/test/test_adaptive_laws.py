@@ -9,12 +9,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from adaptive_control_ros.adaptive import (
+from adaptive_control_ros.laws.adaptive import (
     ADAPTIVE_LAWS, CompositeGains, CompositeLaw, ComputedTorqueGains, ComputedTorqueLaw,
     DirectGains, DirectLaw, IndirectGains, IndirectLaw,
 )
-from adaptive_control_ros.estimators import GainMatrix, PredictionUpdate, spectral_norm
-from adaptive_control_ros.robot_model import RobotModel
+from adaptive_control_ros.estimation.estimators import GainMatrix, PredictionUpdate, spectral_norm
+from adaptive_control_ros.model.robot_model import RobotModel
 from adaptive_control_ros.runner import run_closed_loop
 from plant_sim_ros.plant import MujocoPlant
 from trajectory_ros.generators import make_trajectory

@@ -12,9 +12,9 @@ from rosbags.typesys import Stores, get_typestore
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from adaptive_control_ros import analysis
-from adaptive_control_ros.bag_reader import pair_by_stamp, read_bag, stamp_ns
-from adaptive_control_ros.bag_recorder import BagWriter
+from adaptive_control_ros.recording import analysis
+from adaptive_control_ros.recording.bag_reader import pair_by_stamp, read_bag, stamp_ns
+from adaptive_control_ros.recording.bag_recorder import BagWriter
 from msgs_schema.topics import TOPIC_TYPES
 from msgs_schema import topics
 from msgs_schema.layouts import controller_state_layout, reference_layout

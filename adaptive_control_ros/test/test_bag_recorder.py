@@ -84,7 +84,7 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
     from msgs_schema.qos import LOOP
-    from adaptive_control_ros.bag_reader import read_bag, stamp_ns
+    from adaptive_control_ros.recording.bag_reader import read_bag, stamp_ns
 
     bag_dir = tmp_path / "run"
     types = {topics.JOINT_STATES: JointState, topics.REFERENCE: Float64MultiArray,

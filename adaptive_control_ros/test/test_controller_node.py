@@ -14,9 +14,9 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from adaptive_control_ros.adaptive import ADAPTIVE_LAWS
-from adaptive_control_ros.controller_node import make_gains
-from adaptive_control_ros.robot_model import RobotModel
+from adaptive_control_ros.laws.adaptive import ADAPTIVE_LAWS
+from adaptive_control_ros.nodes.controller_node import make_gains
+from adaptive_control_ros.model.robot_model import RobotModel
 from msgs_schema import qos, topics
 from msgs_schema.layouts import Encoder, Layout, controller_state_layout, reference_layout, stamp_seconds
 from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched

@@ -11,9 +11,9 @@ import pytest
 from rcl_interfaces.msg import Parameter, ParameterEvent, ParameterValue
 from sensor_msgs.msg import JointState
 
-from adaptive_control_ros.live_scene import PathTrail, RobotScene, scene_update
-from adaptive_control_ros.live_schemas import RELAYED, to_json_bytes
-from adaptive_control_ros.live_servers import LiveServers, chosen_subprotocol
+from adaptive_control_ros.watching.live_scene import PathTrail, RobotScene, scene_update
+from adaptive_control_ros.watching.live_schemas import RELAYED, to_json_bytes
+from adaptive_control_ros.watching.live_servers import LiveServers, chosen_subprotocol
 from msgs_schema import topics
 from plant_sim_ros.models import MODEL_NAMES
 from msgs_schema.layouts import (CONTROLLER_STATE_FIELDS, Layout, SchemaError,

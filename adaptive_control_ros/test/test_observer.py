@@ -3,7 +3,7 @@ encoder noise and quantisation, and its gain computations."""
 import numpy as np
 import pytest
 
-from adaptive_control_ros.observer import (
+from adaptive_control_ros.estimation.observer import (
     EstimatedParameters,
     JointObserver,
     error_poles,

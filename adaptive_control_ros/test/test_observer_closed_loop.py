@@ -4,9 +4,9 @@ state; encoder noise and quantisation on, 5 ms. Numbers: docs/observer.md."""
 import numpy as np
 import pytest
 
-from adaptive_control_ros.adaptive import ADAPTIVE_LAWS
-from adaptive_control_ros.observer import EstimatedParameters, JointObserver, pole_placement_gain
-from adaptive_control_ros.robot_model import RobotModel
+from adaptive_control_ros.laws.adaptive import ADAPTIVE_LAWS
+from adaptive_control_ros.estimation.observer import EstimatedParameters, JointObserver, pole_placement_gain
+from adaptive_control_ros.model.robot_model import RobotModel
 from adaptive_control_ros.runner import run_closed_loop
 from plant_sim_ros.plant import MujocoPlant
 

@@ -68,7 +68,7 @@ def answers(received):
 
 
 def test_one_estimate_per_state_with_its_stamp_equal_to_the_core(ros, tmp_path):
-    from adaptive_control_ros.observer import JointObserver, pole_placement_gain
+    from adaptive_control_ros.estimation.observer import JointObserver, pole_placement_gain
     from plant_sim_ros.plant import MujocoPlant
 
     p = yaml.safe_load(CONFIG.read_text())["observer"]["ros__parameters"]

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import yaml
 
-from adaptive_control_ros.pid_family import (
+from adaptive_control_ros.laws.pid_family import (
     LIMIT_FRACTION,
     PID_LAWS,
     AutotuningPidGains,
@@ -25,7 +25,7 @@ from adaptive_control_ros.pid_family import (
     SelfTuningLaw,
     smallest_inertia,
 )
-from adaptive_control_ros.robot_model import RobotModel
+from adaptive_control_ros.model.robot_model import RobotModel
 from adaptive_control_ros.runner import run_closed_loop
 from plant_sim_ros.plant import MujocoPlant
 from trajectory_ros.generators import make_trajectory

@@ -1,7 +1,7 @@
 """progress.Progress: RTF and ETA from (wall, sim) samples over a window, and the status line."""
 import pytest
 
-from adaptive_control_ros.progress import BAR_WIDTH, Progress
+from adaptive_control_ros.watching.progress import BAR_WIDTH, Progress
 
 
 def test_rtf_and_eta_over_the_window():

@@ -10,9 +10,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from adaptive_control_ros.adaptive import IndirectGains, IndirectLaw
-from adaptive_control_ros.regressor import FilteredRegressor, Regressor, parameter_names
-from adaptive_control_ros.robot_model import RobotModel
+from adaptive_control_ros.laws.adaptive import IndirectGains, IndirectLaw
+from adaptive_control_ros.model.regressor import FilteredRegressor, Regressor, parameter_names
+from adaptive_control_ros.model.robot_model import RobotModel
 from adaptive_control_ros.runner import run_closed_loop
 from plant_sim_ros.plant import MujocoPlant
 from trajectory_ros.generators import make_trajectory

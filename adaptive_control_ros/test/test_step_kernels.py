@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from scipy.linalg import lapack
 
-from adaptive_control_ros.estimators import GainMatrix, PredictionUpdate, spectral_norm
-from adaptive_control_ros.regressor import FilteredRegressor, Regressor
-from adaptive_control_ros.robot_model import RobotModel
+from adaptive_control_ros.estimation.estimators import GainMatrix, PredictionUpdate, spectral_norm
+from adaptive_control_ros.model.regressor import FilteredRegressor, Regressor
+from adaptive_control_ros.model.robot_model import RobotModel
 
 
 def _spd(rng, p, spread=1.0):

@@ -35,7 +35,7 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
 
 def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str]] = None) -> int:
     """``run_node`` for several nodes in one process on one EventsExecutor (composition: see
-    adaptive_control_ros.container); the process ends when one of them has finished."""
+    adaptive_control_ros.nodes.container); the process ends when one of them has finished."""
     rclpy.init(args=args)
     nodes = []
     try:

@@ -21,7 +21,7 @@ DT = 1e-3
 
 
 def real_time_factor(duration: float, repeats: int) -> dict:
-    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     law_type, gains, source = law_gains("composite", "tr_robot")
     walls = []
@@ -65,7 +65,7 @@ class Timed:
 
 def breakdown(duration: float) -> dict:
     """Mean time per step of each part of the runner's loop (each wrapped and timed)."""
-    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     law_type, gains, _ = law_gains("composite", "tr_robot")
     plant, reference = closed_loop_case("tr_robot")
@@ -85,8 +85,8 @@ def breakdown(duration: float) -> dict:
 
 def trajectories(duration: float) -> dict[str, np.ndarray]:
     """Every adaptive law on every robot (package gains), ``duration`` s each."""
-    from adaptive_control_ros.adaptive import ADAPTIVE_LAWS
-    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.laws.adaptive import ADAPTIVE_LAWS
+    from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     out = {}
     for robot in ROBOT_CASES:

@@ -40,8 +40,8 @@ class TimedLaw:
 
 
 def step_times(duration: float, repeats: int) -> list[dict]:
-    from adaptive_control_ros.controller_node import LAWS
-    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.nodes.controller_node import LAWS
+    from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     rows = []
     for robot in ROBOT_CASES:
@@ -73,8 +73,8 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     """Median time of each part of CompositeLaw.compute, each part timed alone on the states
     of a closed-loop run, in the order compute() calls them."""
     from scipy.linalg import blas
-    from adaptive_control_ros.estimators import spectral_norm
-    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.estimation.estimators import spectral_norm
+    from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     law_type, gains, _ = law_gains("composite", robot)
     plant, reference = closed_loop_case(robot)
@@ -123,8 +123,8 @@ def call_costs() -> dict:
     (arm3), a 3 x 16 by 16 x 16 product, and the largest eigenvalue of a 16 x 16 gain matrix
     (LAPACK dsyev and Eigen, the law's): the units a Python step is made of."""
     import pinocchio as pin
-    from adaptive_control_ros.estimators import spectral_norm
-    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.estimation.estimators import spectral_norm
+    from adaptive_control_ros.model.robot_model import RobotModel
     robot = RobotModel("arm3")
     data = robot.model.createData()
     q, v, out = np.full(3, 0.1), np.full(3, 0.2), np.zeros(3)
@@ -158,7 +158,7 @@ def norm_alternatives(robot: str = "arm3", duration: float = 2.0) -> dict:
     (r its residual; a successful Cholesky of sigma I - P proves sigma > ||P||). Reported: the
     share of steps within 1e-12 of LAPACK's value and the largest relative error."""
     from scipy.linalg import lapack
-    from adaptive_control_ros.robot_model import RobotModel
+    from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     law_type, gains, _ = law_gains("composite", robot)
     law = law_type(RobotModel(robot), gains, DT)

@@ -98,7 +98,7 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
     if rc != 0:
         raise RuntimeError(f"plant exited with {rc}; logs in {graph.logdir}")
     if probe is None:
-        from adaptive_control_ros.bag_reader import read_bag
+        from adaptive_control_ros.recording.bag_reader import read_bag
         bag_data = read_bag(bag)
         js = bag_data.joint_states()
         stamps, arrivals, counts = js.t, js.log_time, dict(bag_data.counts)

@@ -22,7 +22,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from adaptive_control_ros.bag_reader import read_bag
+from adaptive_control_ros.recording.bag_reader import read_bag
 from msgs_schema import topics
 
 

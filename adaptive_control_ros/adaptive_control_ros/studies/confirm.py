@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-from ..robot_model import RobotModel
+from ..model.robot_model import RobotModel
 from .metrics import largest_difference, metrics_of_bag
 from .spec import METRICS, REPOSITORY, Spec
 

@@ -48,10 +48,10 @@ def metrics_of_log(log, metric: Metric, duration: float, period: float) -> dict[
 
 def metrics_of_bag(bag: Path | str, joints: list[str], metric: Metric, duration: float,
                    period: float) -> dict[str, float]:
-    """From a bag of the same run on the ROS graph (adaptive_control_ros.bag_reader via
+    """From a bag of the same run on the ROS graph (adaptive_control_ros.recording.bag_reader via
     analysis.load_run): the error of every state stamp t_k < duration paired with its
     reference, the effort u_k the applied effort the plant reports with the state of t_{k+1}."""
-    from ..analysis import load_run
+    from ..recording.analysis import load_run
 
     run = load_run(bag, "confirmation", joints)
     steps = int(round(duration / period))

@@ -28,8 +28,8 @@ from msgs_schema.runtime import run_nodes
 COMPONENTS = {
     "plant_sim_ros/plant_node": "plant_sim_ros.plant_node:PlantNode",
     "trajectory_ros/trajectory_node": "trajectory_ros.trajectory_node:TrajectoryNode",
-    "adaptive_control_ros/controller_node": "adaptive_control_ros.controller_node:ControllerNode",
-    "adaptive_control_ros/observer_node": "adaptive_control_ros.observer_node:ObserverNode",
+    "adaptive_control_ros/controller_node": "adaptive_control_ros.nodes.controller_node:ControllerNode",
+    "adaptive_control_ros/observer_node": "adaptive_control_ros.nodes.observer_node:ObserverNode",
 }
 """The nodes a container runs: ``PACKAGE/EXECUTABLE`` (as ``ros2 run`` names them) -> class."""
 

@@ -31,10 +31,10 @@ import numpy as np
 
 from scipy.linalg import blas
 
-from .estimators import ESTIMATORS, GainMatrix, PredictionUpdate
-from .laws import ControlLaw
-from .regressor import FRICTION_CHOICES, PARAMETERISATIONS, FilteredRegressor, Regressor, parameter_names
-from .robot_model import RobotModel
+from ..estimation.estimators import ESTIMATORS, GainMatrix, PredictionUpdate
+from .base import ControlLaw
+from ..model.regressor import FRICTION_CHOICES, PARAMETERISATIONS, FilteredRegressor, Regressor, parameter_names
+from ..model.robot_model import RobotModel
 
 BIG = 1e9
 

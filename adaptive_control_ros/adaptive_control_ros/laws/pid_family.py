@@ -25,7 +25,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import minimize
 
-from .laws import ControlLaw
+from .base import ControlLaw
 
 LIMIT_FRACTION = 0.9
 """Gains are accepted up to this fraction of the sampled-data stability boundary."""

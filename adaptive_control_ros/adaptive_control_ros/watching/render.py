@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 from msgs_schema import topics  # noqa: E402
 from plant_sim_ros.models import model_path  # noqa: E402
 
-from .bag_reader import Bag, read_bag, stamp_ns  # noqa: E402
+from ..recording.bag_reader import Bag, read_bag, stamp_ns  # noqa: E402
 
 REFERENCE_RGBA = np.array([0.1, 0.7, 0.2, 1.0], dtype=np.float32)
 ACHIEVED_RGBA = np.array([0.15, 0.35, 0.95, 1.0], dtype=np.float32)

@@ -35,7 +35,7 @@ from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from plant_sim_ros.plant import MujocoPlant
 
-from .observer import JointObserver, pole_placement_gain, riccati_gain
+from ..estimation.observer import JointObserver, pole_placement_gain, riccati_gain
 
 REPORT_POLE = (-37.27, 37.27)
 """Report appendix F: continuous filter poles -37.27 +- 37.27 i (per axis)."""

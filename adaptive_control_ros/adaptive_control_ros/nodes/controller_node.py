@@ -46,8 +46,8 @@ from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from plant_sim_ros.models import model_error
 
-from .build import LAWS, gain_fields, make_gains
-from .robot_model import RobotModel
+from ..build import LAWS, gain_fields, make_gains
+from ..model.robot_model import RobotModel
 
 BUFFERED = 16
 """States and references kept while waiting for their partner of the same stamp."""

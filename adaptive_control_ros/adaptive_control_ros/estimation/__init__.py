@@ -1,0 +1,1 @@
+"""Estimation: the adaptive laws' parameter estimators and the joint observer."""

@@ -1,0 +1,1 @@
+"""The rclpy nodes: thin shells over the core objects, and the component container."""

@@ -1,0 +1,1 @@
+"""Recording and analysis: the bag recorder, the bag reader, the analysis, the parameter client."""

@@ -1,0 +1,1 @@
+"""Watching runs: live view over Foxglove, rendering, terminal status and topic tools."""
