@@ -36,6 +36,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
+from . import kernels
 from .robot_model import RobotModel
 
 INERTIAL_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -235,121 +236,71 @@ def _structure(path: str, friction: str, parameterisation: str, samples: int = 4
 # --------------------------------------------------------------------------------------------
 class StandardRegressor:
     """Regressors of one robot in the standard parameters. Results live in ``self.stack``
-    (3 x n x P: Y_SL, Yp, Yg), overwritten by the next call."""
+    (3 x n x P: Y_SL, Yp, Yg), overwritten by the next call.
+
+    Pinocchio gives the inertial columns (2n + 3 regressor evaluations for the three, 3 for
+    Y_SL alone); one compiled kernel (``kernels.all_columns``, ``kernels.slotine_li_columns``)
+    combines them and writes the passive columns, optionally mapped straight onto a law's
+    parameters (``law_map``: the sparse S of ``Regressor``)."""
 
     def __init__(self, robot: RobotModel, columns: Columns, coulomb_band: float = 0.0):
         self.robot, self.columns, self.coulomb_band = robot, columns, coulomb_band
         self._model, self._data = robot.model, robot.model.createData()
-        n, P, ni = robot.n, len(columns.names), columns.n_inertial
+        n, P = robot.n, len(columns.names)
         self.n = n
         self.stack = np.zeros((3, n, P))
-        self._zero, self._vp, self._vm = np.zeros(n), np.zeros(n), np.zeros(n)
-        self._tmp = np.zeros((n, ni))
-        self._G = np.zeros((n, n, ni))
-        self._G_rows = self._G.reshape(n, n * ni)
-        self._Gw = np.zeros((n, ni))
-        self._Gw_flat = self._Gw.reshape(-1)
-        # rows q' + e_i/4 (i < n), then q' - e_i/4: c(q' + e_i/4) - c(q' - e_i/4) = Gamma(q', e_i)
+        self._zero = np.zeros(n)
+        # rows q' + e_i/4 (i < n), then q' - e_i/4: Y(q, q' + e_i/4, 0) - Y(q, q' - e_i/4, 0)
+        # = Gamma(q', e_i); for Y_SL alone the two rows q' +- q_r'/4
         self._shifts = np.vstack([0.25 * np.eye(n), -0.25 * np.eye(n)])
-        self._V = np.zeros((2 * n, n))
-        self._pairs = tuple((self._V[i], self._V[n + i], self._G[i]) for i in range(n))
-        self._inertial = tuple(Y[:, :ni] for Y in self.stack)  # Y, Yp, Yg: Pinocchio's columns
-        # Armature, friction and joint-spring columns (after the inertial ones, in the order of
-        # Columns.names) hold one value in their joint's row: the block of joints j0..j0+m-1
-        # starting at column c0 is the strided view Y.flat[j0 P + c0 :: P + 1] (m values), whose
-        # source is q_r'', q', sign(q') or q - q0 of those joints; a block of joints that are not
-        # consecutive is written through flat indices. Armature enters Y and Yp (its momentum
-        # term), the others Y and Yg. (Buffers of fixed place: the views stay valid.)
+        self._shifted = np.zeros((2 * n, n))
+        self._shifted_rows = tuple(self._shifted)
+        self._pair = np.zeros((2, n))
+        # the passive columns after the inertial ones, in the order of Columns.names
         c = columns
-        self._Y_flat, self._Yp_flat, self._Yg_flat = (Y.reshape(-1) for Y in self.stack)
-        copies = ([], [])  # (strided view, source kind, joints: None for all) into Y; Yp, Yg
-        scatters = ([], [])  # (flat buffer, flat indices, source kind, joints) into Y; Yp, Yg
-        c0 = ni
-        for kind, joints in enumerate((c.armature, c.viscous, c.coulomb, c.joint_springs)):
-            m = len(joints)
-            if m == 0:
-                continue
-            # armature: its q_r'' column in Y, its q' column in Yp; the others: Y and Yg alike
-            targets = ((self._Y_flat, kind), (self._Yp_flat, 1) if kind == 0 else (self._Yg_flat, kind))
-            j0 = int(joints[0])
-            if np.array_equal(joints, np.arange(j0, j0 + m)):
-                start, stop = j0 * P + c0, j0 * P + c0 + (m - 1) * (P + 1) + 1
-                part = None if m == n else slice(j0, j0 + m)
-                for into, (buffer, source) in zip(copies, targets):
-                    into.append((buffer[start:stop:P + 1], source, part))
-            else:
-                flat = joints * P + c0 + np.arange(m)
-                for into, (buffer, source) in zip(scatters, targets):
-                    into.append((buffer, flat, source, joints))
-            c0 += m
-        # slotine_li writes Y's columns, all() those of Y, Yp and Yg
-        self._copies = {False: copies[0], True: copies[0] + copies[1]}
-        self._scatters = {False: scatters[0], True: scatters[0] + scatters[1]}
-        self._sign = np.zeros(n) if len(c.coulomb) else None
-        self._spring = np.zeros(n) if len(c.joint_springs) else None
-        self._q0 = np.zeros(n)
-        self._q0[c.joint_springs] = c.spring_rest
-        self._tendons = [(c0 + k, joints, coefs, rest)
-                         for k, (joints, coefs, rest) in enumerate(c.tendon_springs)]
+        groups = ((kernels.ARMATURE, c.armature), (kernels.VISCOUS, c.viscous),
+                  (kernels.COULOMB, c.coulomb), (kernels.JOINT_SPRING, c.joint_springs))
+        self._kinds = np.concatenate([np.full(len(j), kind, np.int64) for kind, j in groups])
+        self._joints = np.concatenate([np.asarray(j, np.int64) for _, j in groups])
+        self._rest = np.concatenate([np.zeros(len(self._joints) - len(c.joint_springs)),
+                                     np.asarray(c.spring_rest, float)])
+        self._tendon_coef = np.zeros((len(c.tendon_springs), n))
+        self._tendon_rest = np.zeros(len(c.tendon_springs))
+        for t, (joints, coefs, rest) in enumerate(c.tendon_springs):
+            self._tendon_coef[t, joints] = coefs
+            self._tendon_rest[t] = rest
+        self._no_map = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
         self._regressor = pin.computeJointTorqueRegressor  # of M(q) a + C(q, v) v + g(q); no armature
 
-    def _fill_passive(self, q, dq, ddq, both: bool) -> None:
-        """Armature, friction and spring columns of Y; with ``both``, those of Yp (armature)
-        and Yg (the others) as well."""
-        if self._sign is not None:
-            if self.coulomb_band > 0:  # linear ramp over |q'| < band instead of sign(q')
-                np.divide(dq, self.coulomb_band, out=self._sign)
-                np.clip(self._sign, -1.0, 1.0, out=self._sign)
-            else:
-                np.sign(dq, out=self._sign)
-        if self._spring is not None:
-            np.subtract(q, self._q0, out=self._spring)
-        sources = (ddq, dq, self._sign, self._spring)
-        for view, kind, joints in self._copies[both]:
-            np.copyto(view, sources[kind] if joints is None else sources[kind][joints])
-        for buffer, flat, kind, joints in self._scatters[both]:
-            buffer[flat] = sources[kind][joints]
-        if not self._tendons:
-            return
-        Y, Yg = self.stack[0], self.stack[2]
-        for col, joints, coefs, rest in self._tendons:
-            Y[joints, col] = coefs * (coefs @ q[joints] - rest)
-            if both:
-                Yg[joints, col] = Y[joints, col]
-
-    def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
+    def slotine_li(self, q, dq, dq_r, ddq_r, law_map=None, out=None) -> np.ndarray:
         """Y_SL = Y(q, 0, q_r'') + Y(q, q' + q_r'/4, 0) - Y(q, q' - q_r'/4, 0) plus armature,
         friction and spring columns (3 Pinocchio evaluations; c(v + w) - c(v - w) = 4 Gamma(v, w)
-        with w = q_r'/4); returns ``stack[0]``."""
-        tmp, zero, vp, vm = self._tmp, self._zero, self._vp, self._vm
-        regressor, model, data = self._regressor, self._model, self._data
-        np.multiply(dq_r, 0.25, out=vm)
-        np.add(dq, vm, out=vp)
-        np.subtract(dq, vm, out=vm)
-        np.subtract(regressor(model, data, q, vp, zero), regressor(model, data, q, vm, zero), out=tmp)
-        np.add(regressor(model, data, q, zero, ddq_r), tmp, out=self._inertial[0])
-        self._fill_passive(q, dq, ddq_r, both=False)
-        return self.stack[0]
+        with w = q_r'/4); returns ``stack[0]`` (or ``out[0]``, Y_SL S, given ``law_map``)."""
+        regressor, model, data, zero, pair = self._regressor, self._model, self._data, self._zero, self._pair
+        kernels.quarter_shifts(dq, dq_r, pair)
+        S_ptr, S_index, S_value = law_map or self._no_map
+        kernels.slotine_li_columns(
+            regressor(model, data, q, zero, ddq_r), regressor(model, data, q, pair[0], zero),
+            regressor(model, data, q, pair[1], zero), q, dq, ddq_r, self.coulomb_band,
+            self._kinds, self._joints, self._rest, self._tendon_coef, self._tendon_rest,
+            self.stack, S_ptr, S_index, S_value, self.stack if out is None else out)
+        return self.stack[0] if out is None else out[0]
 
-    def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
+    def all(self, q, dq, dq_r, ddq_r, law_map=None, out=None) -> np.ndarray:
         """``stack`` = (Y_SL, Yp, Yg) from 2n + 3 Pinocchio evaluations: with
-        G_i = Gamma(q', e_i) = c(q' + e_i/4) - c(q' - e_i/4), C(q, q') q_r' = sum_i q_r'_i G_i and
-        (C^T q')_i = q' . G_i."""
-        Y, Yp, Yg = self._inertial
-        G, zero = self._G, self._zero
-        regressor, model, data = self._regressor, self._model, self._data
-        np.add(dq, self._shifts, out=self._V)
-        for v_plus, v_minus, G_i in self._pairs:
-            np.subtract(regressor(model, data, q, v_plus, zero),
-                        regressor(model, data, q, v_minus, zero), out=G_i)
-        gravity = regressor(model, data, q, zero, zero)
-        np.matmul(dq_r, self._G_rows, out=self._Gw_flat)
-        np.add(regressor(model, data, q, zero, ddq_r), self._Gw, out=Y)
-        np.subtract(regressor(model, data, q, zero, dq), gravity, out=Yp)
-        np.matmul(dq, G, out=self._tmp)
-        np.subtract(gravity, self._tmp, out=Yg)
-        self._fill_passive(q, dq, ddq_r, both=True)
-        return self.stack
+        G_i = Gamma(q', e_i) = c(q' + e_i/4) - c(q' - e_i/4), C(q, q') q_r' = sum_i q_r'_i G_i,
+        (C^T q')_i = q' . G_i and the momentum regressor Yp = Y(q, 0, q') - Y(q, 0, 0) (``out``
+        = stack S, given ``law_map``)."""
+        regressor, model, data, zero = self._regressor, self._model, self._data, self._zero
+        np.add(dq, self._shifts, out=self._shifted)
+        shifted = tuple([regressor(model, data, q, v, zero) for v in self._shifted_rows])
+        S_ptr, S_index, S_value = law_map or self._no_map
+        kernels.all_columns(
+            shifted, regressor(model, data, q, zero, zero), regressor(model, data, q, zero, ddq_r),
+            regressor(model, data, q, zero, dq), q, dq, dq_r, ddq_r, self.coulomb_band,
+            self._kinds, self._joints, self._rest, self._tendon_coef, self._tendon_rest,
+            self.stack, S_ptr, S_index, S_value, self.stack if out is None else out)
+        return self.stack if out is None else out
 
     def parameters(self) -> np.ndarray:
         """pi of the MJCF: inertias, armature, damping, frictionloss, stiffnesses."""
@@ -372,13 +323,16 @@ class Regressor:
         self.standard = StandardRegressor(robot, _columns(path, friction), coulomb_band)
         self.structure = st = _structure(path, friction, parameterisation)
         self.n, self.p, self.names = robot.n, len(st.names), st.names
-        # Y = Y_standard S: the base columns, then the seed map
+        # Y = Y_standard S: the base columns, then the seed map; S sparse by columns
         S = np.zeros((len(self.standard.columns.names), len(st.independent)))
         S[st.independent, np.arange(len(st.independent))] = 1.0
-        self._S = S if st.seed_to_base is None else S @ st.seed_to_base
+        S = S if st.seed_to_base is None else S @ st.seed_to_base
+        self._S = S
+        nonzero = [np.flatnonzero(S[:, j]) for j in range(self.p)]
+        self._law_map = (np.cumsum([0] + [len(k) for k in nonzero]).astype(np.int64),
+                         np.concatenate(nonzero).astype(np.int64),
+                         np.concatenate([S[k, j] for j, k in enumerate(nonzero)]))
         self._stack = np.zeros((3, robot.n, self.p))
-        self._flat_standard = self.standard.stack.reshape(3 * robot.n, -1)
-        self._flat_stack = self._stack.reshape(3 * robot.n, self.p)
 
     @property
     def coulomb_band(self) -> float:
@@ -390,14 +344,12 @@ class Regressor:
 
     def slotine_li(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """Y(q, q', q_r', q_r'') (n x p), report eq. 2.7."""
-        return np.matmul(self.standard.slotine_li(q, dq, dq_r, ddq_r), self._S, out=self._stack[0])
+        return self.standard.slotine_li(q, dq, dq_r, ddq_r, self._law_map, self._stack)
 
     def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
         """(Y, Yp, Yg) stacked (3 x n x p): Slotine-Li, momentum ``Yp a = M q'`` and
         ``Yg a = tau - d/dt(M q')``."""
-        self.standard.all(q, dq, dq_r, ddq_r)
-        np.matmul(self._flat_standard, self._S, out=self._flat_stack)
-        return self._stack
+        return self.standard.all(q, dq, dq_r, ddq_r, self._law_map, self._stack)
 
     def model_parameters(self) -> np.ndarray:
         """The parameters ``a`` of the MJCF file (tests and docs; never the controller's estimate)."""
@@ -422,26 +374,14 @@ class FilteredRegressor:
     ``y+ = mu y + c u``; ``X = Yg - lambda_f Yp`` varies continuously and is filtered with a
     first-order (triangle) hold: ``Z+ = mu Z + b X_prev + (c - b) X``. The first sample starts the
     filters consistently from any state (``F[Yp] = Yp``, ``F[Yg] = 0``, ``y = 0``), so that
-    ``W a = y`` holds from the start for the true ``a``.
-
-    One step is one matrix product: the rows (Z, X_prev, Yp, Yg, U) of ``_inputs`` times the
-    coefficients ``_mix`` give (Z+, X, W) at once. Each row is n p regressor values and n more
-    columns, which carry y (in the Z row) and the effort u (in the U row, zero elsewhere), so
-    that the same product gives y+ in the Z+ row.
+    ``W a = y`` holds from the start for the true ``a``. One step is one compiled kernel
+    (``kernels.filter_step``).
     """
 
     def __init__(self, n: int, p: int, lambda_f: float, dt: float):
         self.dt = dt
-        n_p = n * p
-        self._inputs = np.zeros((5, n_p + n))  # Z = F[Yg - lambda_f Yp] | y, X_prev, Yp, Yg, 0 | u
-        self._outputs = np.zeros((3, n_p + n))  # Z+ | y+, X, W
-        self._Yp_in, self._Yg_in = (self._inputs[k, :n_p].reshape(n, p) for k in (2, 3))
-        self._Z_in, self._X_prev_in = (self._inputs[k, :n_p].reshape(n, p) for k in (0, 1))
-        self._y_in, self._u_in = self._inputs[0, n_p:], self._inputs[4, n_p:]
-        self._state_in, self._state_out = self._inputs[:2], self._outputs[:2]
-        self.W = self._outputs[2, :n_p].reshape(n, p)
-        self.y = self._outputs[0, n_p:]
-        self._mix = np.zeros((3, 5))
+        self.W, self.y = np.zeros((n, p)), np.zeros(n)
+        self._Z, self._X_prev = np.zeros((n, p)), np.zeros((n, p))
         self.set_bandwidth(lambda_f)
         self.reset()
 
@@ -451,26 +391,15 @@ class FilteredRegressor:
         self._mu = np.exp(-h)
         self._c = -np.expm1(-h)  # weight of a held input
         self._b = (self._c - self._mu * h) / h  # triangle hold: weight of the previous sample
-        mu, b, c, d = self._mu, self._b, self._c, self._c - self._b
-        self._mix[:] = [[mu, b, -d * lambda_f, d, c],  # Z+ = mu Z + b X_prev + d X; y+ = mu y + c u
-                        [0.0, 0.0, -lambda_f, 1.0, 0.0],  # X = Yg - lambda_f Yp
-                        [mu, b, lambda_f - d * lambda_f, d, 0.0]]  # W = lambda_f Yp + Z+
 
     def reset(self) -> None:
         self._started = False
-        self._inputs[:] = 0.0
-        self._outputs[:] = 0.0
+        for state in (self.W, self.y, self._Z, self._X_prev):
+            state[:] = 0.0
 
     def update(self, Yp: np.ndarray, Yg: np.ndarray, applied_effort: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(W, y) at this sample from Yp, Yg at this sample and the effort held since the last."""
-        np.copyto(self._Yp_in, Yp)
-        np.copyto(self._Yg_in, Yg)
-        if not self._started:  # Z = -lambda_f Yp, X_prev = X, so that W = 0 and Z+ = Z; y = 0
-            np.multiply(Yp, -self.lambda_f, out=self._Z_in)
-            np.add(self._Z_in, Yg, out=self._X_prev_in)
-            self._started = True
-            return self.W, self.y
-        np.copyto(self._u_in, applied_effort)
-        np.matmul(self._mix, self._inputs, out=self._outputs)
-        np.copyto(self._state_in, self._state_out)  # Z+ | y+, X become Z | y, X_prev
+        kernels.filter_step(Yp, Yg, applied_effort, self.lambda_f, self._mu, self._b, self._c,
+                            self._started, self._Z, self._X_prev, self.y, self.W)
+        self._started = True
         return self.W, self.y

@@ -1,0 +1,232 @@
+"""Compiled kernels (numba ``@njit(cache=True)``) of the estimators' per-step arithmetic: the gain
+matrix update, its norm ||P|| and the update of a^ (the equations of ``estimators``).
+
+Each kernel is one call over preallocated arrays; the loops are written as the equations read
+and the compiler makes them fast (a Python step on numpy costs about 0.6 us per call whatever its
+size; here the arithmetic of a whole step is a few thousand flops). Compiled code is cached on
+disk next to this file (``__pycache__``): a fresh clone compiles once, later processes load it.
+
+- ``largest_eigenvalue(P, A, v, u)``: ||P|| of a symmetric P, by Householder reduction to a
+  tridiagonal T (Golub & Van Loan, Algorithm 8.3.1), then bisection on the Sturm count of T
+  (the number of eigenvalues below x is the number of negative pivots of T - x I; eight points
+  of the bracket at a time) from Gershgorin's bracket down to the last bit.
+  Equal to LAPACK dsyev's largest eigenvalue to a few 1e-16 relative.
+- ``gain_matrix_step``: ``P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu`` (the inversion lemma
+  of ``P^-1 <- mu P^-1 + c W^T W``), symmetrised as ``Q + Q^T`` with ``Q`` half of it.
+- ``prediction_update``: ``(I + U W) a+ = b``, ``U = P W^T hR``, ``b = a + U y``, solved as
+  ``a+ = b - U (I + W U)^-1 W b``.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+EPSILON = np.finfo(np.float64).eps
+
+
+@njit(cache=True)
+def cholesky_solve(S, B, X):
+    """X = S^-1 B for a symmetric positive-definite S (n x n, overwritten by its Cholesky
+    factor L, S = L L^T) and B (n x m). Returns False when S is not positive definite."""
+    n, m = B.shape
+    for j in range(n):
+        d = S[j, j]
+        for k in range(j):
+            d -= S[j, k] * S[j, k]
+        if not d > 0.0:
+            return False
+        S[j, j] = np.sqrt(d)
+        for i in range(j + 1, n):
+            v = S[i, j]
+            for k in range(j):
+                v -= S[i, k] * S[j, k]
+            S[i, j] = v / S[j, j]
+    for c in range(m):  # L z = b, then L^T x = z
+        for i in range(n):
+            v = B[i, c]
+            for k in range(i):
+                v -= S[i, k] * X[k, c]
+            X[i, c] = v / S[i, i]
+        for i in range(n - 1, -1, -1):
+            v = X[i, c]
+            for k in range(i + 1, n):
+                v -= S[k, i] * X[k, c]
+            X[i, c] = v / S[i, i]
+    return True
+
+
+@njit(cache=True)
+def lu_solve(A, b):
+    """b <- A^-1 b by Gaussian elimination with partial pivoting (A n x n, overwritten).
+    Returns False when A is singular."""
+    n = b.shape[0]
+    for k in range(n):
+        pivot = k
+        for i in range(k + 1, n):
+            if abs(A[i, k]) > abs(A[pivot, k]):
+                pivot = i
+        if A[pivot, k] == 0.0:
+            return False
+        if pivot != k:
+            for j in range(n):
+                A[k, j], A[pivot, j] = A[pivot, j], A[k, j]
+            b[k], b[pivot] = b[pivot], b[k]
+        for i in range(k + 1, n):
+            f = A[i, k] / A[k, k]
+            for j in range(k + 1, n):
+                A[i, j] -= f * A[k, j]
+            b[i] -= f * b[k]
+    for i in range(n - 1, -1, -1):
+        v = b[i]
+        for j in range(i + 1, n):
+            v -= A[i, j] * b[j]
+        b[i] = v / A[i, i]
+    return True
+
+
+@njit(cache=True)
+def largest_eigenvalue(P, A, v, u):
+    """||P||, the largest eigenvalue of the symmetric P (p x p); A (p x p), v, u (p) are work
+    arrays (A ends as the tridiagonal T in its diagonal and subdiagonal)."""
+    p = P.shape[0]
+    A[:] = P
+    # Householder: A <- H A H with H = I - 2 v v^T / v^T v zeroing column k below the subdiagonal
+    for k in range(p - 2):
+        norm2 = 0.0
+        for i in range(k + 1, p):
+            norm2 += A[i, k] * A[i, k]
+        if norm2 == 0.0:
+            continue
+        alpha = -np.sqrt(norm2) if A[k + 1, k] >= 0.0 else np.sqrt(norm2)
+        vv = 0.0
+        for i in range(k + 1, p):
+            v[i] = A[i, k]
+        v[k + 1] -= alpha
+        for i in range(k + 1, p):
+            vv += v[i] * v[i]
+        beta = 2.0 / vv
+        for i in range(k + 1, p):  # u = beta A v (A symmetric: a sum of its rows)
+            u[i] = 0.0
+        for j in range(k + 1, p):
+            bv = beta * v[j]
+            for i in range(k + 1, p):
+                u[i] += A[j, i] * bv
+        vu = 0.0
+        for i in range(k + 1, p):
+            vu += v[i] * u[i]
+        half = 0.5 * beta * vu
+        for i in range(k + 1, p):  # q = u - (beta/2)(v^T u) v
+            u[i] -= half * v[i]
+        for i in range(k + 1, p):  # A <- A - v q^T - q v^T
+            vi, ui = v[i], u[i]
+            for j in range(k + 1, p):
+                A[i, j] -= vi * u[j] + ui * v[j]
+        A[k + 1, k] = alpha
+    # T: diagonal d_i = A[i, i], off-diagonal e_i = A[i + 1, i]; lambda_max in [max d, Gershgorin]
+    lo, hi = A[0, 0], -np.inf
+    for i in range(p):
+        radius = (abs(A[i, i - 1]) if i > 0 else 0.0) + (abs(A[i + 1, i]) if i < p - 1 else 0.0)
+        lo = max(lo, A[i, i])
+        hi = max(hi, A[i, i] + radius)
+    # multisection on the Sturm count (u: the squared off-diagonal) down to the last bit: the
+    # counts at SECTIONS points of [lo, hi] at once (independent recurrences, in parallel)
+    for i in range(p):
+        v[i] = A[i, i]
+        u[i] = A[i, i - 1] * A[i, i - 1] if i > 0 else 0.0
+    x, pivot = np.empty(SECTIONS), np.empty(SECTIONS)
+    below = np.empty(SECTIONS, dtype=np.int64)
+    while True:
+        step = (hi - lo) / (SECTIONS + 1)
+        for k in range(SECTIONS):
+            x[k] = lo + (k + 1) * step
+        if not (lo < x[0] and x[SECTIONS - 1] < hi):
+            return hi
+        _eigenvalues_below(v, u, x, pivot, below)
+        new_lo, new_hi = lo, hi
+        for k in range(SECTIONS):  # lambda_max lies above every x with fewer than p below
+            if below[k] < p:
+                new_lo = x[k]
+            elif x[k] < new_hi:
+                new_hi = x[k]
+        if new_lo == lo and new_hi == hi:
+            return hi
+        lo, hi = new_lo, new_hi
+
+
+SECTIONS = 8
+
+
+@njit(cache=True)
+def _eigenvalues_below(d, e2, x, pivot, below):
+    """Sturm counts of the tridiagonal T (diagonal d, squared off-diagonal e2, e2[0] = 0) at
+    the points x: below[k], the negative pivots of T - x_k I, is the number of eigenvalues
+    below x_k."""
+    pivot[:] = 1.0
+    below[:] = 0
+    for i in range(d.shape[0]):
+        for k in range(x.shape[0]):
+            q = d[i] - x[k] - e2[i] / pivot[k]
+            if q == 0.0:
+                q = -EPSILON * (abs(x[k]) + EPSILON)
+            pivot[k] = q
+            below[k] += q < 0.0
+
+
+@njit(cache=True)
+def gain_matrix_step(P, W, PWt, mu, c, S, K):
+    """P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu, given PWt = P W^T (p x n); S (n x n) and
+    K (n x p) are work arrays. Returns False when mu/c I + W P W^T is not positive definite."""
+    n, p = W.shape
+    for i in range(n):  # S = W P W^T + mu/c I
+        for j in range(n):
+            s = 0.0
+            for k in range(p):
+                s += W[i, k] * PWt[k, j]
+            S[i, j] = s
+        S[i, i] += mu / c
+    if not cholesky_solve(S, PWt.T, K):  # K = S^-1 W P
+        return False
+    half = 0.5 / mu
+    for i in range(p):  # Q = (P - P W^T K) / (2 mu), then P = Q + Q^T
+        for j in range(p):
+            s = 0.0
+            for k in range(n):
+                s += PWt[i, k] * K[k, j]
+            P[i, j] = half * (P[i, j] - s)
+    for i in range(p):
+        for j in range(i, p):
+            P[i, j] = P[j, i] = P[i, j] + P[j, i]
+    return True
+
+
+@njit(cache=True)
+def prediction_update(a, PWt, hR, W, y, U, S, Wb):
+    """a <- a+ with (I + U W) a+ = a + U y, U = P W^T hR (p x n), through the n x n system
+    (I + W U) x = W b: a+ = b - U x. U, S (n x n), Wb (n) are work arrays. Returns False when
+    I + W U is singular."""
+    n, p = W.shape
+    for i in range(p):  # U = P W^T hR, a <- b = a + U y
+        for j in range(n):
+            s = 0.0
+            for k in range(n):
+                s += PWt[i, k] * hR[k, j]
+            U[i, j] = s
+        for j in range(n):
+            a[i] += U[i, j] * y[j]
+    for i in range(n):  # S = I + W U, Wb = W b
+        wb = 0.0
+        for k in range(p):
+            wb += W[i, k] * a[k]
+        Wb[i] = wb
+        for j in range(n):
+            s = 0.0
+            for k in range(p):
+                s += W[i, k] * U[k, j]
+            S[i, j] = s
+        S[i, i] += 1.0
+    if not lu_solve(S, Wb):
+        return False
+    for i in range(p):  # a+ = b - U x
+        for j in range(n):
+            a[i] -= U[i, j] * Wb[j]
+    return True

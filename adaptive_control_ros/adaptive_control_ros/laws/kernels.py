@@ -1,0 +1,220 @@
+"""Compiled kernels (numba ``@njit(cache=True)``) of the laws' per-step arithmetic: one call per
+step over preallocated arrays, the loops written as the equations read (``adaptive`` and
+``pid_family`` give the equations and their sources; the textbook-form tests are the oracles).
+Compiled code is cached on disk (``__pycache__`` beside this file): a fresh clone compiles once,
+later processes load it; ``warm_up()`` compiles or loads every kernel at start, so that no step
+waits for the compiler.
+
+Slotine-Li laws (report eq. 2.3-2.5, 2.8, 2.25, 3.11, 3.12):
+- ``slotine_li_errors``: q~ = q - q_d, s = q~' + Lambda q~, q_r' = q_d' - Lambda q~,
+  q_r'' = q_d'' - Lambda q~';
+- ``slotine_li_effort``: tau = Y a^ - KD s;
+- ``direct_step``: the effort, then a^ <- a^ - T Gamma Y^T s, projected onto the bounds;
+- ``prediction_error_step`` (indirect, composite): W, y by the filter, the effort,
+  e = W a^ - y, the composite drift a^ <- a^ - k1 T P Y^T s, the prediction update of a^
+  (backward Euler), the gain matrix P and ||P|| (``estimation.kernels``), the projection.
+
+PID family (Choi et al. 2003; Nicosia & Tomei 1993): ``pid_step``, ``robust_step``,
+``self_tuning_step``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..estimation import kernels as estimation
+from ..model import kernels as model
+
+GRADIENT, SLS, EFLS, BGF = 0, 1, 2, 3
+"""Estimator codes (``estimators.ESTIMATORS`` order)."""
+OK, GAIN_MATRIX_FAILED, PREDICTION_UPDATE_FAILED = 0, 1, 2
+
+
+@njit(cache=True)
+def slotine_li_errors(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r):
+    """s = q~' + Lambda q~, q_r' = q_d' - Lambda q~, q_r'' = q_d'' - Lambda q~' (q~ = q - q_d)."""
+    for i in range(q.shape[0]):
+        e, de = q[i] - q_d[i], dq[i] - dq_d[i]
+        s[i] = de + lam[i] * e
+        dq_r[i] = dq_d[i] - lam[i] * e
+        ddq_r[i] = ddq_d[i] - lam[i] * de
+
+
+@njit(cache=True)
+def slotine_li_effort(Y, a, minus_kd, s, estimate, tau):
+    """tau = Y a^ - KD s, with a^ recorded as this sample's estimate."""
+    n, p = Y.shape
+    estimate[:] = a
+    for i in range(n):
+        ya = 0.0
+        for j in range(p):
+            ya += Y[i, j] * a[j]
+        tau[i] = minus_kd[i] * s[i] + ya
+
+
+@njit(cache=True)
+def project(a, lower, upper, bounded):
+    """a^ onto the box [lower, upper]."""
+    if bounded:
+        for j in range(a.shape[0]):
+            a[j] = min(max(a[j], lower[j]), upper[j])
+
+
+@njit(cache=True)
+def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounded):
+    """tau = Y a^ - KD s, then a^ <- a^ - (Gamma T) Y^T s (forward Euler of report eq. 2.4)."""
+    slotine_li_effort(Y, a, minus_kd, s, estimate, tau)
+    n, p = Y.shape
+    Ys = np.zeros(p)
+    for j in range(p):
+        for i in range(n):
+            Ys[j] += s[i] * Y[i, j]
+    for j in range(p):
+        step = 0.0
+        for k in range(p):
+            step += gamma_dt[j, k] * Ys[k]
+        a[j] -= step
+    project(a, lower, upper, bounded)
+
+
+@njit(cache=True)
+def forgetting_rate(kind, forgetting, k0, norm):
+    """lambda of the period: 0 (sls), lambda0 (efls), lambda0 (1 - ||P|| / k0) clipped at 0 (bgf)."""
+    if kind == SLS:
+        return 0.0
+    if kind == EFLS:
+        return forgetting
+    return max(0.0, forgetting * (1.0 - norm / k0))
+
+
+@njit(cache=True)
+def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm):
+    """P at the next sample (``estimation.kernels.gain_matrix_step`` with mu = exp(-lambda T),
+    c = (1 - mu) / lambda, or c = T for lambda = 0). Returns (ok, ||P||, lambda)."""
+    if kind == GRADIENT:
+        return True, norm, 0.0
+    lam = forgetting_rate(kind, forgetting, k0, norm)
+    if lam > 0:
+        mu = math.exp(-lam * dt)
+        c = -math.expm1(-lam * dt) / lam
+    else:
+        mu, c = 1.0, dt
+    n, p = W.shape
+    if not estimation.gain_matrix_step(P, W, PWt, mu, c, np.empty((n, n)), np.empty((n, p))):
+        return False, norm, lam
+    return True, estimation.largest_eigenvalue(P, np.empty((p, p)), np.empty(p), np.empty(p)), lam
+
+
+@njit(cache=True)
+def prediction_error_step(Y, Yp, Yg, applied, s, minus_kd, a, estimate, tau, lambda_f, mu_f,
+                          b_f, c_f, started, Z, X_prev, y, W, e, P, kind, dt, forgetting, k0,
+                          norm, hR, h, tracking, lower, upper, bounded):
+    """One step of the indirect (``tracking`` False) or composite law after the regressor:
+    returns (status, ||P||, lambda) with status OK or the stage that failed."""
+    model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z, X_prev, y, W)
+    slotine_li_effort(Y, a, minus_kd, s, estimate, tau)
+    n, p = W.shape
+    for i in range(n):  # e = W a^ - y
+        wa = 0.0
+        for j in range(p):
+            wa += W[i, j] * a[j]
+        e[i] = wa - y[i]
+    PWt = np.zeros((p, n))
+    for i in range(p):  # P W^T
+        for j in range(n):
+            for k in range(p):
+                PWt[i, j] += P[i, k] * W[j, k]
+    if tracking:  # a^ <- a^ - k1 T P Y^T s
+        Ys = np.zeros(p)
+        for j in range(p):
+            for i in range(n):
+                Ys[j] += s[i] * Y[i, j]
+        for i in range(p):
+            drift = 0.0
+            for k in range(p):
+                drift += P[i, k] * Ys[k]
+            a[i] -= h * drift
+    if not estimation.prediction_update(a, PWt, hR, W, y, np.empty((p, n)), np.empty((n, n)),
+                                        np.empty(n)):
+        return PREDICTION_UPDATE_FAILED, norm, 0.0
+    ok, norm, lam = gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm)
+    if not ok:
+        return GAIN_MATRIX_FAILED, norm, lam
+    project(a, lower, upper, bounded)
+    return OK, norm, lam
+
+
+# -- PID family ------------------------------------------------------------------------------
+@njit(cache=True)
+def pid_step(q, dq, q_d, dq_d, applied, dt, Kp, KI, I_min, I_max, inv_g2, gain, K_bound,
+             tuning_dt, s_target, integral, s, u):
+    """Choi 2003 eq. (3)-(4): e = q_d - q; the integral of e with anti-windup (clamped to
+    [I_min, I_max]; frozen where the last command u was clipped, (u - applied) e > 0);
+    s = e' + Kp e + KI int(e); auto-tuning (``tuning_dt`` = Gamma T, empty: fixed gains)
+    K^ += Gamma T s^2 outside |s| <= s_target, K^ <= K_bound; tau = (K + gamma^-2) s."""
+    for i in range(q.shape[0]):
+        e = q_d[i] - q[i]
+        if not (u[i] - applied[i]) * e > 0.0:
+            integral[i] += e * dt
+        integral[i] = max(min(integral[i], I_max[i]), I_min[i])
+        s[i] = (dq_d[i] - dq[i]) + Kp[i] * e + KI[i] * integral[i]
+        if tuning_dt.shape[0] > 0:
+            if abs(s[i]) > s_target[i]:
+                gain[i] += s[i] * s[i] * tuning_dt[i]
+            gain[i] = min(gain[i], K_bound[i])
+        u[i] = (gain[i] + inv_g2) * s[i]
+
+
+@njit(cache=True)
+def robust_step(q, dq, q_d, dq_d, k, k0, k1, damping_max, e2, u):
+    """Nicosia-Tomei Theorem 1, eq. (29): e2 = (q' - q_d') + k (q - q_d),
+    d = k0 + k1 (|q'|^2 + |q_d'|^2) (at most damping_max), u = -d e2; returns d."""
+    speed2, reference2 = 0.0, 0.0
+    for i in range(q.shape[0]):
+        speed2 += dq[i] * dq[i]
+        reference2 += dq_d[i] * dq_d[i]
+    d = min(k0 + k1 * (speed2 + reference2), damping_max)
+    for i in range(q.shape[0]):
+        e2[i] = (q[i] - q_d[i]) * k + dq[i] - dq_d[i]
+        u[i] = e2[i] * -d
+    return d
+
+
+@njit(cache=True)
+def self_tuning_step(q, dq, q_d, K, Gamma_dt, dt, l1, l1_bound, damping_max, z, theta, u):
+    """Nicosia-Tomei Theorem 2: z = q' + K (q - q_d), u = -l1^ z (1 + |q'|^2) + theta^ (the
+    velocity gain at most damping_max), theta^ <- theta^ - Gamma T z,
+    l1^ <- l1^ + T (1 + |q'|^2) |z|^2 (at most l1_bound); returns the new l1^."""
+    speed2 = 0.0
+    for i in range(q.shape[0]):
+        speed2 += dq[i] * dq[i]
+    w = 1.0 + speed2
+    d = min(l1 * w, damping_max)
+    zz = 0.0
+    for i in range(q.shape[0]):
+        z[i] = (q[i] - q_d[i]) * K[i] + dq[i]
+        u[i] = z[i] * -d + theta[i]
+        theta[i] -= z[i] * Gamma_dt[i]
+        zz += z[i] * z[i]
+    return min(l1 + dt * w * zz, l1_bound)
+
+
+def warm_up() -> None:
+    """Compile (first run of a clone) or load from the on-disk cache every kernel of the laws,
+    the regressor and the estimators, on the argument types of a step, so that no step compiles."""
+    n, p, f = 2, 3, np.zeros
+    Y, W = f((n, p)), f((n, p))
+    v = [f(n) for _ in range(9)]
+    a, lo, hi = f(p), np.full(p, -1.0), np.full(p, 1.0)
+    slotine_li_errors(*v[:6], v[6], v[7], v[8])
+    direct_step(Y, v[0], v[1], np.eye(p), a, f(p), v[2], lo, hi, True)
+    for kind in (GRADIENT, BGF):
+        prediction_error_step(Y, Y, Y, v[0], v[1], v[2], a, f(p), v[3], 1.0, 0.5, 0.2, 0.5, True,
+                              f((n, p)), f((n, p)), v[4], W, v[5], np.eye(p), kind, 1e-3, 1.0,
+                              10.0, 1.0, np.eye(n), 1e-3, True, lo, hi, True)
+    pid_step(*v[:5], 1e-3, *v[5:9], 1.0, f(n), f(n), f(n), f(n), f(n), f(n), f(n))
+    pid_step(*v[:5], 1e-3, *v[5:9], 1.0, f(n), f(n), f(0), f(0), f(n), f(n), f(n))
+    robust_step(*v[:4], 1.0, 1.0, 0.0, 1.0, f(n), f(n))
+    self_tuning_step(*v[:3], v[3], v[4], 1e-3, 1.0, 2.0, 3.0, f(n), f(n), f(n))
