@@ -24,6 +24,7 @@ from typing import Optional, Sequence
 import mujoco
 import numpy as np
 
+from . import step_kernels
 from .models import model_path
 
 
@@ -115,12 +116,15 @@ class MujocoPlant:
         self._seed = seed
         self.effort = np.zeros(self.n_actuators)  # held over the last period, per actuator
         self.applied_effort = np.zeros(self.n)
-        self._applied_actuated = np.zeros(self.n_actuators)
         self.clip_count = 0
         self.steps = 0
         self._saved = (np.zeros(m.nq), np.zeros(m.nv), np.zeros(m.na))
         self._warnings = self.data.warning.number  # a live view of MuJoCo's warning counters
         self._effort_in = np.zeros(self.n_actuators)
+        d = self.data  # MjData's arrays, viewed once (the views stay valid with the data)
+        self._state_views = (d.ctrl, d.qfrc_applied, d.qpos, d.qvel, d.act)
+        self._step_function, self._model_data = mujoco.mj_step, (m, d)
+        step_kernels.warm_up()
         self.reset()
 
     def _per_joint(self, values, default, name) -> np.ndarray:
@@ -228,33 +232,33 @@ class MujocoPlant:
         if np.ndim(effort) != 1 or len(effort) != self.n_actuators:
             raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
         requested[:] = effort
-        if not np.isfinite(requested).all():
+        ctrl, qfrc_applied, qpos, qvel, act = self._state_views
+        saved_qpos, saved_qvel, saved_act = self._saved
+        clipped = step_kernels.hold_effort(
+            requested, self._neg_effort_limit, self.effort_limit, self.effort, self._gear,
+            self.actuated, self.applied_effort, ctrl, self.disturbance, qfrc_applied, qpos, qvel,
+            act, saved_qpos, saved_qvel, saved_act)
+        if clipped < 0:
             raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
-        clipped = self.effort
-        np.clip(requested, self._neg_effort_limit, self.effort_limit, out=clipped)
-        if (clipped != requested).any():
+        if clipped:
             self.clip_count += 1
-        d = self.data
-        d.ctrl[:] = clipped
-        d.qfrc_applied[:] = self.disturbance
-        np.multiply(clipped, self._gear, out=self._applied_actuated)
-        self.applied_effort[self.actuated] = self._applied_actuated
-        qpos, qvel, act = self._saved
-        qpos[:], qvel[:], act[:] = d.qpos, d.qvel, d.act
-        time_before, w = d.time, self._warnings
+        d, w = self.data, self._warnings
+        time_before = d.time
         warned = (w[_BADQPOS], w[_BADQVEL], w[_BADQACC])
+        step, (m, d) = self._step_function, self._model_data
         for _ in range(self.substeps):
-            mujoco.mj_step(self.model, d)
+            step(m, d)
         if (w[_BADQPOS], w[_BADQVEL], w[_BADQACC]) != warned:
             kinds = [wt.name for wt, before in zip(_DIVERGENCE_WARNINGS, warned)
                      if w[int(wt)] != before]
-            d.qpos[:], d.qvel[:], d.act[:], d.time = qpos, qvel, act, time_before
+            qpos[:], qvel[:], act[:], d.time = saved_qpos, saved_qvel, saved_act, time_before
             mujoco.mj_forward(self.model, d)
             raise SimulationDiverged(
                 f"MuJoCo diverged ({', '.join(kinds)}) in the step from t = {time_before:.6f} s"
-                f" with effort {clipped.tolist()}; state of t = {time_before:.6f} s restored")
+                f" with effort {self.effort.tolist()}; state of t = {time_before:.6f} s restored")
         self.steps += 1
-        self._apply_schedule()
+        if self.mass_schedule is not None:
+            self._apply_schedule()
 
     def energy(self) -> tuple[float, float]:
         """(kinetic, potential) energy of the current state, springs and gravity included."""
