@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Optional
 
 import numpy as np
+from numba import njit
 
 Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
@@ -51,7 +52,7 @@ def run_closed_loop(
     names = joint_names or plant.actuated_names
     if list(names) != list(plant.actuated_names):
         raise ValueError(f"law joints {names} must be the plant's actuated joints {plant.actuated_names}")
-    idx = np.array([plant.joint_names.index(nm) for nm in names])
+    idx = np.array([plant.joint_names.index(nm) for nm in names], dtype=np.int64)
     steps = int(round(duration / plant.control_period))
     n, p, g = len(idx), law.parameter_estimate.size, law.gain.size
     log = LoopLog(
@@ -59,17 +60,20 @@ def run_closed_loop(
         q_d=np.zeros((steps, n)), dq_d=np.zeros((steps, n)), effort=np.zeros((steps, n)),
         parameter_estimate=np.zeros((steps, p)), gain=np.zeros((steps, g)),
     )
-    # The plant's state is read once per sample, into the log's rows; the law gets those rows
-    # (fresh arrays, written once), and the step's bound methods are looked up once.
-    take, compute, step = np.take, law.compute, plant.step
+    # The plant's state is read once per sample by one compiled call, into the log's rows; the
+    # law gets those rows (fresh arrays, written once) and the applied effort in a buffer; the
+    # plant's arrays are viewed and the step's bound methods looked up once.
+    compute, step = law.compute, plant.step
+    position, velocity, applied_all = plant.position, plant.velocity, plant.applied_effort
+    applied = np.zeros(n)
     measured, update = (None, None) if observer is None else (plant.measured_position, observer.update)
     has_estimate, has_gain = p > 0, g > 0
     for k in range(steps):
         t = plant.time
-        applied = plant.applied_effort[idx]
-        q, dq = take(plant.position, idx, out=log.q[k]), take(plant.velocity, idx, out=log.dq[k])
+        q, dq = log.q[k], log.dq[k]
+        read_state(position, velocity, applied_all, idx, q, dq, applied)
         if update is not None:
-            q, dq = update(measured()[idx], applied)
+            q, dq = update(measured()[idx], applied.copy())
         q_d, dq_d, ddq_d = reference(t)
         u = compute(q, dq, q_d, dq_d, ddq_d, applied)
         log.t[k] = t
@@ -80,3 +84,10 @@ def run_closed_loop(
             log.gain[k] = law.gain
         step(u)
     return log
+
+
+@njit(cache=True)
+def read_state(position, velocity, applied_all, idx, q, dq, applied):
+    """q, q' and the applied effort of the law's joints ``idx`` from the plant's arrays."""
+    for i in range(idx.shape[0]):
+        q[i], dq[i], applied[i] = position[idx[i]], velocity[idx[i]], applied_all[idx[i]]

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any, Optional
 
 import numpy as np
+from numba import njit
 
 from .kinematics import ToolKinematics, joint_names, link_length
 
@@ -116,20 +117,26 @@ class TRCircle(Trajectory):
         return cls(joint_names(model), link_length(model, "phi", "payload"), **data)
 
     def __call__(self, t: float) -> Reference:
-        r, w, l = self.radius, self.omega, self.length
-        xm, ym = self.center
-        c, s = math.cos(w * t), math.sin(w * t)
-        # l sin(phi) = yM + r sin(wt) and its time derivatives
-        h, dh, ddh = ym + r * s, r * w * c, -r * w * w * s
-        sin_p = h / l
-        cos_p = math.sqrt(1.0 - sin_p * sin_p)
-        phi = math.asin(sin_p)
-        dphi = dh / (l * cos_p)
-        ddphi = (ddh + l * sin_p * dphi * dphi) / (l * cos_p)
-        x = xm + r * c - l * cos_p
-        dx = -r * w * s + l * sin_p * dphi
-        ddx = -r * w * w * c + l * cos_p * dphi * dphi + l * sin_p * ddphi
-        return np.array([x, phi]), np.array([dx, dphi]), np.array([ddx, ddphi])
+        q, dq, ddq = tr_circle(t, self.radius, self.omega, self.length, self.center[0], self.center[1])
+        return q, dq, ddq
+
+
+@njit(cache=True)
+def tr_circle(t, r, w, l, xm, ym):
+    """(q_d, q_d', q_d'') of TRCircle as the rows of a new 3 x 2 array."""
+    c, s = math.cos(w * t), math.sin(w * t)
+    # l sin(phi) = yM + r sin(wt) and its time derivatives
+    h, dh, ddh = ym + r * s, r * w * c, -r * w * w * s
+    sin_p = h / l
+    cos_p = math.sqrt(1.0 - sin_p * sin_p)
+    phi = math.asin(sin_p)
+    dphi = dh / (l * cos_p)
+    ddphi = (ddh + l * sin_p * dphi * dphi) / (l * cos_p)
+    out = np.empty((3, 2))
+    out[0, 0], out[0, 1] = xm + r * c - l * cos_p, phi
+    out[1, 0], out[1, 1] = -r * w * s + l * sin_p * dphi, dphi
+    out[2, 0], out[2, 1] = -r * w * w * c + l * cos_p * dphi * dphi + l * sin_p * ddphi, ddphi
+    return out
 
 
 class XYCircle(Trajectory):
@@ -157,7 +164,7 @@ class XYCircle(Trajectory):
         self.wheel_radius = _vector("wheel_radius", wheel_radius, 2)
         if np.any(self.wheel_radius <= 0):
             raise ValueError(f"wheel_radius must be > 0, got {self.wheel_radius.tolist()}")
-        self._axis = np.array([self._AXIS[name] for name in self.joint_names])
+        self._axis = np.array([self._AXIS[name] for name in self.joint_names], dtype=np.int64)
         self._scale = 1.0 / self.wheel_radius[self._axis]
         self.rate = self.omega
 
@@ -171,13 +178,22 @@ class XYCircle(Trajectory):
         return cls(joint_names(model), **data)
 
     def __call__(self, t: float) -> Reference:
-        r, w = self.radius, self.omega
-        c, s = math.cos(w * t), math.sin(w * t)
-        a, sc = self._axis, self._scale
-        position = np.array([self.center[0] - r * c, self.center[1] + r * s])
-        velocity = np.array([r * w * s, r * w * c])
-        acceleration = np.array([r * w * w * c, -r * w * w * s])
-        return position[a] * sc, velocity[a] * sc, acceleration[a] * sc
+        q, dq, ddq = xy_circle(t, self.radius, self.omega, self.center[0], self.center[1],
+                               self._axis, self._scale)
+        return q, dq, ddq
+
+
+@njit(cache=True)
+def xy_circle(t, r, w, xc, yc, axis, scale):
+    """(q_d, q_d', q_d'') of XYCircle as the rows of a new 3 x n array: the table's (x, y)
+    motion on each joint's axis (0: x, 1: y), scaled by 1 / wheel radius."""
+    c, s = math.cos(w * t), math.sin(w * t)
+    motion = np.array([[xc - r * c, yc + r * s], [r * w * s, r * w * c], [r * w * w * c, -r * w * w * s]])
+    out = np.empty((3, axis.shape[0]))
+    for i in range(axis.shape[0]):
+        for k in range(3):
+            out[k, i] = motion[k, axis[i]] * scale[i]
+    return out
 
 
 class Setpoint(Trajectory):
