@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # test.sh [--quick] [PYTEST ARGS...]: set up, then run the whole suite (unit tests and ROS graph
 # tests) inside fresh loopback-only network and PID namespaces (scripts/ns.sh). Exits non-zero
-# when a test fails or when no test ran. --quick: only the tests that start no ROS process (not
-# marked `ros`), for the inner loop; the full suite is the CI command.
+# when a test fails or when no test ran. --quick: only the tests that start no process (neither
+# marked `ros` nor `processes`), for the inner loop; the full suite is the CI command.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -11,7 +11,7 @@ bash scripts/setup.sh
 source scripts/env.sh
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 quick=()
-if [ "${1:-}" = "--quick" ]; then shift; quick=(-m "not ros"); fi
+if [ "${1:-}" = "--quick" ]; then shift; quick=(-m "not ros and not processes"); fi
 # test files in parallel, one per core (pytest-xdist; a file's tests stay on one worker, each
 # module on ROS_DOMAIN_IDs of its worker's own: conftest.py); TEST_WORKERS=1 for one at a time
 parallel=(-n "${TEST_WORKERS:-$(nproc)}" --dist loadfile)

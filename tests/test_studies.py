@@ -109,6 +109,7 @@ def engine():
         yield opened
 
 
+@pytest.mark.processes
 def test_embedded_cluster_listens_on_loopback_only(engine):
     assert len(engine.worker_addresses()) == 2
     listening = []
@@ -121,6 +122,7 @@ def test_embedded_cluster_listens_on_loopback_only(engine):
     assert all(a.startswith("tcp://127.0.0.1:") for a in engine.worker_addresses())
 
 
+@pytest.mark.processes
 def test_tiny_tune_beats_the_baseline(tmp_path, engine):
     spec = load_spec(write(tmp_path, "tune", tune_spec()))
     summary = run_study(spec, tmp_path / "out", engine=engine, confirm=False)
@@ -135,6 +137,7 @@ def test_tiny_tune_beats_the_baseline(tmp_path, engine):
         assert (tmp_path / "out" / name).is_file(), name
 
 
+@pytest.mark.processes
 def test_refused_gains_recorded_and_never_run(tmp_path, engine):
     """kd up to 5000 passes the sampled-data limit (about 1070 on the TR-robot at 1 ms)."""
     spec = tune_spec(trials=6, space={"kd": {"low": 3000.0, "high": 5000.0}})
@@ -145,6 +148,7 @@ def test_refused_gains_recorded_and_never_run(tmp_path, engine):
     assert all("sampled-data stability limit" in r["reason"] and r["worker"] == "" for r in rows)
 
 
+@pytest.mark.processes
 def test_tiny_sweep_equals_serial_inprocess_runs(tmp_path, engine):
     spec = load_spec(write(tmp_path, "sweep", sweep_spec()))
     summary = run_study(spec, tmp_path / "out", engine=engine)
@@ -158,6 +162,7 @@ def test_tiny_sweep_equals_serial_inprocess_runs(tmp_path, engine):
     assert len({r["values"]["initial_position[0]"] for r in rows.values()}) == 2
 
 
+@pytest.mark.processes
 def test_diverged_run_recorded_as_failed(tmp_path, engine):
     """Direct with Gamma = 1e7 I: MuJoCo diverges within 10 ms; the sweep goes on."""
     spec = sweep_spec()
@@ -171,6 +176,7 @@ def test_diverged_run_recorded_as_failed(tmp_path, engine):
     assert rows["direct"]["status"] == "ok" and rows["direct"]["max_position_error"] < 0.01
 
 
+@pytest.mark.processes
 def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
     """study.sh's process on the module's cluster (--scheduler: no cluster start-up twice)."""
     # 40 points: after the first is recorded, the rest take seconds, so SIGINT lands mid-study

@@ -200,6 +200,7 @@ def test_reference_joints_must_be_named(bags, tmp_path, capsys):
     assert not (tmp_path / "summary.json").exists()
 
 
+@pytest.mark.processes
 def test_analyze_sh(bags, tmp_path):
     out = subprocess.run(
         ["bash", str(ROOT / "scripts/analyze.sh"), str(bags / "direct"), str(tmp_path / "out"),

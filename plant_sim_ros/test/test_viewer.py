@@ -29,13 +29,14 @@ def payload_and_rod_pixels(image: np.ndarray) -> tuple[int, int]:
 
 
 @pytest.fixture
-def xvfb():
+def xvfb(tmp_path):
     if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb is not installed (Debian package xvfb; scripts/setup.sh installs it "
                     "when run as root with apt-get)")
     read, write = os.pipe()
+    log = open(tmp_path / "xvfb.log", "w")
     proc = subprocess.Popen(["Xvfb", "-displayfd", str(write), "-screen", "0", "640x480x24",
-                             "-nolisten", "tcp"], pass_fds=(write,), stderr=subprocess.DEVNULL)
+                             "-nolisten", "tcp"], pass_fds=(write,), stderr=log)
     os.close(write)
     with os.fdopen(read) as f:
         number = f.readline().strip()  # Xvfb writes its display number once it is ready
@@ -45,6 +46,7 @@ def xvfb():
     finally:
         proc.terminate()
         proc.wait(10)
+        log.close()
 
 
 def test_viewer_window_under_xvfb_shows_the_robot(ros, xvfb, tmp_path, monkeypatch):
@@ -66,9 +68,9 @@ def test_viewer_window_under_xvfb_shows_the_robot(ros, xvfb, tmp_path, monkeypat
             if red > 50 and orange > 50:
                 break
             time.sleep(0.5)
-        assert plant.proc.poll() is None, log.read_text()
+        assert plant.proc.poll() is None, log.read_text() + (tmp_path / "xvfb.log").read_text()
         assert plant.stop() == 0, log.read_text()  # SIGINT closes the window and exits cleanly
-    assert red > 50 and orange > 50, (red, orange, log.read_text())
+    assert red > 50 and orange > 50, (red, orange, log.read_text(), (tmp_path / "xvfb.log").read_text())
     assert "no viewer" not in log.read_text() and "cannot open" not in log.read_text()
 
 
