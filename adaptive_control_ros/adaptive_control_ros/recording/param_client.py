@@ -62,10 +62,28 @@ def _call_again(node, request, timeout: float, what: str, attempt_s: float = 2.0
 
 
 def _set(node, client, name: str, value, timeout: float):
-    """SetParameters of one value: (successful, reason)."""
-    result = _call(node, client.set_parameters([ParameterMsg(name=name, value=value)]), timeout,
-                   "set_parameters").results[0]
+    """SetParameters of one value: (successful, reason). Sent again until answered as
+    ``_call_again`` does: setting the same value twice leaves the node as setting it once."""
+    result = _call_again(node, lambda: client.set_parameters([ParameterMsg(name=name, value=value)]),
+                         timeout, "set_parameters").results[0]
     return result.successful, result.reason
+
+
+def _resume(node, resume, status: dict, timeout: float, attempt_s: float = 2.0) -> str:
+    """Trigger the plant's ``~/resume`` until it answers or its status shows it running again
+    (the answer of a resume that was carried out can be dropped as in ``_call_again``; sending
+    it again then gets "not paused", so the status says whether it was)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        future = resume.call_async(Trigger.Request())
+        rclpy.spin_until_future_complete(node, future, timeout_sec=attempt_s)
+        if future.done():
+            return future.result().message
+        rclpy.spin_once(node, timeout_sec=0.1)
+        if status.get("paused", [1.0])[0] == 0.0:
+            return f"resumed (status at sim time {status['stamp'][0]:.6f} s)"
+        if time.monotonic() >= deadline:
+            raise NoAnswer(f"no reply to resume within {timeout} s")
 
 
 def set_at_sim_time(node, args: argparse.Namespace) -> int:
@@ -101,8 +119,7 @@ def set_at_sim_time(node, args: argparse.Namespace) -> int:
     code = run(node, args)
     if not resume.wait_for_service(timeout_sec=args.timeout):
         raise NoAnswer(f"no {args.plant}/resume service within {args.timeout} s")
-    answer = _call(node, resume.call_async(Trigger.Request()), args.timeout, "resume")
-    print(f"{args.plant}: {answer.message}")
+    print(f"{args.plant}: {_resume(node, resume, status, args.timeout)}")
     return code
 
 
