@@ -3,9 +3,10 @@ ROS) on the TR-robot with the composite law of tr_composite.yaml, the tr_circle 
 the plant of tr_robot.yaml (the fastest of ``--repeats`` runs, and their median); and where one step's time goes (law, MuJoCo plant, reference,
 the runner's logging), each timed alone on the same run.
 
-``--save FILE.npz`` stores the trajectories of every adaptive law on every robot (2 s each);
-``--compare FILE.npz`` runs them again and reports the largest difference from the stored ones:
-the check that a speed change to the laws leaves their results identical (to 1e-9).
+``--save FILE.npz`` stores the trajectories of every law (adaptive and PID family) on every
+robot it applies to (2 s each); ``--compare FILE.npz`` runs them again and reports, per run, the
+largest relative difference from the stored ones and which runs differ by more than 1e-12: the
+check that a refactor or a speed change leaves the laws' results identical.
 """
 from __future__ import annotations
 
@@ -84,39 +85,65 @@ def breakdown(duration: float) -> dict:
 
 
 def trajectories(duration: float) -> dict[str, np.ndarray]:
-    """Every adaptive law on every robot (package gains), ``duration`` s each."""
-    from adaptive_control_ros.laws.adaptive import ADAPTIVE_LAWS
+    """Every law (adaptive and PID family) on every robot it applies to (package gains, else
+    the law's defaults with benchlib.BENCH_GAINS), ``duration`` s each. A law that refuses its
+    gains on a robot is left out, named under ``skipped/``."""
+    from adaptive_control_ros.build import LAWS
     from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     out = {}
     for robot in ROBOT_CASES:
         model = RobotModel(robot)
-        for name in ADAPTIVE_LAWS:
+        for name in LAWS:
             law_type, gains, _ = law_gains(name, robot)
+            try:
+                law = law_type(model, gains, DT)
+            except ValueError as err:
+                out[f"skipped/{robot}/{name}"] = np.array(str(err))
+                continue
             plant, reference = closed_loop_case(robot)
-            run = run_closed_loop(plant, law_type(model, gains, DT), reference, duration)
-            for field in ("q", "dq", "effort", "parameter_estimate"):
+            run = run_closed_loop(plant, law, reference, duration)
+            for field in FIELDS:
                 out[f"{robot}/{name}/{field}"] = getattr(run, field)
     return out
 
 
+FIELDS = ("q", "dq", "effort", "parameter_estimate", "gain")
+TOLERANCE = 1e-12
+
+
 def compare(stored: Path, duration: float) -> dict:
+    """Per run (robot/law), the largest difference of any stored field relative to the field's
+    largest magnitude (at least 1); runs present on one side only are listed."""
     old = np.load(stored)
     new = trajectories(duration)
-    worst = {}
-    for key, value in new.items():
-        ref = old[key]
-        scale = max(1.0, float(np.abs(ref).max()))
-        worst[key] = float(np.abs(value - ref).max() / scale)
-    return {"reference": str(stored), "largest_relative_difference": max(worst.values()),
-            "worst_key": max(worst, key=worst.get), "per_run": worst}
+    runs = sorted({k.rsplit("/", 1)[0] for k in new if not k.startswith("skipped/")})
+    worst, missing = {}, sorted(set(old.files) ^ set(new))
+    for run in runs:
+        diffs = []
+        for field in FIELDS:
+            key = f"{run}/{field}"
+            if key not in old.files:
+                continue
+            ref, value = old[key], new[key]
+            if ref.shape != value.shape:
+                diffs.append(np.inf)
+                continue
+            scale = max(1.0, float(np.abs(ref).max())) if ref.size else 1.0
+            diffs.append(float(np.abs(value - ref).max() / scale) if ref.size else 0.0)
+        worst[run] = max(diffs, default=np.inf)
+    differing = {run: d for run, d in worst.items() if d > TOLERANCE}
+    return {"reference": str(stored), "runs": len(runs),
+            "largest_relative_difference": max(worst.values()),
+            "worst_run": max(worst, key=worst.get), "beyond_1e-12": differing,
+            "only_on_one_side": missing, "per_run": worst}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=6.0, help="sim seconds of the RTF run")
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--save", type=Path, help="store the trajectories of every adaptive law")
+    parser.add_argument("--save", type=Path, help="store the trajectories of every law on every robot")
     parser.add_argument("--compare", type=Path, help="compare with stored trajectories")
     parser.add_argument("--check-duration", type=float, default=2.0)
     args = parser.parse_args()
@@ -128,7 +155,13 @@ def main() -> None:
     result = {}
     if args.compare:
         result["equality"] = compare(args.compare, args.check_duration)
-        log(f"  largest relative difference {result['equality']['largest_relative_difference']:.3g}")
+        eq = result["equality"]
+        log(f"  {eq['runs']} runs, largest relative difference "
+            f"{eq['largest_relative_difference']:.3g} ({eq['worst_run']})")
+        for run, diff in eq["beyond_1e-12"].items():
+            log(f"  beyond 1e-12: {run} {diff:.3g}")
+        if eq["only_on_one_side"]:
+            log(f"  only on one side: {', '.join(eq['only_on_one_side'])}")
     log(f"in-process TR composite: {args.duration} s sim x {args.repeats}")
     result["rtf"] = real_time_factor(args.duration, args.repeats)
     result["breakdown"] = breakdown(min(args.duration, 3.0))
