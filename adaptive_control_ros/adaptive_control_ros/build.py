@@ -24,6 +24,8 @@ from typing import Any, Optional
 import numpy as np
 import yaml
 
+from msgs_schema.values import kind_of, per_joint
+
 from .laws.adaptive import ADAPTIVE_LAWS
 from .laws.pid_family import PID_LAWS
 from .model.robot_model import RobotModel
@@ -32,7 +34,7 @@ LAWS = {**ADAPTIVE_LAWS, **PID_LAWS}
 """Law name -> (law class, gains dataclass): the values of the ``controller`` parameter."""
 
 LAW_STRUCTURE = ("controller", "model", "control_period", "latest_state_only")
-"""controller_node parameters besides the gains."""
+"""controller_node parameters fixed for the node's life (besides the gains and ``effort_limit``)."""
 PLANT_STRUCTURE = ("model", "mode", "control_period", "physics_dt", "seed", "stop_after",
                    "wait_for_subscribers", "mass_schedule_body", "mass_schedule")
 PLANT_RUNTIME = ("initial_position", "initial_velocity", "effort_limit", "command_timeout",
@@ -65,18 +67,6 @@ class GainField:
     choices: Optional[tuple] = None
 
 
-def _kind(default: Any) -> str:
-    if isinstance(default, bool):
-        return "bool"
-    if isinstance(default, int):
-        return "integer"
-    if isinstance(default, float):
-        return "double"
-    if isinstance(default, str):
-        return "string"
-    return "double_array"
-
-
 def _default(f) -> Any:
     return f.default_factory() if f.default is MISSING else f.default
 
@@ -87,7 +77,7 @@ def gain_fields(gains_type, n: int) -> list[GainField]:
     out = []
     for f in fields(gains_type):
         meta, default = f.metadata, _default(f)
-        kind = _kind(default)
+        kind = kind_of(default)
         text = meta.get("description", f.name)
         length = meta.get("length")
         if length == "joints":
@@ -141,11 +131,25 @@ def law_gain_values(values: dict) -> tuple[type, type, RobotModel, dict]:
     law_type, gains_type = LAWS[name]
     robot = RobotModel(values.get("model", "tr_robot"))
     specs = gain_fields(gains_type, robot.n)
-    unknown = sorted(set(values) - {s.name for s in specs} - set(LAW_STRUCTURE) - set(COMMON))
+    unknown = sorted(set(values) - {s.name for s in specs} - set(LAW_STRUCTURE) - set(COMMON)
+                     - {"effort_limit"})
     if unknown:
         raise ValueError(f"{name} has no parameter {', '.join(unknown)}")
     gains = {s.name: as_kind(s.kind, values.get(s.name, s.default)) for s in specs}
     return law_type, gains_type, robot, gains
+
+
+def effort_limit_spec(robot: RobotModel) -> GainField:
+    """controller_node's ``effort_limit``: the actuators' limit per joint the anti-windup of the
+    PID family conditions its integral on (default: the MJCF ctrlrange, ``NO_EFFORT_LIMIT``
+    where none, as plant_node's)."""
+    limit = robot.effort_limit()
+    return GainField("effort_limit", "double_array",
+                     np.where(np.isfinite(limit), limit, NO_EFFORT_LIMIT).tolist(),
+                     f"largest |effort| per joint the actuators apply [{robot.n} values, one per "
+                     "joint, or one for all; default: the MJCF actuator ctrlrange, "
+                     f"{NO_EFFORT_LIMIT:g} where none]: the PID family's anti-windup freezes the "
+                     "integral where the command exceeds it", low=1e-9, high=NO_EFFORT_LIMIT)
 
 
 def check_gains(law_type, gains_type, robot: RobotModel, gains: dict, dt: float):
@@ -171,7 +175,10 @@ def build_law(values: dict):
     """The control law controller_node builds from its parameter ``values``."""
     law_type, gains_type, robot, gains = law_gain_values(values)
     dt = float(values.get("control_period", 0.001))
-    return law_type(robot, check_gains(law_type, gains_type, robot, gains, dt), dt)
+    law = law_type(robot, check_gains(law_type, gains_type, robot, gains, dt), dt)
+    limit = values.get("effort_limit", effort_limit_spec(robot).default)
+    law.set_effort_limit(per_joint("effort_limit", limit, robot.n))
+    return law
 
 
 def build_plant(values: dict):

@@ -112,7 +112,7 @@ def test_report_poles_are_the_kalman_poles_of_q_over_r_w0_to_the_4():
     [
         (lambda: pole_placement_gain(T, [10.0], [5.0]), "stable"),
         (lambda: pole_placement_gain(T, [-10.0], [np.pi / T]), "aliases"),
-        (lambda: pole_placement_gain(T, [-10.0, -10.0], [1.0, 1.0, 1.0]), "needs 2"),
+        (lambda: pole_placement_gain(T, [-10.0, -10.0], [1.0, 1.0, 1.0]), "3 values given, 2 expected"),
         (lambda: riccati_gain(T, [1e-7, -1e-7], [1.0, 1.0]), "> 0"),
         (lambda: riccati_gain(T, [1e-7], [0.0]), "> 0"),
         (lambda: riccati_gain(0.0, [1e-7], [1.0]), "period"),

@@ -131,7 +131,7 @@ def test_sign_convention(arm3):
     (PidLaw, PidGains(Kp=[10.0], KI=[60.0]), "Kp^2 > 2 KI"),
     (PidLaw, PidGains(K=[0.0]), "K must be positive"),
     (PidLaw, PidGains(gamma=-1.0), "gamma must be positive"),
-    (PidLaw, PidGains(K=[1.0, 2.0]), "K: 2 values given, 1 or 3"),
+    (PidLaw, PidGains(K=[1.0, 2.0]), "K: 2 values given, 3 expected (or one for all)"),
     (PidLaw, PidGains(limit_action="ignore"), "limit_action"),
     (AutotuningPidLaw, AutotuningPidGains(K=[2000.0]), "exceeds K_max"),
     (RobustLaw, RobustGains(k=2000.0), "k = 2000 1/s is beyond the sampled-data limit"),
@@ -179,20 +179,21 @@ def test_autotuning_rule_reset_and_bound(arm3):
 
 
 def test_integral_anti_windup(arm3):
-    """The integral is clamped to integral_limit and frozen while the actuator saturates in the
-    direction the error pushes; it integrates again once the effort is applied in full."""
+    """The integral is clamped to integral_limit and frozen while the last command exceeded the
+    law's effort limit in the direction the error pushes (no effort echo is read: the applied
+    effort passed is ignored); it integrates where the command is within the limit."""
     dt = 1e-3
     law = PidLaw(arm3, PidGains(integral_limit=[0.05]), dt)
     e = np.array([0.5, 0.5, -0.5])
     for _ in range(300):
-        law.compute(SETPOINT - e, ZERO, SETPOINT, ZERO, ZERO, law.effort.copy())
+        law.compute(SETPOINT - e, ZERO, SETPOINT, ZERO, ZERO, None)
     np.testing.assert_allclose(law.integral, [0.05, 0.05, -0.05])
     law.reset()
-    law.compute(SETPOINT - e, ZERO, SETPOINT, ZERO, ZERO, ZERO)
+    law.compute(SETPOINT - e, ZERO, SETPOINT, ZERO, ZERO, None)
     first = law.integral.copy()
-    saturated = np.clip(law.effort, -1.0, 1.0)         # joints 1, 3 clipped, 2 applied in full
-    saturated[1] = law.effort[1]
-    law.compute(SETPOINT - e, ZERO, SETPOINT, ZERO, ZERO, saturated)
+    limit = np.abs(law.effort) * [0.5, 2.0, 0.5]       # joints 1, 3 beyond the limit, 2 within
+    law.set_effort_limit(limit)
+    law.compute(SETPOINT - e, ZERO, SETPOINT, ZERO, ZERO, np.full(3, 1e6))
     np.testing.assert_allclose(law.integral, first + [0.0, 0.5 * dt, 0.0])
 
 

@@ -24,6 +24,8 @@ from typing import Optional, Sequence
 import mujoco
 import numpy as np
 
+from msgs_schema.values import per_joint
+
 from .models import model_path
 
 
@@ -124,22 +126,10 @@ class MujocoPlant:
         self.reset()
 
     def _per_joint(self, values, default, name) -> np.ndarray:
-        return self._vector(values, default, name, self.n, allow_inf=False)
+        return per_joint(name, values, self.n, default=default)
 
     def _per_actuator(self, values, default, name) -> np.ndarray:
-        return self._vector(values, default, name, self.model.nu, allow_inf=True)
-
-    @staticmethod
-    def _vector(values, default, name, n, allow_inf) -> np.ndarray:
-        if values is None or len(values) == 0:
-            return np.full(n, float(default))
-        out = np.array(values, dtype=float).reshape(-1)
-        if out.size == 1:
-            out = np.full(n, out[0])
-        bad = np.isnan(out) | (np.isinf(out) & ((out < 0) | (not allow_inf)))
-        if out.size != n or np.any(bad):
-            raise ValueError(f"{name} needs {n} values (or one for all), got {list(values)}")
-        return out
+        return per_joint(name, values, self.model.nu, default=default, allow_inf=True)
 
     # -- state -------------------------------------------------------------------------------
     @property

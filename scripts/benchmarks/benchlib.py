@@ -217,7 +217,7 @@ def law_gains(law: str, robot: str):
     """(law class, gains, source): the package config file of ``law`` on ``robot`` where there
     is one, else the law's defaults with the BENCH_GAINS overrides."""
     from dataclasses import fields
-    from adaptive_control_ros.nodes.controller_node import LAWS
+    from adaptive_control_ros.build import LAWS
     law_type, gains_type = LAWS[law]
     path = CONFIG["controller"] / f"{ROBOT_CASES[robot][2]}_{law}.yaml"
     if path.is_file():

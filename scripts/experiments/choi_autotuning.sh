@@ -6,8 +6,9 @@ experiment_init choi_autotuning "$@"
 OBSERVER=()
 PLANT=(--params-file "$CONFIG_PLANT/arm3_choi.yaml" -p "effort_limit:=[500.0, 500.0, 500.0]")
 TRAJECTORY=(--params-file "$CONFIG_TRAJ/arm_lines.yaml")
-CONTROLLER=(--params-file "$CONFIG_CTRL/arm3_autotuning_pid.yaml")
+LIMIT=(-p "effort_limit:=[500.0, 500.0, 500.0]")   # the controller's anti-windup knows the plant's limit
+CONTROLLER=(--params-file "$CONFIG_CTRL/arm3_autotuning_pid.yaml" "${LIMIT[@]}")
 run_case tuning 9.0
-CONTROLLER=(--params-file "$CONFIG_CTRL/arm3_autotuning_pid.yaml" -p "tuning_rate:=[0.0, 0.0, 0.0]")
+CONTROLLER=(--params-file "$CONFIG_CTRL/arm3_autotuning_pid.yaml" "${LIMIT[@]}" -p "tuning_rate:=[0.0, 0.0, 0.0]")
 run_case no_tuning 9.0
 analyze_cases "tuning no_tuning" --windows 0:3 3: --position-threshold 0.02

@@ -19,18 +19,11 @@ from typing import Any, Optional
 
 import numpy as np
 
+from msgs_schema.values import per_joint
+
 from .kinematics import ToolKinematics, joint_names, link_length
 
 Reference = tuple[np.ndarray, np.ndarray, np.ndarray]
-
-
-def _vector(name: str, value: Any, size: Optional[int] = None) -> np.ndarray:
-    array = np.array(value, dtype=float).reshape(-1)
-    if size is not None and array.size != size:
-        raise ValueError(f"{name}: {array.size} values given, {size} expected")
-    if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name}: {array.tolist()} holds NaN or Inf")
-    return array
 
 
 def _nonnegative(name: str, value: Any) -> float:
@@ -97,7 +90,7 @@ class TRCircle(Trajectory):
             raise ValueError(f"tr_circle needs the joints [x, phi], the model has {self.joint_names}")
         self.length = _positive("pendulum length l", length)
         self.radius = _nonnegative("radius", radius)
-        self.center = _vector("center", center, 2)
+        self.center = per_joint("center", center, 2, broadcast=False)
         self.omega = _nonnegative("omega", omega)
         reach = abs(self.center[1]) + self.radius
         if reach >= self.length:
@@ -152,9 +145,9 @@ class XYCircle(Trajectory):
                 f"{self.joint_names}"
             )
         self.radius = _nonnegative("radius", radius)
-        self.center = _vector("center", center, 2)
+        self.center = per_joint("center", center, 2, broadcast=False)
         self.omega = _nonnegative("omega", omega)
-        self.wheel_radius = _vector("wheel_radius", wheel_radius, 2)
+        self.wheel_radius = per_joint("wheel_radius", wheel_radius, 2, broadcast=False)
         if np.any(self.wheel_radius <= 0):
             raise ValueError(f"wheel_radius must be > 0, got {self.wheel_radius.tolist()}")
         self._axis = np.array([self._AXIS[name] for name in self.joint_names])
@@ -188,7 +181,7 @@ class Setpoint(Trajectory):
 
     def __init__(self, joint_names: list[str], setpoint):
         self.joint_names = list(joint_names)
-        self.setpoint = _vector("setpoint", setpoint, len(self.joint_names))
+        self.setpoint = per_joint("setpoint", setpoint, len(self.joint_names), broadcast=False)
         self._zero = np.zeros(len(self.joint_names))
 
     @classmethod
@@ -215,8 +208,8 @@ class MinJerk(Trajectory):
     def __init__(self, joint_names: list[str], start, goal, duration: float):
         self.joint_names = list(joint_names)
         n = len(self.joint_names)
-        self.start = _vector("start", start, n)
-        self.goal = _vector("goal", goal, n)
+        self.start = per_joint("start", start, n, broadcast=False)
+        self.goal = per_joint("goal", goal, n, broadcast=False)
         self.duration = _positive("duration", duration)
         self.rate = 1.0 / self.duration
         self._delta = self.goal - self.start
@@ -251,11 +244,11 @@ class Sines(Trajectory):
     def __init__(self, joint_names: list[str], offset, amplitudes, frequencies):
         self.joint_names = list(joint_names)
         n = len(self.joint_names)
-        self.offset = _vector("offset", offset, n)
-        amplitudes = _vector("amplitudes", amplitudes)
+        self.offset = per_joint("offset", offset, n, broadcast=False)
+        amplitudes = per_joint("amplitudes", amplitudes, broadcast=False)
         if amplitudes.size == 0 or amplitudes.size % n:
             raise ValueError(f"amplitudes: {amplitudes.size} values, need K > 0 per joint ({n} joints)")
-        frequencies = _vector("frequencies", frequencies, amplitudes.size)
+        frequencies = per_joint("frequencies", frequencies, amplitudes.size, broadcast=False)
         if np.any(frequencies < 0):
             raise ValueError(f"frequencies must be >= 0, got {frequencies.tolist()}")
         self.amplitudes = amplitudes.reshape(n, -1)
@@ -305,7 +298,7 @@ class CartesianPath(Trajectory):
         self.kinematics = kinematics
         self.joint_names = kinematics.joint_names
         self.waypoints = waypoints
-        guess = _vector("initial_guess", initial_guess, 3)
+        guess = per_joint("initial_guess", initial_guess, 3, broadcast=False)
         self.min_singular_value = _nonnegative("min_singular_value", min_singular_value)
         q, first = guess, None
         for i, point in enumerate(waypoints):
@@ -360,7 +353,7 @@ class CartesianPath(Trajectory):
 
 
 def _waypoints(value, count: Optional[int] = None) -> np.ndarray:
-    flat = _vector("waypoints", value)
+    flat = per_joint("waypoints", value, broadcast=False)
     if flat.size % 3:
         raise ValueError(f"waypoints: {flat.size} values given, need 3 (x, y, z) per way-point")
     points = flat.reshape(-1, 3)

@@ -35,27 +35,10 @@ from msgs_schema.layouts import Encoder, SchemaError, reference_layout, stamp_se
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
-from plant_sim_ros.models import model_path
+from msgs_schema.values import kind_of
+from plant_sim_ros.models import model_error
 
 from .generators import TRAJECTORIES, Schedule, default_data, make_trajectory
-
-
-def _model_reason(value: str) -> Optional[str]:
-    try:
-        model_path(value)
-    except FileNotFoundError as error:
-        return f"model: {error}"
-    return None
-
-
-def _kind(value: Any) -> str:
-    if isinstance(value, bool):
-        return "bool"
-    if isinstance(value, str):
-        return "string"
-    if isinstance(value, (list, tuple)):
-        return "double_array"
-    return "double"
 
 
 SELECTION = [
@@ -63,7 +46,7 @@ SELECTION = [
                   choices=tuple(TRAJECTORIES)),
     ParameterSpec("model", "string", "tr_robot",
                   "robot model (name or MJCF path): joint names and kinematics", read_only=True,
-                  check=_model_reason),
+                  check=model_error),
 ]
 TIMING = [
     ParameterSpec("start_time", "double", 0.0,
@@ -87,7 +70,7 @@ class TrajectoryNode(Node):
         defaults = default_data(self.trajectory_name, self.model)
         descriptions = TRAJECTORIES[self.trajectory_name].PARAMETERS
         specs = [
-            ParameterSpec(key, _kind(value), value, descriptions[key]) for key, value in defaults.items()
+            ParameterSpec(key, kind_of(value), value, descriptions[key]) for key, value in defaults.items()
         ]
         self._data_keys = list(defaults)
         self.schedule: Optional[Schedule] = None

@@ -34,16 +34,9 @@ from dataclasses import dataclass
 from typing import Callable, Optional, Sequence
 
 import numpy as np
+
+from msgs_schema.values import per_joint
 from scipy.linalg import solve_discrete_are
-
-
-def _per_joint(values, n: int, name: str) -> np.ndarray:
-    out = np.array(values, dtype=float).reshape(-1)
-    if out.size == 1 and n > 1:
-        out = np.full(n, out[0])
-    if out.size != n or not np.all(np.isfinite(out)):
-        raise ValueError(f"{name} needs {n} finite values, got {list(np.atleast_1d(values))}")
-    return out
 
 
 def _check_period(period: float) -> None:
@@ -63,7 +56,7 @@ def riccati_gain(
     """
     _check_period(period)
     r = np.atleast_1d(np.asarray(measurement_variance, dtype=float))
-    q = _per_joint(process_variance, r.size, "process_variance")
+    q = per_joint("process_variance", process_variance, r.size)
     if not np.all(r > 0) or not np.all(q > 0):
         raise ValueError(f"variances must be > 0: measurement {r.tolist()}, process {q.tolist()}")
     T = period
@@ -91,7 +84,7 @@ def pole_placement_gain(
     """
     _check_period(period)
     re = np.atleast_1d(np.asarray(pole_real, dtype=float))
-    im = _per_joint(pole_imag, re.size, "pole_imag")
+    im = per_joint("pole_imag", pole_imag, re.size)
     if not np.all(np.isfinite(re)) or not np.all(re < 0):
         raise ValueError(f"filter poles must be stable (real part < 0), got real parts {re.tolist()}")
     if not np.all((im >= 0) & (im * period < np.pi)):
@@ -165,7 +158,7 @@ class JointObserver:
             self._inertia_index = np.asarray(estimated.inertia_index, dtype=int)
             fi = estimated.friction_index
             self._friction_index = None if fi is None else np.asarray(fi, dtype=int)
-            self._min_inertia = _per_joint(estimated.min_inertia, n, "min_inertia")
+            self._min_inertia = per_joint("min_inertia", estimated.min_inertia, n)
             if self._inertia_index.shape != (n,) or (
                 self._friction_index is not None and self._friction_index.shape != (n,)
             ):
@@ -201,8 +194,8 @@ class JointObserver:
 
     def set_model(self, inertia: Sequence[float], friction: Sequence[float]) -> None:
         """Nominal inertia a_i > 0 and Coulomb friction f_i >= 0 per joint."""
-        a = _per_joint(inertia, self.n, "inertia")
-        f = _per_joint(friction, self.n, "friction")
+        a = per_joint("inertia", inertia, self.n)
+        f = per_joint("friction", friction, self.n)
         if not np.all(a > 0) or not np.all(f >= 0):
             raise ValueError(f"inertia must be > 0 and friction >= 0, got {a.tolist()}, {f.tolist()}")
         self._inertia[:] = a

@@ -24,23 +24,20 @@ also take a full symmetric matrix (row-major). Setting a0 (P0) at run time resta
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from functools import lru_cache
+from dataclasses import dataclass
 
 import numpy as np
-
 from scipy.linalg import blas
 
+from msgs_schema.values import per_joint
+
 from ..estimation.estimators import ESTIMATORS, GainMatrix, PredictionUpdate
-from .base import ControlLaw
+from .base import ControlLaw, gain_field
+from .sampled_data import check_feedback_gain
 from ..model.regressor import FRICTION_CHOICES, PARAMETERISATIONS, FilteredRegressor, Regressor, parameter_names
 from ..model.robot_model import RobotModel
 
 BIG = 1e9
-
-
-def _f(default, description, **meta):
-    return field(default=default, metadata=dict(description=description, **meta))
 
 
 # --------------------------------------------------------------------------------------------
@@ -50,20 +47,20 @@ def _f(default, description, **meta):
 class ComputedTorqueGains:
     """Gains shared by every Slotine-Li law; for ``computed_torque`` a0 is the fixed estimate."""
 
-    kd: tuple = _f((100.0,), "KD: feedback gain on s, per joint or one for all (report eq. 2.3) "
+    kd: tuple = gain_field((100.0,), "KD: feedback gain on s, per joint or one for all (report eq. 2.3) "
                    "[N s/m or N m s/rad]", low=0.0, high=BIG, length="joints")
-    lam: tuple = _f((10.0,), "Lambda: s = q~' + Lambda q~, per joint or one for all (report eq. "
+    lam: tuple = gain_field((10.0,), "Lambda: s = q~' + Lambda q~, per joint or one for all (report eq. "
                     "2.5) [1/s]", low=0.0, high=1e5, length="joints")
-    a0: tuple = _f((0.0,), "a^(0): initial parameter estimate (computed_torque: the fixed "
+    a0: tuple = gain_field((0.0,), "a^(0): initial parameter estimate (computed_torque: the fixed "
                    "parameters), per parameter or one for all; setting it restarts the estimate",
                    low=-BIG, high=BIG, length="parameters")
-    parameterisation: str = _f("base", "parameters a: 'base' (identifiable combinations of the "
+    parameterisation: str = gain_field("base", "parameters a: 'base' (identifiable combinations of the "
                                "MJCF's, any robot) or 'seed' (report: TR-robot a1..a3, XY-table "
                                "a1..a4)", choices=PARAMETERISATIONS, read_only=True)
-    friction: str = _f("model", "friction columns: 'model' where the MJCF declares damping or "
+    friction: str = gain_field("model", "friction columns: 'model' where the MJCF declares damping or "
                        "frictionloss, else on every joint or none", choices=FRICTION_CHOICES,
                        read_only=True)
-    coulomb_band: float = _f(0.0, "sign(q') replaced by a linear ramp for |q'| below this band; "
+    coulomb_band: float = gain_field(0.0, "sign(q') replaced by a linear ramp for |q'| below this band; "
                              "0: exact sign [rad/s or m/s]", low=0.0, high=1e3)
 
     def validate(self) -> None:
@@ -75,53 +72,43 @@ class ComputedTorqueGains:
 
 @dataclass(frozen=True)
 class _BoundedGains(ComputedTorqueGains):
-    lower: tuple = _f((-BIG,), f"lower bounds of a^, per parameter or one for all; a^ is "
+    lower: tuple = gain_field((-BIG,), f"lower bounds of a^, per parameter or one for all; a^ is "
                       f"projected onto them after each update (-{BIG:g}: none)",
                       low=-BIG, high=BIG, length="parameters")
-    upper: tuple = _f((BIG,), f"upper bounds of a^, per parameter or one for all ({BIG:g}: none)",
+    upper: tuple = gain_field((BIG,), f"upper bounds of a^, per parameter or one for all ({BIG:g}: none)",
                       low=-BIG, high=BIG, length="parameters")
 
 
 @dataclass(frozen=True)
 class DirectGains(_BoundedGains):
-    gamma: tuple = _f((1000.0,), "Gamma: adaptation gain of a^' = -Gamma Y^T s (report eq. 2.4): "
+    gamma: tuple = gain_field((1000.0,), "Gamma: adaptation gain of a^' = -Gamma Y^T s (report eq. 2.4): "
                       "diagonal, one value for all, or a full symmetric matrix",
                       low=-BIG, high=BIG, length="parameters")
 
 
 @dataclass(frozen=True)
 class IndirectGains(_BoundedGains):
-    estimator: str = _f("bgf", "gain update of P (report section 2.3): gradient, sls, efls, bgf",
+    estimator: str = gain_field("bgf", "gain update of P (report section 2.3): gradient, sls, efls, bgf",
                         choices=ESTIMATORS)
-    p0: tuple = _f((1.0,), "P(0): diagonal, one value for all, or a full symmetric matrix; setting "
+    p0: tuple = gain_field((1.0,), "P(0): diagonal, one value for all, or a full symmetric matrix; setting "
                    "it restarts P", low=-BIG, high=BIG, length="parameters")
-    lambda_f: float = _f(10.0, "bandwidth of the filter lambda_f / (p + lambda_f) of the prediction "
+    lambda_f: float = gain_field(10.0, "bandwidth of the filter lambda_f / (p + lambda_f) of the prediction "
                          "model (report eq. 2.10) [1/s]", low=1e-6, high=1e6)
-    lambda0: float = _f(100.0, "forgetting rate: EFLS's constant lambda, BGF's maximum lambda0 "
+    lambda0: float = gain_field(100.0, "forgetting rate: EFLS's constant lambda, BGF's maximum lambda0 "
                         "(report eq. 2.19, 2.21) [1/s]", low=0.0, high=1e6)
-    k0: float = _f(10.0, "BGF bound of ||P|| (report eq. 2.21)", low=1e-12, high=BIG)
-    k1: float = _f(10.0, "scale of the adaptation law (report eq. 3.11, 3.12)", low=0.0, high=BIG)
+    k0: float = gain_field(10.0, "BGF bound of ||P|| (report eq. 2.21)", low=1e-12, high=BIG)
+    k1: float = gain_field(10.0, "scale of the adaptation law (report eq. 3.11, 3.12)", low=0.0, high=BIG)
 
 
 @dataclass(frozen=True)
 class CompositeGains(IndirectGains):
-    r: tuple = _f((1.0,), "R: weight of the prediction error (report eq. 2.25): per joint, one "
+    r: tuple = gain_field((1.0,), "R: weight of the prediction error (report eq. 2.25): per joint, one "
                   "for all, or a full symmetric matrix", low=-BIG, high=BIG, length="joints")
 
 
 # --------------------------------------------------------------------------------------------
 # Checks
 # --------------------------------------------------------------------------------------------
-def _vector(name: str, values, size: int) -> np.ndarray:
-    """``size`` values from one value (for all) or ``size`` values."""
-    v = np.asarray(values, dtype=float).reshape(-1)
-    if v.size == 1:
-        return np.full(size, v[0])
-    if v.size != size:
-        raise ValueError(f"{name}: {v.size} values given, {size} (or one for all) expected")
-    return v
-
-
 def _matrix(name: str, values, size: int) -> np.ndarray:
     """Symmetric positive-definite matrix from one value, a diagonal or a full row-major matrix."""
     v = np.asarray(values, dtype=float).reshape(-1)
@@ -144,25 +131,6 @@ def _matrix(name: str, values, size: int) -> np.ndarray:
 
 def _changed(new, old) -> bool:
     return not np.array_equal(np.asarray(new, dtype=float), np.asarray(old, dtype=float))
-
-
-@lru_cache(maxsize=16)
-def _inverse_mass_samples(path: str, samples: int = 20) -> np.ndarray:
-    """M(q)^-1 at random configurations, for the sampled-data check of KD."""
-    robot = RobotModel(path, check=False)
-    rng = np.random.default_rng(0)
-    return np.array([np.linalg.inv(robot.mass_matrix(rng.uniform(-np.pi, np.pi, robot.n)))
-                     for _ in range(samples)])
-
-
-def _check_sampled_loop(kd: np.ndarray, model: RobotModel, dt: float) -> None:
-    """Held over T, the effort -KD s gives s_{k+1} = (I - T M^-1 KD) s_k: refuse T rho(M^-1 KD) >= 2."""
-    worst = max(np.abs(np.linalg.eigvals(Minv * kd)).max() for Minv in _inverse_mass_samples(str(model.path)))
-    if worst * dt >= 2.0:
-        raise ValueError(
-            f"kd: T * max eig(M^-1 KD) = {worst * dt:.3g} >= 2: beyond the sampled-data stability "
-            f"limit at control period {dt} s (lower KD or the period)"
-        )
 
 
 def _n_parameters(gains, model: RobotModel) -> int:
@@ -189,49 +157,41 @@ class ComputedTorqueLaw(ControlLaw):
         n = model.n
         self._e, self._de, self._dq_r, self._ddq_r = (np.zeros(n) for _ in range(4))
         self._Ys = np.zeros(p)
-        self._gains = None
         self.set_gains(gains)
         self.reset()
 
     # -- gains -------------------------------------------------------------------------------
     @classmethod
-    def validate_gains(cls, gains, model: RobotModel, dt: float) -> None:
+    def validate_gains(cls, gains, model: RobotModel, dt: float) -> str | None:
+        """Refused: KD or Lambda not positive, wrong lengths, KD beyond the sampled-data
+        limit (``sampled_data.check_feedback_gain``). The Slotine-Li laws never clamp: None."""
         gains.validate()
         n, p = model.n, _n_parameters(gains, model)
-        kd = _vector("kd", gains.kd, n)
-        lam = _vector("lam", gains.lam, n)
+        kd = per_joint("kd", gains.kd, n)
+        lam = per_joint("lam", gains.lam, n)
         if np.any(kd <= 0):
             raise ValueError("kd: KD must be positive definite (every value > 0)")
         if np.any(lam <= 0):
             raise ValueError("lam: Lambda must be positive definite (every value > 0)")
-        a0 = _vector("a0", gains.a0, p)
-        _check_sampled_loop(kd, model, dt)
-        if hasattr(gains, "lower"):
-            lower, upper = _vector("lower", gains.lower, p), _vector("upper", gains.upper, p)
-            if np.any(lower > upper):
-                raise ValueError("lower, upper: a lower bound exceeds its upper bound")
-            if np.any(a0 < lower) or np.any(a0 > upper):
-                raise ValueError("a0: the initial estimate lies outside [lower, upper]")
+        per_joint("a0", gains.a0, p)
+        check_feedback_gain("kd", kd, model, dt)
+        return None
 
     def _apply_gains(self, gains, old) -> None:
         n, p = self.n, self.regressor.p
-        self._minus_kd = -_vector("kd", gains.kd, n)
-        self._lam = _vector("lam", gains.lam, n)
+        self._minus_kd = -per_joint("kd", gains.kd, n)
+        self._lam = per_joint("lam", gains.lam, n)
         self.regressor.coulomb_band = gains.coulomb_band
         if old is None or _changed(gains.a0, old.a0):
-            self._a0 = _vector("a0", gains.a0, p)
+            self._a0 = per_joint("a0", gains.a0, p)
             self._a[:] = self._a0
 
     def set_gains(self, gains) -> None:
-        old = self._gains
+        old = self.gains
         if old is not None and (gains.parameterisation, gains.friction) != (old.parameterisation, old.friction):
             raise ValueError("parameterisation and friction fix the regressor: build a new law to change them")
         self._apply_gains(gains, old)
         self._gains = gains
-
-    @property
-    def gains(self):
-        return self._gains
 
     def reset(self) -> None:
         self._a[:] = self._a0
@@ -262,10 +222,24 @@ class ComputedTorqueLaw(ControlLaw):
 
 
 class _BoundedLaw(ComputedTorqueLaw):
+    """A law that adapts a^ within the box [lower, upper]."""
+
+    @classmethod
+    def validate_gains(cls, gains, model, dt) -> str | None:
+        super().validate_gains(gains, model, dt)
+        p = _n_parameters(gains, model)
+        a0 = per_joint("a0", gains.a0, p)
+        lower, upper = per_joint("lower", gains.lower, p), per_joint("upper", gains.upper, p)
+        if np.any(lower > upper):
+            raise ValueError("lower, upper: a lower bound exceeds its upper bound")
+        if np.any(a0 < lower) or np.any(a0 > upper):
+            raise ValueError("a0: the initial estimate lies outside [lower, upper]")
+        return None
+
     def _apply_gains(self, gains, old) -> None:
         super()._apply_gains(gains, old)
         p = self.regressor.p
-        self._lower, self._upper = _vector("lower", gains.lower, p), _vector("upper", gains.upper, p)
+        self._lower, self._upper = per_joint("lower", gains.lower, p), per_joint("upper", gains.upper, p)
         self._bounded = bool(np.any(self._lower > -BIG) or np.any(self._upper < BIG))
 
     def _project(self) -> None:
@@ -280,9 +254,10 @@ class DirectLaw(_BoundedLaw):
     name = "direct"
 
     @classmethod
-    def validate_gains(cls, gains, model, dt) -> None:
+    def validate_gains(cls, gains, model, dt) -> str | None:
         super().validate_gains(gains, model, dt)
         _matrix("gamma", gains.gamma, _n_parameters(gains, model))
+        return None
 
     def _apply_gains(self, gains, old) -> None:
         super()._apply_gains(gains, old)
@@ -314,14 +289,12 @@ class IndirectLaw(_BoundedLaw):
         self.prediction_error = np.zeros(self.n)
 
     @classmethod
-    def validate_gains(cls, gains, model, dt) -> None:
+    def validate_gains(cls, gains, model, dt) -> str | None:
         super().validate_gains(gains, model, dt)
         p = _n_parameters(gains, model)
         P0 = _matrix("p0", gains.p0, p)
         if gains.estimator not in ESTIMATORS:
             raise ValueError(f"estimator: {gains.estimator!r} is not one of {', '.join(ESTIMATORS)}")
-        if hasattr(gains, "r"):
-            _matrix("r", gains.r, model.n)
         if gains.lambda_f * dt > 1.0:
             raise ValueError(f"lambda_f: {gains.lambda_f} 1/s is beyond the sampling rate 1/T = {1 / dt:g} 1/s")
         if gains.estimator in ("efls", "bgf") and gains.lambda0 * dt > 1.0:
@@ -329,12 +302,18 @@ class IndirectLaw(_BoundedLaw):
                              "only for lambda0 T <= 1)")
         if gains.estimator == "bgf" and np.linalg.eigvalsh(P0)[-1] > gains.k0:
             raise ValueError(f"k0: ||P0|| = {np.linalg.eigvalsh(P0)[-1]:.6g} exceeds the BGF bound k0 = {gains.k0:g}")
+        return None
+
+    @staticmethod
+    def _weight(gains, n: int) -> np.ndarray:
+        """R of the prediction term: I for the indirect law (eq. 3.12)."""
+        return np.eye(n)
 
     def _apply_gains(self, gains, old) -> None:
         super()._apply_gains(gains, old)
         n, p = self.n, self.regressor.p
         self._h = gains.k1 * self.dt
-        self._hR = self._h * (_matrix("r", gains.r, n) if hasattr(gains, "r") else np.eye(n))
+        self._hR = self._h * self._weight(gains, n)
         self._PWt = np.zeros((p, n))
         if self.filter is None:
             self.filter = FilteredRegressor(n, p, gains.lambda_f, self.dt)
@@ -359,7 +338,34 @@ class IndirectLaw(_BoundedLaw):
         self.filter.reset()
         self.gain_matrix_norm = self.gain_matrix.norm
 
+    def _saved(self) -> tuple:
+        """The state a step changes: a^, P, ||P||, the filter and the telemetry."""
+        gm = self.gain_matrix
+        return (self._a.copy(), gm.P.copy(), gm.norm, gm.rate, self.filter.saved(),
+                self.effort.copy(), self.sliding_variable.copy(),
+                self.parameter_estimate.copy(), self.prediction_error.copy(),
+                self.gain_matrix_norm)
+
+    def _restore(self, saved: tuple) -> None:
+        gm = self.gain_matrix
+        a, P, gm.norm, gm.rate, filtered, effort, s, estimate, error, self.gain_matrix_norm = saved
+        for target, value in ((self._a, a), (gm.P, P), (self.effort, effort),
+                              (self.sliding_variable, s), (self.parameter_estimate, estimate),
+                              (self.prediction_error, error)):
+            np.copyto(target, value)
+        self.filter.restore(filtered)
+
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+        """One step; transactional: a failed solve (``PredictionUpdate``, ``GainMatrix.step``)
+        leaves the law as it was before the call and raises."""
+        saved = self._saved()
+        try:
+            return self._step(q, dq, q_d, dq_d, ddq_d, applied_effort)
+        except (ValueError, np.linalg.LinAlgError):
+            self._restore(saved)
+            raise
+
+    def _step(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
         self._errors(q, dq, q_d, dq_d, ddq_d)
         Y, Yp, Yg = self.regressor.all(q, dq, self._dq_r, self._ddq_r)
         W, y = self.filter.update(Yp, Yg, applied_effort)
@@ -383,6 +389,17 @@ class CompositeLaw(IndirectLaw):
 
     name = "composite"
     uses_tracking_error = True
+
+    @classmethod
+    def validate_gains(cls, gains, model, dt) -> str | None:
+        super().validate_gains(gains, model, dt)
+        _matrix("r", gains.r, model.n)
+        return None
+
+    @staticmethod
+    def _weight(gains, n: int) -> np.ndarray:
+        """R of the prediction term (eq. 2.25)."""
+        return _matrix("r", gains.r, n)
 
 
 ADAPTIVE_LAWS = {

@@ -8,50 +8,19 @@ change of name in his eq. (3)) and Nicosia-Tomei's ``u`` (their eq. (1)) enter t
 they are. Choi's error is ``e = q_d - q``, Nicosia-Tomei's is ``q - q_d``; each law keeps its
 seed's sign and the telemetry ``sliding_variable`` is the seed's own s, e2 or q' + K(q - q_d).
 
-Sampled-data limit: each law's effort is ``-d (q~' + lambda q~)`` plus slower integral terms,
-with a velocity gain ``d`` (N m s/rad, per joint, growing with K^, the speed or l1^). Held over
-a control period T on an inertia m, the loop ``m x'' = -d (x' + lambda x)`` is stable exactly
-when ``d T / m < 2`` and ``lambda T < 2`` (Jury test of its discrete characteristic polynomial
-``z^2 - (2 - dT/m - lambda d T^2/2m) z + 1 - dT/m + lambda d T^2/2m``). The worst mode has the
-smallest eigenvalue of M(q) over the workspace, so the laws accept gains up to
-``LIMIT_FRACTION`` of ``d_max = 2 lambda_min(M) / T`` and ``lambda_max = 2 / T``. The integral
-terms (KI, theta^') are left out of the limit: they act on a time scale far slower than T.
+Sampled-data limit: ``sampled_data.SampledDataLimit`` (the velocity gain d of each law, per joint,
+against ``LIMIT_FRACTION`` of ``2 lambda_min(M) / T`` over the joint ranges).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from functools import lru_cache
+from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
-from .base import ControlLaw
+from msgs_schema.values import per_joint
 
-LIMIT_FRACTION = 0.9
-"""Gains are accepted up to this fraction of the sampled-data stability boundary."""
-LIMIT_ACTIONS = ("refuse", "clamp")
-
-
-def _gain(default, description, low=None, high=None, length=None, choices=None):
-    """A gains field: its default and the metadata the node turns into a parameter; a per-joint
-    array (``length="joints"``) takes one value per joint or one value for all (broadcast)."""
-    meta = {"description": description}
-    for key, value in (("low", low), ("high", high), ("length", length), ("choices", choices)):
-        if value is not None:
-            meta[key] = value
-    if length == "joints":
-        meta["broadcast"] = True
-    return field(default=default, metadata=meta)
-
-
-def _per_joint(gains, name: str, n: int) -> np.ndarray:
-    """Field ``name`` as n values: one value for every joint, or one per joint."""
-    values = np.asarray(getattr(gains, name), dtype=float).reshape(-1)
-    if values.size == 1:
-        return np.full(n, values[0])
-    if values.size != n:
-        raise ValueError(f"{name}: {values.size} values given, 1 or {n} (one per joint) expected")
-    return values.copy()
+from .base import ControlLaw, gain_field
+from .sampled_data import LIMIT_ACTIONS, LIMIT_FRACTION, SampledDataLimit, smallest_inertia  # noqa: F401
 
 
 def _positive(gains, names) -> None:
@@ -75,88 +44,22 @@ def _action(gains) -> None:
         )
 
 
-@lru_cache(maxsize=16)
-def smallest_inertia(model, samples: int = 256, seed: int = 0) -> float:
-    """Smallest eigenvalue of M(q) over the joint ranges (hinges without range: [-pi, pi]):
-    the minimum over random configurations, refined by Nelder-Mead from the best four."""
-    lo = np.maximum(model.model.lowerPositionLimit, -np.pi)
-    hi = np.minimum(model.model.upperPositionLimit, np.pi)
-    rng = np.random.default_rng(seed)
-    configs = np.vstack([np.zeros(model.n), rng.uniform(lo, hi, (samples, model.n))])
-
-    def lam(q):
-        return np.linalg.eigvalsh(model.mass_matrix(np.clip(q, lo, hi)))[0]
-
-    values = np.array([lam(q) for q in configs])
-    best = min(values.min(), *(minimize(lam, configs[i], method="Nelder-Mead").fun
-                               for i in np.argsort(values)[:4]))
-    return float(best)
-
-
-@dataclass(frozen=True)
-class SampledDataLimit:
-    """The largest velocity gain and error rate a law may use on ``model`` at period ``dt``."""
-
-    inertia: float
-    dt: float
-
-    @classmethod
-    def of(cls, model, dt: float) -> "SampledDataLimit":
-        if not dt > 0:
-            raise ValueError(f"control period must be positive, got {dt}")
-        return cls(smallest_inertia(model), dt)
-
-    @property
-    def damping_max(self) -> float:
-        """``LIMIT_FRACTION * 2 lambda_min(M) / T`` (N m s/rad)."""
-        return LIMIT_FRACTION * 2.0 * self.inertia / self.dt
-
-    @property
-    def rate_max(self) -> float:
-        """``LIMIT_FRACTION * 2 / T`` (1/s): bound on Kp, k or K."""
-        return LIMIT_FRACTION * 2.0 / self.dt
-
-    def explain(self) -> str:
-        return (f"{LIMIT_FRACTION:g} x 2 lambda_min(M) / T with lambda_min(M) = "
-                f"{self.inertia:.4g} kg m^2 over the workspace and T = {self.dt:g} s")
-
-    def check_rate(self, name: str, values: np.ndarray) -> None:
-        if np.max(values) >= self.rate_max:
-            raise ValueError(
-                f"{name} = {np.max(values):g} 1/s is beyond the sampled-data limit "
-                f"{self.rate_max:.4g} 1/s ({LIMIT_FRACTION:g} x 2 / T, T = {self.dt:g} s): "
-                "the held-torque loop would be unstable; lower it or shorten the control period"
-            )
-
-    def check_damping(self, what: str, worst: float, action: str, clamped: str) -> str | None:
-        """Refuse (ValueError) or, with action "clamp", return the warning for a worst-case
-        velocity gain ``worst`` beyond ``damping_max``; None when within the limit."""
-        if worst <= self.damping_max:
-            return None
-        text = (f"{what} = {worst:.4g} N m s/rad exceeds the sampled-data limit "
-                f"{self.damping_max:.4g} N m s/rad ({self.explain()})")
-        if action == "refuse":
-            raise ValueError(text + "; lower the gains, shorten the control period or set "
-                             "limit_action to clamp")
-        return text + f"; clamped: {clamped}"
-
-
 # -- inverse-optimal PID and its auto-tuning (Choi et al. 2003) ---------------------------------
 @dataclass(frozen=True)
 class PidGains:
     """Choi 2003 eq. (4): tau = (K + gamma^-2 I) s, s = e' + Kp e + KI int(e), e = q_d - q."""
 
-    K: tuple = _gain((0.1,), "K of tau = (K + gamma^-2) s (Choi eq. 4); the initial K^(0) when "
+    K: tuple = gain_field((0.1,), "K of tau = (K + gamma^-2) s (Choi eq. 4); the initial K^(0) when "
                     "auto-tuned (seed 0.1)", low=0.0, high=1e6, length="joints")
-    Kp: tuple = _gain((20.0,), "Kp of s = e' + Kp e + KI int(e) (1/s, seed 20)", low=0.0,
+    Kp: tuple = gain_field((20.0,), "Kp of s = e' + Kp e + KI int(e) (1/s, seed 20)", low=0.0,
                      high=1e6, length="joints")
-    KI: tuple = _gain((100.0,), "KI of s (1/s^2, seed 100); Kp^2 > 2 KI (Choi C2)", low=0.0,
+    KI: tuple = gain_field((100.0,), "KI of s (1/s^2, seed 100); Kp^2 > 2 KI (Choi C2)", low=0.0,
                      high=1e8, length="joints")
-    gamma: float = _gain(0.5, "L2 gain gamma > 0 of tau = (K + gamma^-2) s (seed 0.5)",
+    gamma: float = gain_field(0.5, "L2 gain gamma > 0 of tau = (K + gamma^-2) s (seed 0.5)",
                          low=1e-3, high=1e3)
-    integral_limit: tuple = _gain((1.0,), "anti-windup: |int(e_i) dt| <= this (rad s)", low=0.0,
+    integral_limit: tuple = gain_field((1.0,), "anti-windup: |int(e_i) dt| <= this (rad s)", low=0.0,
                                  high=1e6, length="joints")
-    limit_action: str = _gain("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
+    limit_action: str = gain_field("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
                               "the gain K to it with a warning", choices=LIMIT_ACTIONS)
 
     def validate(self) -> None:
@@ -174,13 +77,13 @@ class PidGains:
 class AutotuningPidGains(PidGains):
     """Choi 2003 eq. (12)-(13), (16)-(17): K^_i' = Gamma_i s_i^2 while |s_i| > Kp_i |e_i|_t."""
 
-    tuning_rate: tuple = _gain((3000.0,), "Gamma_i of K^_i' = Gamma_i s_i^2 (Choi eq. 13; not "
+    tuning_rate: tuple = gain_field((3000.0,), "Gamma_i of K^_i' = Gamma_i s_i^2 (Choi eq. 13; not "
                                "legible in the seed; 0: no tuning)", low=0.0, high=1e6,
                                length="joints")
-    target_error: tuple = _gain((0.02,), "target |e_i|_t (rad): no tuning while |s_i| <= "
+    target_error: tuple = gain_field((0.02,), "target |e_i|_t (rad): no tuning while |s_i| <= "
                                "Kp_i |e_i|_t (Choi eq. 16-17, seed 0.02)", low=0.0, high=10.0,
                                length="joints")
-    K_max: tuple = _gain((1000.0,), "upper bound on K^_i (safety)", low=0.0, high=1e6,
+    K_max: tuple = gain_field((1000.0,), "upper bound on K^_i (safety)", low=0.0, high=1e6,
                         length="joints")
 
     def validate(self) -> None:
@@ -192,12 +95,15 @@ class AutotuningPidGains(PidGains):
 class PidLaw(ControlLaw):
     """Inverse-optimal PID, Choi 2003 eq. (4) with s of eq. (3); effort = tau.
 
-    Anti-windup: the integral of e_i is clamped to +-integral_limit_i, and it is frozen while
-    joint i's actuator saturated over the last period (applied effort != command) in the
-    direction e_i would push it further. ``gain`` is the K in use.
+    Anti-windup, from the law's own effort limits (``effort_limit``, the actuators' ctrlrange
+    by default in the node), never from an effort echo: the integral of e_i is clamped to
+    +-integral_limit_i, and it is frozen while joint i's last command exceeded its limit (the
+    actuator clipped it) in the direction e_i would push it further. The command itself is sent
+    as computed (the actuator clips it). ``gain`` is the K in use.
     """
 
     name = "pid"
+    tunes_gains = True
 
     def __init__(self, model, gains: PidGains, dt: float):
         super().__init__(model.n, dt)
@@ -208,23 +114,22 @@ class PidLaw(ControlLaw):
         self._e = np.zeros(n)
         self._tmp = np.zeros(n)
         self._frozen = np.zeros(n, dtype=bool)
-        self.warning: str | None = None
         self.set_gains(gains)
         self.reset()
 
     @classmethod
     def _largest_gain(cls, gains, n: int) -> tuple[np.ndarray, str]:
         """The largest K the loop may reach, per joint, and its name."""
-        return _per_joint(gains, "K", n), "K"
+        return per_joint("K", gains.K, n), "K"
 
     @classmethod
     def _limited(cls, gains, n: int, limit: SampledDataLimit):
         """(bound on K per joint, warning or None); ValueError when refused."""
         gains.validate()
         for name in ("Kp", "KI", "integral_limit"):
-            _per_joint(gains, name, n)
+            per_joint(name, getattr(gains, name), n)
         top, label = cls._largest_gain(gains, n)
-        limit.check_rate("Kp", _per_joint(gains, "Kp", n))
+        limit.check_rate("Kp", per_joint("Kp", gains.Kp, n))
         inv_g2 = gains.gamma ** -2
         if inv_g2 >= limit.damping_max:
             raise ValueError(f"gamma^-2 = {inv_g2:.4g} alone exceeds the sampled-data limit "
@@ -242,17 +147,17 @@ class PidLaw(ControlLaw):
     def set_gains(self, gains) -> None:
         n = self.n
         self._K_bound, self.warning = self._limited(gains, n, self.limit)
-        self.gains = gains
+        self._gains = gains
         self._inv_g2 = gains.gamma ** -2
-        self._Kp = _per_joint(gains, "Kp", n)
-        self._KI = _per_joint(gains, "KI", n)
-        self._I_max = _per_joint(gains, "integral_limit", n)
+        self._Kp = per_joint("Kp", gains.Kp, n)
+        self._KI = per_joint("KI", gains.KI, n)
+        self._I_max = per_joint("integral_limit", gains.integral_limit, n)
         self._I_min = -self._I_max
         self.reset_gains()
 
     def reset_gains(self) -> None:
         """K^ back to K (within the limit); the node's reset service."""
-        np.minimum(_per_joint(self.gains, "K", self.n), self._K_bound, out=self.gain)
+        np.minimum(per_joint("K", self.gains.K, self.n), self._K_bound, out=self.gain)
 
     def reset(self) -> None:
         self.integral[:] = 0.0
@@ -263,12 +168,13 @@ class PidLaw(ControlLaw):
     def _tune(self, s: np.ndarray) -> None:
         """Fixed gains: no tuning."""
 
-    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort=None):
         e, s, tmp, u = self._e, self.sliding_variable, self._tmp, self.effort
         np.subtract(q_d, q, out=e)
-        # Anti-windup: (u_i - applied_i) e_i > 0 where the last command was clipped and e_i
-        # pushes further into the limit (the plant applies the command exactly otherwise).
-        np.subtract(u, applied_effort, out=tmp)
+        # Anti-windup: (u_i - clip(u_i)) e_i > 0 where the last command u exceeded the effort
+        # limit and e_i pushes further into it (0 within the limit).
+        np.clip(u, -self.effort_limit, self.effort_limit, out=tmp)
+        np.subtract(u, tmp, out=tmp)
         tmp *= e
         np.greater(tmp, 0.0, out=self._frozen)
         np.multiply(e, self.dt, out=tmp)
@@ -297,10 +203,10 @@ class AutotuningPidLaw(PidLaw):
 
     @classmethod
     def _largest_gain(cls, gains, n):
-        k_max = _per_joint(gains, "K_max", n)
-        _per_joint(gains, "tuning_rate", n)
-        _per_joint(gains, "target_error", n)
-        if np.any(_per_joint(gains, "K", n) > k_max):
+        k_max = per_joint("K_max", gains.K_max, n)
+        per_joint("tuning_rate", gains.tuning_rate, n)
+        per_joint("target_error", gains.target_error, n)
+        if np.any(per_joint("K", gains.K, n) > k_max):
             raise ValueError(f"K (the initial K^) = {gains.K} exceeds K_max = {gains.K_max}")
         return k_max, "K_max"
 
@@ -308,8 +214,8 @@ class AutotuningPidLaw(PidLaw):
         tuned = self.gain.copy()
         super().set_gains(gains)
         np.minimum(tuned, self._K_bound, out=self.gain)
-        self._Gamma_dt = _per_joint(gains, "tuning_rate", self.n) * self.dt
-        self._s_target = self._Kp * _per_joint(gains, "target_error", self.n)
+        self._Gamma_dt = per_joint("tuning_rate", gains.tuning_rate, self.n) * self.dt
+        self._s_target = self._Kp * per_joint("target_error", gains.target_error, self.n)
         self._abs_s = np.zeros(self.n)
         self._inside = np.zeros(self.n, dtype=bool)
 
@@ -329,14 +235,14 @@ class AutotuningPidLaw(PidLaw):
 class RobustGains:
     """Nicosia-Tomei Theorem 1, eq. (29): u = -[k0 + k1 (q'^T q' + q_d'^T q_d')] e2."""
 
-    k0: float = _gain(10.0, "k0 of u = -[k0 + k1 (|q'|^2 + |q_d'|^2)] e2 (N m s/rad, seed 10)",
+    k0: float = gain_field(10.0, "k0 of u = -[k0 + k1 (|q'|^2 + |q_d'|^2)] e2 (N m s/rad, seed 10)",
                       low=0.0, high=1e7)
-    k1: float = _gain(0.0, "k1 (N m s^3/rad^3; seed runs 0, 100, 1000)", low=0.0, high=1e7)
-    k: float = _gain(1000.0, "k of e2 = (q' - q_d') + k (q - q_d) (1/s; seed 'lo00' read as "
+    k1: float = gain_field(0.0, "k1 (N m s^3/rad^3; seed runs 0, 100, 1000)", low=0.0, high=1e7)
+    k: float = gain_field(1000.0, "k of e2 = (q' - q_d') + k (q - q_d) (1/s; seed 'lo00' read as "
                      "1000)", low=0.0, high=1e6)
-    speed_bound: float = _gain(3.0, "largest |q'| and |q_d'| (rad/s) the sampled-data check "
+    speed_bound: float = gain_field(3.0, "largest |q'| and |q_d'| (rad/s) the sampled-data check "
                                "assumes", low=0.0, high=1e3)
-    limit_action: str = _gain("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
+    limit_action: str = gain_field("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
                               "the velocity gain to it at run time with a warning",
                               choices=LIMIT_ACTIONS)
 
@@ -357,7 +263,6 @@ class RobustLaw(ControlLaw):
         super().__init__(model.n, dt)
         self.limit = SampledDataLimit.of(model, dt)
         self.gain = np.zeros(1)
-        self.warning: str | None = None
         self.set_gains(gains)
 
     @classmethod
@@ -380,13 +285,13 @@ class RobustLaw(ControlLaw):
 
     def set_gains(self, gains) -> None:
         self.warning = self._check(gains, self.limit)
-        self.gains = gains
+        self._gains = gains
 
     def reset(self) -> None:
         self.effort[:] = 0.0
         self.sliding_variable[:] = 0.0
 
-    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort=None):
         g, e2 = self.gains, self.sliding_variable
         np.subtract(q, q_d, out=e2)                       # e2 = (q' - q_d') + k (q - q_d)
         e2 *= g.k
@@ -402,19 +307,19 @@ class RobustLaw(ControlLaw):
 class SelfTuningGains:
     """Nicosia-Tomei Theorem 2: u = -l1^ [q' + K(q - q_d)](1 + q'^T q') + theta^."""
 
-    K: tuple = _gain((5.0,), "K of q' + K (q - q_d) (1/s, diagonal; seed k = 5)", low=0.0,
+    K: tuple = gain_field((5.0,), "K of q' + K (q - q_d) (1/s, diagonal; seed k = 5)", low=0.0,
                     high=1e6, length="joints")
-    l1_initial: float = _gain(200.0, "l1^(0) (N m s/rad, seed 200)", low=0.0, high=1e7)
-    l1_max: float = _gain(220.0, "upper bound on l1^ (safety; with speed_bound, what the "
+    l1_initial: float = gain_field(200.0, "l1^(0) (N m s/rad, seed 200)", low=0.0, high=1e7)
+    l1_max: float = gain_field(220.0, "upper bound on l1^ (safety; with speed_bound, what the "
                           "sampled-data check takes)", low=0.0, high=1e7)
-    theta_initial: tuple = _gain((0.0,), "theta^(0) (N m; seed [0, -250, -50])", low=-1e6,
+    theta_initial: tuple = gain_field((0.0,), "theta^(0) (N m; seed [0, -250, -50])", low=-1e6,
                                 high=1e6, length="joints")
-    estimate_rate: tuple = _gain((1.0,), "rate Gamma_i of theta^_i' = -Gamma_i [q' + K(q - q_d)]_i"
+    estimate_rate: tuple = gain_field((1.0,), "rate Gamma_i of theta^_i' = -Gamma_i [q' + K(q - q_d)]_i"
                                 " (Theorem 2: 1; 0 holds theta^_i, as the seed does for joint 1)",
                                 low=0.0, high=1e6, length="joints")
-    speed_bound: float = _gain(2.0, "largest |q'| (rad/s) the sampled-data check assumes",
+    speed_bound: float = gain_field(2.0, "largest |q'| (rad/s) the sampled-data check assumes",
                                low=0.0, high=1e3)
-    limit_action: str = _gain("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
+    limit_action: str = gain_field("refuse", "gains beyond the sampled-data limit: refuse, or clamp "
                               "l1^ and the velocity gain to it with a warning",
                               choices=LIMIT_ACTIONS)
 
@@ -436,6 +341,7 @@ class SelfTuningLaw(ControlLaw):
     The velocity gain l1^ (1 + q'^T q') and l1^ are bounded by the sampled-data limit."""
 
     name = "self_tuning"
+    tunes_gains = True
 
     def __init__(self, model, gains: SelfTuningGains, dt: float):
         super().__init__(model.n, dt)
@@ -443,7 +349,6 @@ class SelfTuningLaw(ControlLaw):
         self.gain = np.zeros(1)
         self.parameter_estimate = np.zeros(self.n)
         self._z_dt = np.zeros(self.n)
-        self.warning: str | None = None
         self.set_gains(gains)
         self.reset()
 
@@ -452,8 +357,8 @@ class SelfTuningLaw(ControlLaw):
         """(bound on l1^, warning or None); ValueError when refused."""
         gains.validate()
         for name in ("theta_initial", "estimate_rate"):
-            _per_joint(gains, name, n)
-        limit.check_rate("K", _per_joint(gains, "K", n))
+            per_joint(name, getattr(gains, name), n)
+        limit.check_rate("K", per_joint("K", gains.K, n))
         w = 1.0 + gains.speed_bound ** 2
         bound = min(gains.l1_max, limit.damping_max / w)
         warning = limit.check_damping(
@@ -470,22 +375,22 @@ class SelfTuningLaw(ControlLaw):
     def set_gains(self, gains) -> None:
         n = self.n
         self._l1_bound, self.warning = self._limited(gains, n, self.limit)
-        self.gains = gains
-        self._K = _per_joint(gains, "K", n)
-        self._Gamma_dt = _per_joint(gains, "estimate_rate", n) * self.dt
+        self._gains = gains
+        self._K = per_joint("K", gains.K, n)
+        self._Gamma_dt = per_joint("estimate_rate", gains.estimate_rate, n) * self.dt
         self.gain[0] = min(self.gain[0], self._l1_bound)
 
     def reset(self) -> None:
         self.effort[:] = 0.0
         self.sliding_variable[:] = 0.0
-        self.parameter_estimate[:] = _per_joint(self.gains, "theta_initial", self.n)
+        self.parameter_estimate[:] = per_joint("theta_initial", self.gains.theta_initial, self.n)
         self.reset_gains()
 
     def reset_gains(self) -> None:
         """l1^ back to l1^(0) (the node's reset service)."""
         self.gain[0] = min(self.gains.l1_initial, self._l1_bound)
 
-    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
+    def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort=None):
         z, theta, l1 = self.sliding_variable, self.parameter_estimate, self.gain
         np.subtract(q, q_d, out=z)                        # z = q' + K (q - q_d)
         z *= self._K

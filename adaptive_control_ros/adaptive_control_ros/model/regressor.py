@@ -474,3 +474,13 @@ class FilteredRegressor:
         np.matmul(self._mix, self._inputs, out=self._outputs)
         np.copyto(self._state_in, self._state_out)  # Z+ | y+, X become Z | y, X_prev
         return self.W, self.y
+
+    def saved(self) -> tuple:
+        """The filters' state, for ``restore`` (a law's step that fails is undone)."""
+        return self._started, self._inputs.copy(), self._outputs.copy()
+
+    def restore(self, saved: tuple) -> None:
+        """The filters back to a state from ``saved``."""
+        self._started = saved[0]
+        np.copyto(self._inputs, saved[1])
+        np.copyto(self._outputs, saved[2])

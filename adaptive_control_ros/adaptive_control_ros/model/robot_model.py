@@ -71,3 +71,15 @@ class RobotModel:
         """M(q), symmetric, armature included."""
         M = pin.crba(self.model, self.data, q)
         return np.triu(M) + np.triu(M, 1).T
+
+    def effort_limit(self) -> np.ndarray:
+        """The largest |effort| per joint (joint order) its actuators apply: the MJCF actuator's
+        ctrlrange times its gear where ``ctrllimited``, +inf on a joint without a limited
+        actuator (the default of the controller's ``effort_limit``)."""
+        m = self.mj_model
+        limit = np.full(self.n, np.inf)
+        for a in range(m.nu):
+            if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and m.actuator_ctrllimited[a]:
+                dof = int(m.jnt_dofadr[m.actuator_trnid[a, 0]])
+                limit[dof] = np.abs(m.actuator_ctrlrange[a]).max() * abs(m.actuator_gear[a, 0])
+        return limit

@@ -9,8 +9,13 @@ its description and range; every set (at start-up and at run time) is checked by
 ``validate_gains`` and refused with the reason, keeping the old values. Accepted values apply at
 the next step.
 
+``effort_limit`` (per joint or one for all, settable at run time; default: the MJCF actuators'
+ctrlrange, 1e9 where none) is the actuators' limit the PID family's anti-windup conditions its
+integral on; the command is sent as the law computes it.
+
 Subscribes ``/joint_states`` (remappable, e.g. to ``/observer/joint_states``; the law's joints
-are picked by name; for laws with an estimator the effort field is the applied effort) and
+are picked by name; only laws with an estimator read the effort field, as the applied effort:
+the others run on joint states without one) and
 ``/reference`` (reference layout). Publishes ``/effort_controller/commands`` (one effort per
 joint of the model, in its joint order) and ``/controller/state``.
 
@@ -44,9 +49,10 @@ from msgs_schema.layouts import (
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
+from msgs_schema.values import per_joint
 from plant_sim_ros.models import model_error
 
-from ..build import LAWS, gain_fields, make_gains
+from ..build import LAWS, effort_limit_spec, gain_fields, make_gains
 from ..model.robot_model import RobotModel
 
 BUFFERED = 16
@@ -90,9 +96,13 @@ class ControllerNode(Node):
         self.robot = RobotModel(structure["model"])
         self._check_actuation()
         n = self.robot.n
-        self.gains = ParameterSet(self, gain_specs(self.gains_type, n), check_all=self._check_gains,
-                                  on_change=self._on_gains)
+        limit = effort_limit_spec(self.robot)
+        self.gains = ParameterSet(self, [*gain_specs(self.gains_type, n), ParameterSpec(
+            limit.name, limit.kind, limit.default, limit.description, low=limit.low,
+            high=limit.high)],
+            check_all=self._check_gains, on_change=self._on_gains)
         self.law = self.law_type(self.robot, make_gains(self.gains_type, self.gains.values), self.dt)
+        self.law.set_effort_limit(self._effort_limit(self.gains.values))
         self._pending = False
 
         self.steps = self.repeated = self.restarts = 0
@@ -109,7 +119,7 @@ class ControllerNode(Node):
         self._references: dict[float, tuple] = {}
         self._reader = JointStateReader(
             self.robot.joint_names, ("position", "velocity", "effort") if self.law.has_estimator
-            else ("position", "velocity"), optional=() if self.law.has_estimator else ("effort",))
+            else ("position", "velocity"))
         self._reference_layout = reference_layout(n)
         law = self.law
         self._state_encoder = Encoder(controller_state_layout(
@@ -124,7 +134,7 @@ class ControllerNode(Node):
                                  qos.LATEST if structure["latest_state_only"] else qos.LOOP)
         self.create_subscription(Float64MultiArray, topics.REFERENCE, self._on_reference, qos.LOOP)
         self.create_service(Trigger, "~/reset", self._on_reset)
-        if hasattr(law, "reset_gains"):
+        if law.tunes_gains:
             self.create_service(Trigger, "~/reset_gains", self._on_reset_gains)
         regressor = getattr(law, "regressor", None)
         self.get_logger().info(
@@ -150,10 +160,14 @@ class ControllerNode(Node):
         if np.any(self._gear == 0):
             raise ValueError(f"{self.robot.path.name}: an actuator has gear 0")
 
+    def _effort_limit(self, values: dict) -> np.ndarray:
+        return per_joint("effort_limit", values["effort_limit"], self.robot.n)
+
     def _check_gains(self, candidate: dict) -> Optional[str]:
         try:
             warning = self.law_type.validate_gains(make_gains(self.gains_type, candidate),
                                                    self.robot, self.dt)
+            self._effort_limit(candidate)
         except (ValueError, TypeError) as err:
             return str(err)
         if warning:
@@ -180,7 +194,7 @@ class ControllerNode(Node):
             self.dropped_states.drop(str(err))
             return None
         return values["position"].copy(), values["velocity"].copy(), (
-            values["effort"].copy() if "effort" in values else np.zeros(self.robot.n))
+            values["effort"].copy() if self.law.has_estimator else None)
 
     def _on_joint_state(self, msg: JointState) -> None:
         state = self._parse_state(msg)
@@ -267,10 +281,12 @@ class ControllerNode(Node):
             if self._pending:
                 self._pending = False
                 self.law.set_gains(make_gains(self.gains_type, self.gains.values))
+                self.law.set_effort_limit(self._effort_limit(self.gains.values))
             u = self.law.compute(q, dq, q_d, dq_d, ddq_d, effort)
         except (ValueError, np.linalg.LinAlgError) as err:
-            self.failed += 1
-            self.get_logger().error(f"no command for t = {stamp:.6f} s: {err}", throttle_duration_sec=1.0)
+            self.failed += 1  # the law's state is as before the step (a transactional compute)
+            self.get_logger().error(f"no command for t = {stamp:.6f} s (failure {self.failed}): "
+                                    f"{type(err).__name__}: {err}", throttle_duration_sec=1.0)
             return
         if not np.all(np.isfinite(u)):
             self.failed += 1
