@@ -403,3 +403,13 @@ class FilteredRegressor:
                             self._started, self._Z, self._X_prev, self.y, self.W)
         self._started = True
         return self.W, self.y
+
+    def saved(self) -> tuple:
+        """The filters' state, for ``restore`` (a law's step that fails is undone)."""
+        return self._started, self._inputs.copy(), self._outputs.copy()
+
+    def restore(self, saved: tuple) -> None:
+        """The filters back to a state from ``saved``."""
+        self._started = saved[0]
+        np.copyto(self._inputs, saved[1])
+        np.copyto(self._outputs, saved[2])
