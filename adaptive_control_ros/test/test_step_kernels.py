@@ -1,8 +1,7 @@
-"""The fast kernels of the law step against their textbook forms: ||P|| by Eigen against LAPACK
-dsyev, the in-place a^ update (PredictionUpdate) and the P update (GainMatrix.step, dgemm on
-Fortran views) against the matrix-inversion-lemma formulas of estimators.py, the y filter in
-the extra columns of FilteredRegressor against y+ = mu y + c u, and the passive columns written
-through strided views against the regressor's definition (no ROS)."""
+"""The compiled kernels of the law step against their textbook forms: ||P|| against LAPACK
+dsyev, the in-place a^ update (PredictionUpdate) and the P update (GainMatrix.step) against the
+matrix-inversion-lemma formulas of estimators.py, the y filter of FilteredRegressor against
+y+ = mu y + c u, and the passive columns against the regressor's definition (no ROS)."""
 import math
 
 import numpy as np
@@ -40,8 +39,10 @@ def test_prediction_update_in_place_matches_the_formula():
     in_place = a - drift
     PredictionUpdate(n, p)(in_place, P @ W.T, hR, W, y)
     assert np.allclose(in_place, expected, rtol=0, atol=1e-12)
-    with pytest.raises(ValueError, match="contiguous"):
-        PredictionUpdate(n, p)(np.zeros(2 * p)[::2], P @ W.T, hR, W, y)
+    strided = np.zeros(2 * p)
+    strided[::2] = a - drift
+    PredictionUpdate(n, p)(strided[::2], P @ W.T, hR, W, y)  # a view is updated in place
+    assert np.allclose(strided[::2], expected, rtol=0, atol=1e-12) and not strided[1::2].any()
 
 
 @pytest.mark.parametrize("kind", ["sls", "efls", "bgf"])

@@ -14,96 +14,64 @@ BGF, lambda is taken from ||P|| at the start of the period and clipped at 0; wit
 ``lambda0 T <= 1`` this keeps ||P|| <= k0 (over a period ||P|| grows at most by exp(lambda T),
 and x exp(lambda0 T (1 - x)) <= 1 for x = ||P||/k0 <= 1 when lambda0 T <= 1).
 
-Speed (the step is a sequence of small calls, each costing microseconds from Python): ||P|| by
-Eigen's self-adjoint eigenvalue solver (through eigenpy, Pinocchio's binding; the same largest
-eigenvalue as LAPACK dsyev to a few 1e-15 relative, in 16 us instead of 20 on 16 x 16), the
-n x n Cholesky by Eigen's LLT, and products that accumulate into a buffer by BLAS dgemm/dgemv
-(``y <- alpha A x + beta y`` in one call) on transposed views, so that nothing is copied.
+Each step is one compiled kernel (``kernels``: the gain matrix update with ||P|| by Householder
+tridiagonalisation and Sturm bisection, equal to LAPACK dsyev's largest eigenvalue to a few
+1e-16 relative; the update of a^ by its n x n solve); the laws' step kernels call the same ones.
 """
 from __future__ import annotations
 
 import math
-from typing import Optional
-
-import eigenpy
 import numpy as np
-from scipy.linalg import blas, lapack
+
+from . import kernels
 
 ESTIMATORS = ("gradient", "sls", "efls", "bgf")
-_EIGENVALUES_ONLY = eigenpy.DecompositionOptions.EigenvaluesOnly
-_SUCCESS = eigenpy.ComputationInfo.Success
+"""Estimator names; their index is the kernels' code (kernels.GRADIENT ... kernels.BGF)."""
 
 
-def spectral_norm(P: np.ndarray, solver: Optional[eigenpy.SelfAdjointEigenSolver] = None) -> float:
-    """||P||: the largest eigenvalue of a symmetric positive semi-definite P (Eigen's
-    SelfAdjointEigenSolver: Householder tridiagonalisation, implicit symmetric QR); ``solver``
-    (one of P's size) is reused where given."""
-    if solver is None:
-        solver = eigenpy.SelfAdjointEigenSolver(P.shape[0])
-    solver.compute(P, _EIGENVALUES_ONLY)
-    if solver.info() != _SUCCESS:
-        raise np.linalg.LinAlgError(f"eigenvalues of P failed ({solver.info()})")
-    return float(solver.eigenvalues()[-1])
+def spectral_norm(P: np.ndarray) -> float:
+    """||P||: the largest eigenvalue of a symmetric P (``kernels.largest_eigenvalue``)."""
+    P = np.ascontiguousarray(P, dtype=float)
+    p = P.shape[0]
+    return float(kernels.largest_eigenvalue(P, np.empty((p, p)), np.empty(p), np.empty(p)))
 
 
 class GainMatrix:
-    """The estimator's P, advanced one control period at a time."""
+    """The estimator's P, advanced one control period at a time (``kernels.gain_matrix_update``);
+    ``code`` is the estimator's index in ESTIMATORS, ``rate`` the lambda of the last period."""
 
     def __init__(self, kind: str, P0: np.ndarray, dt: float, forgetting: float = 0.0,
                  k0: float = math.inf):
-        if kind not in ESTIMATORS:
-            raise ValueError(f"estimator {kind!r} is not one of {', '.join(ESTIMATORS)}")
         self.kind, self.dt = kind, dt
         self.forgetting, self.k0 = forgetting, k0
         self.P0 = np.array(P0, dtype=float)
         self.P = self.P0.copy()
-        self._P_transposed = self.P.T  # P in Fortran order (P is symmetric): dgemm's output
-        self._eigen = eigenpy.SelfAdjointEigenSolver(self.P.shape[0])
-        self.norm = spectral_norm(self.P, self._eigen)
-        self.rate = 0.0  # lambda of the last period
-        self._S = self._S_diagonal = self._cholesky = None  # n x n, allocated for the n of W
+        self.norm = spectral_norm(self.P)
+        self.rate = 0.0
+
+    @property
+    def kind(self) -> str:
+        return ESTIMATORS[self.code]
+
+    @kind.setter
+    def kind(self, kind: str) -> None:
+        if kind not in ESTIMATORS:
+            raise ValueError(f"estimator {kind!r} is not one of {', '.join(ESTIMATORS)}")
+        self.code = ESTIMATORS.index(kind)
 
     def reset(self) -> None:
         self.P[:] = self.P0
-        self.norm = spectral_norm(self.P, self._eigen)
+        self.norm = spectral_norm(self.P)
         self.rate = 0.0
 
     def step(self, W: np.ndarray, PWt: np.ndarray) -> None:
-        """P at the next sample from P, W at this one and ``PWt = P W^T`` (C order)."""
-        if self.kind == "gradient":
-            return
-        if self.kind == "sls":
-            lam = 0.0
-        elif self.kind == "efls":
-            lam = self.forgetting
-        else:
-            lam = max(0.0, self.forgetting * (1.0 - self.norm / self.k0))
-        self.rate = lam
-        if lam > 0:
-            mu = math.exp(-lam * self.dt)
-            c = -math.expm1(-lam * self.dt) / lam
-        else:
-            mu, c = 1.0, self.dt
-        n = W.shape[0]
-        if self._S is None or self._S.shape[0] != n:
-            self._S = np.zeros((n, n))
-            self._S_diagonal = self._S.reshape(-1)[::n + 1]
-            self._cholesky = eigenpy.LLT(n)
-        S, cholesky = self._S, self._cholesky
-        np.matmul(W, PWt, out=S)
-        self._S_diagonal += mu / c
-        cholesky.compute(S)
-        if cholesky.info() != _SUCCESS:
-            raise np.linalg.LinAlgError(f"mu/c I + W P W^T not positive definite ({cholesky.info()})")
-        K = cholesky.solve(PWt.T)  # S^-1 W P (n x p)
-        # Q = (P - P W^T S^-1 W P) / (2 mu), then P <- Q + Q^T: symmetric by construction, the
-        # sum removes the rounding asymmetry. Q^T = (P^T - PWt K) / (2 mu) by dgemm on Fortran
-        # views (no copies); the sum of P and its own transpose is buffered by numpy.
-        half = 0.5 / mu
-        blas.dgemm(-half, PWt.T, K.T, half, self._P_transposed, trans_a=1, trans_b=1, overwrite_c=1)
-        P = self.P
-        np.add(P, P.T, out=P)
-        self.norm = spectral_norm(P, self._eigen)
+        """P at the next sample from P, W at this one and ``PWt = P W^T``; P is kept when
+        ``mu/c I + W P W^T`` is not positive definite (LinAlgError)."""
+        ok, norm, rate = kernels.gain_matrix_update(self.code, self.P, W, PWt, self.dt,
+                                                    self.forgetting, self.k0, self.norm)
+        if not ok:
+            raise np.linalg.LinAlgError("mu/c I + W P W^T not positive definite")
+        self.norm, self.rate = norm, rate
 
 
 class PredictionUpdate:
@@ -118,24 +86,10 @@ class PredictionUpdate:
     """
 
     def __init__(self, n: int, p: int):
-        self._U = np.zeros((p, n))
-        self._Ut = self._U.T
-        self._St = np.zeros((n, n))  # (I + W U)^T: its Fortran view is I + W U
-        self._St_diagonal = self._St.reshape(-1)[::n + 1]
-        self._Wb = np.zeros(n)
+        self._U, self._S, self._Wb = np.zeros((p, n)), np.zeros((n, n)), np.zeros(n)
 
     def __call__(self, a: np.ndarray, PWt: np.ndarray, hR: np.ndarray, W: np.ndarray,
                  y: np.ndarray) -> None:
-        """a <- a+ in place (``a`` a contiguous float64 vector), given ``PWt = P W^T``."""
-        U, Ut, St = self._U, self._Ut, self._St
-        np.matmul(PWt, hR, out=U)
-        if blas.dgemv(1.0, Ut, y, 1.0, a, trans=1, overwrite_y=1) is not a:  # a <- b
-            raise ValueError("the estimate must be a contiguous float64 vector (updated in place)")
-        np.matmul(Ut, W.T, out=St)
-        self._St_diagonal += 1.0
-        np.matmul(W, a, out=self._Wb)
-        _, _, x, info = lapack.dgesv(St.T, self._Wb, overwrite_a=1, overwrite_b=1)
-        if info != 0:
-            raise np.linalg.LinAlgError(f"I + W U singular (LAPACK info {info})")
-        blas.dgemv(-1.0, Ut, x, 1.0, a, trans=1, overwrite_y=1)
-
+        """a <- a+ in place, given ``PWt = P W^T`` (``kernels.prediction_update``)."""
+        if not kernels.prediction_update(a, PWt, hR, W, y, self._U, self._S, self._Wb):
+            raise np.linalg.LinAlgError("I + W U singular")

@@ -13,15 +13,22 @@ disk next to this file (``__pycache__``): a fresh clone compiles once, later pro
   Equal to LAPACK dsyev's largest eigenvalue to a few 1e-16 relative.
 - ``gain_matrix_step``: ``P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu`` (the inversion lemma
   of ``P^-1 <- mu P^-1 + c W^T W``), symmetrised as ``Q + Q^T`` with ``Q`` half of it.
+- ``gain_matrix_update``: the rate lambda of the period (0: sls; lambda0: efls;
+  lambda0 (1 - ||P|| / k0) clipped at 0: bgf; gradient: P fixed), mu = exp(-lambda T),
+  c = (1 - mu) / lambda (T for lambda = 0), the step and ||P||;
 - ``prediction_update``: ``(I + U W) a+ = b``, ``U = P W^T hR``, ``b = a + U y``, solved as
   ``a+ = b - U (I + W U)^-1 W b``.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
 EPSILON = np.finfo(np.float64).eps
+GRADIENT, SLS, EFLS, BGF = 0, 1, 2, 3
+"""Estimator codes (``estimators.ESTIMATORS`` order)."""
 
 
 @njit(cache=True)
@@ -230,3 +237,31 @@ def prediction_update(a, PWt, hR, W, y, U, S, Wb):
         for j in range(n):
             a[i] -= U[i, j] * Wb[j]
     return True
+
+
+@njit(cache=True)
+def forgetting_rate(kind, forgetting, k0, norm):
+    """lambda of the period: 0 (sls), lambda0 (efls), lambda0 (1 - ||P|| / k0) clipped at 0 (bgf)."""
+    if kind == SLS:
+        return 0.0
+    if kind == EFLS:
+        return forgetting
+    return max(0.0, forgetting * (1.0 - norm / k0))
+
+
+@njit(cache=True)
+def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm):
+    """P at the next sample (``estimation.kernels.gain_matrix_step`` with mu = exp(-lambda T),
+    c = (1 - mu) / lambda, or c = T for lambda = 0). Returns (ok, ||P||, lambda)."""
+    if kind == GRADIENT:
+        return True, norm, 0.0
+    lam = forgetting_rate(kind, forgetting, k0, norm)
+    if lam > 0:
+        mu = math.exp(-lam * dt)
+        c = -math.expm1(-lam * dt) / lam
+    else:
+        mu, c = 1.0, dt
+    n, p = W.shape
+    if not gain_matrix_step(P, W, PWt, mu, c, np.empty((n, n)), np.empty((n, p))):
+        return False, norm, lam
+    return True, largest_eigenvalue(P, np.empty((p, p)), np.empty(p), np.empty(p)), lam

@@ -15,7 +15,7 @@ filtered applied effort) and P from ``estimators.GainMatrix``.
 
 Discretisation at the control period T: the effort is held over the period; a^ and P are
 advanced once per sample after the effort is computed (direct: forward Euler; indirect and
-composite: ``estimators.PredictionUpdate``, the composite drift ``k1 T P Y^T s`` subtracted
+composite: the prediction update of ``estimators.PredictionUpdate``, the composite drift ``k1 T P Y^T s`` subtracted
 from a^ first).
 
 Array gains take one value per joint (per parameter), or one value for all; Gamma, P0 and R
@@ -27,11 +27,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import blas
 
 from msgs_schema.values import per_joint
 
-from ..estimation.estimators import ESTIMATORS, GainMatrix, PredictionUpdate
+from ..estimation.estimators import ESTIMATORS, GainMatrix
+from . import kernels
 from .base import ControlLaw, gain_field
 from .sampled_data import check_feedback_gain
 from ..model.regressor import FRICTION_CHOICES, PARAMETERISATIONS, FilteredRegressor, Regressor, parameter_names
@@ -154,9 +154,7 @@ class ComputedTorqueLaw(ControlLaw):
         p = self.regressor.p
         self.parameter_estimate = np.zeros(p)
         self._a = np.zeros(p)
-        n = model.n
-        self._e, self._de, self._dq_r, self._ddq_r = (np.zeros(n) for _ in range(4))
-        self._Ys = np.zeros(p)
+        self._dq_r, self._ddq_r = np.zeros(model.n), np.zeros(model.n)
         self.set_gains(gains)
         self.reset()
 
@@ -198,27 +196,17 @@ class ComputedTorqueLaw(ControlLaw):
         self.parameter_estimate[:] = self._a0
 
     # -- control -----------------------------------------------------------------------------
-    def _errors(self, q, dq, q_d, dq_d, ddq_d) -> None:
-        """q~, q~', s = q~' + Lambda q~, q_r' = q_d' - Lambda q~, q_r'' = q_d'' - Lambda q~'."""
-        e, de, lam = self._e, self._de, self._lam
-        np.subtract(q, q_d, out=e)
-        np.subtract(dq, dq_d, out=de)
-        np.multiply(lam, e, out=self._dq_r)
-        np.add(de, self._dq_r, out=self.sliding_variable)
-        np.subtract(dq_d, self._dq_r, out=self._dq_r)
-        np.multiply(lam, de, out=self._ddq_r)
-        np.subtract(ddq_d, self._ddq_r, out=self._ddq_r)
-
-    def _effort(self, Y: np.ndarray) -> np.ndarray:
-        """tau = Y a^ - KD s, with a^ recorded as this sample's estimate."""
-        self.parameter_estimate[:] = self._a
-        np.multiply(self._minus_kd, self.sliding_variable, out=self.effort)
-        blas.dgemv(1.0, Y.T, self._a, 1.0, self.effort, trans=1, overwrite_y=1)  # += Y a^
-        return self.effort
+    def _errors(self, q, dq, q_d, dq_d, ddq_d, s) -> None:
+        """s = q~' + Lambda q~, q_r' = q_d' - Lambda q~, q_r'' = q_d'' - Lambda q~' (q~ = q - q_d)."""
+        kernels.slotine_li_errors(q, dq, q_d, dq_d, ddq_d, self._lam, s, self._dq_r, self._ddq_r)
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
-        self._errors(q, dq, q_d, dq_d, ddq_d)
-        return self._effort(self.regressor.slotine_li(q, dq, self._dq_r, self._ddq_r))
+        """tau = Y a^ - KD s (``kernels.slotine_li_effort``)."""
+        self._errors(q, dq, q_d, dq_d, ddq_d, self.sliding_variable)
+        kernels.slotine_li_effort(self.regressor.slotine_li(q, dq, self._dq_r, self._ddq_r),
+                                  self._a, self._minus_kd, self.sliding_variable,
+                                  self.parameter_estimate, self.effort)
+        return self.effort
 
 
 class _BoundedLaw(ComputedTorqueLaw):
@@ -242,11 +230,6 @@ class _BoundedLaw(ComputedTorqueLaw):
         self._lower, self._upper = per_joint("lower", gains.lower, p), per_joint("upper", gains.upper, p)
         self._bounded = bool(np.any(self._lower > -BIG) or np.any(self._upper < BIG))
 
-    def _project(self) -> None:
-        """a^ onto the box [lower, upper]."""
-        if self._bounded:
-            np.clip(self._a, self._lower, self._upper, out=self._a)
-
 
 class DirectLaw(_BoundedLaw):
     """Slotine-Li direct adaptation a^' = -Gamma Y^T s (report eq. 2.4), forward Euler."""
@@ -261,17 +244,16 @@ class DirectLaw(_BoundedLaw):
 
     def _apply_gains(self, gains, old) -> None:
         super()._apply_gains(gains, old)
-        # (Gamma T)^T: Gamma T in Fortran order, for dgemv without a copy
-        self._gamma_dt_transposed = (_matrix("gamma", gains.gamma, self.regressor.p) * self.dt).T
+        self._gamma_dt = _matrix("gamma", gains.gamma, self.regressor.p) * self.dt
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
-        self._errors(q, dq, q_d, dq_d, ddq_d)
-        Y = self.regressor.slotine_li(q, dq, self._dq_r, self._ddq_r)
-        tau = self._effort(Y)
-        np.matmul(self.sliding_variable, Y, out=self._Ys)
-        blas.dgemv(-1.0, self._gamma_dt_transposed, self._Ys, 1.0, self._a, trans=1, overwrite_y=1)
-        self._project()
-        return tau
+        """tau = Y a^ - KD s, then a^ <- a^ - Gamma T Y^T s projected (``kernels.direct_step``)."""
+        self._errors(q, dq, q_d, dq_d, ddq_d, self.sliding_variable)
+        kernels.direct_step(self.regressor.slotine_li(q, dq, self._dq_r, self._ddq_r),
+                            self.sliding_variable, self._minus_kd, self._gamma_dt, self._a,
+                            self.parameter_estimate, self.effort, self._lower, self._upper,
+                            self._bounded)
+        return self.effort
 
 
 class IndirectLaw(_BoundedLaw):
@@ -314,11 +296,9 @@ class IndirectLaw(_BoundedLaw):
         n, p = self.n, self.regressor.p
         self._h = gains.k1 * self.dt
         self._hR = self._h * self._weight(gains, n)
-        self._PWt = np.zeros((p, n))
+        self._s = np.zeros(n)  # s of a step, the law's own once the step succeeded
         if self.filter is None:
             self.filter = FilteredRegressor(n, p, gains.lambda_f, self.dt)
-            self._Wt = self.filter.W.T
-            self._prediction_update = PredictionUpdate(n, p)
         elif gains.lambda_f != old.lambda_f:
             self.filter.set_bandwidth(gains.lambda_f)
         P0 = _matrix("p0", gains.p0, p)
@@ -338,50 +318,28 @@ class IndirectLaw(_BoundedLaw):
         self.filter.reset()
         self.gain_matrix_norm = self.gain_matrix.norm
 
-    def _saved(self) -> tuple:
-        """The state a step changes: a^, P, ||P||, the filter and the telemetry."""
-        gm = self.gain_matrix
-        return (self._a.copy(), gm.P.copy(), gm.norm, gm.rate, self.filter.saved(),
-                self.effort.copy(), self.sliding_variable.copy(),
-                self.parameter_estimate.copy(), self.prediction_error.copy(),
-                self.gain_matrix_norm)
-
-    def _restore(self, saved: tuple) -> None:
-        gm = self.gain_matrix
-        a, P, gm.norm, gm.rate, filtered, effort, s, estimate, error, self.gain_matrix_norm = saved
-        for target, value in ((self._a, a), (gm.P, P), (self.effort, effort),
-                              (self.sliding_variable, s), (self.parameter_estimate, estimate),
-                              (self.prediction_error, error)):
-            np.copyto(target, value)
-        self.filter.restore(filtered)
-
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
-        """One step; transactional: a failed solve (``PredictionUpdate``, ``GainMatrix.step``)
-        leaves the law as it was before the call and raises."""
-        saved = self._saved()
-        try:
-            return self._step(q, dq, q_d, dq_d, ddq_d, applied_effort)
-        except (ValueError, np.linalg.LinAlgError):
-            self._restore(saved)
-            raise
-
-    def _step(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
-        self._errors(q, dq, q_d, dq_d, ddq_d)
+        """One step (``kernels.prediction_error_step`` after the regressor); transactional: the
+        kernel writes the new state only once every solve succeeded, so a failed one (the
+        prediction update's I + W U singular, the gain matrix's mu/c I + W P W^T not positive
+        definite) leaves the law as it was before the call and raises LinAlgError."""
+        self._errors(q, dq, q_d, dq_d, ddq_d, self._s)
         Y, Yp, Yg = self.regressor.all(q, dq, self._dq_r, self._ddq_r)
-        W, y = self.filter.update(Yp, Yg, applied_effort)
-        tau = self._effort(Y)
-        np.matmul(W, self._a, out=self.prediction_error)
-        self.prediction_error -= y
-        gm = self.gain_matrix
-        self.gain_matrix_norm = gm.norm
-        np.matmul(gm.P, self._Wt, out=self._PWt)
-        if self.uses_tracking_error:  # a^ <- a^ - k1 T P Y^T s (P symmetric: P^T in Fortran order)
-            np.matmul(self.sliding_variable, Y, out=self._Ys)
-            blas.dgemv(-self._h, gm.P.T, self._Ys, 1.0, self._a, overwrite_y=1)
-        self._prediction_update(self._a, self._PWt, self._hR, W, y)
-        gm.step(W, self._PWt)
-        self._project()
-        return tau
+        gm, f = self.gain_matrix, self.filter
+        status, norm, rate = kernels.prediction_error_step(
+            Y, Yp, Yg, applied_effort, self._s, self._minus_kd, self._a, self.sliding_variable,
+            self.parameter_estimate, self.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
+            f.X_prev, f.y, f.W, self.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
+            gm.k0, gm.norm, self._hR, self._h, self.uses_tracking_error, self._lower,
+            self._upper, self._bounded)
+        if status == kernels.PREDICTION_UPDATE_FAILED:
+            raise np.linalg.LinAlgError("I + W U singular: a^ not updated")
+        if status == kernels.GAIN_MATRIX_FAILED:
+            raise np.linalg.LinAlgError("mu/c I + W P W^T not positive definite: P not updated")
+        f.started = True
+        self.gain_matrix_norm = gm.norm  # ||P|| over the period (from its start)
+        gm.norm, gm.rate = norm, rate
+        return self.effort
 
 
 class CompositeLaw(IndirectLaw):

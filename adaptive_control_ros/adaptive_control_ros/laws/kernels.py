@@ -19,16 +19,12 @@ PID family (Choi et al. 2003; Nicosia & Tomei 1993): ``pid_step``, ``robust_step
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
 from ..estimation import kernels as estimation
 from ..model import kernels as model
 
-GRADIENT, SLS, EFLS, BGF = 0, 1, 2, 3
-"""Estimator codes (``estimators.ESTIMATORS`` order)."""
 OK, GAIN_MATRIX_FAILED, PREDICTION_UPDATE_FAILED = 0, 1, 2
 
 
@@ -80,52 +76,31 @@ def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounde
 
 
 @njit(cache=True)
-def forgetting_rate(kind, forgetting, k0, norm):
-    """lambda of the period: 0 (sls), lambda0 (efls), lambda0 (1 - ||P|| / k0) clipped at 0 (bgf)."""
-    if kind == SLS:
-        return 0.0
-    if kind == EFLS:
-        return forgetting
-    return max(0.0, forgetting * (1.0 - norm / k0))
-
-
-@njit(cache=True)
-def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm):
-    """P at the next sample (``estimation.kernels.gain_matrix_step`` with mu = exp(-lambda T),
-    c = (1 - mu) / lambda, or c = T for lambda = 0). Returns (ok, ||P||, lambda)."""
-    if kind == GRADIENT:
-        return True, norm, 0.0
-    lam = forgetting_rate(kind, forgetting, k0, norm)
-    if lam > 0:
-        mu = math.exp(-lam * dt)
-        c = -math.expm1(-lam * dt) / lam
-    else:
-        mu, c = 1.0, dt
+def prediction_error_step(Y, Yp, Yg, applied, s, minus_kd, a, sliding_variable, estimate, tau,
+                          lambda_f, mu_f, b_f, c_f, started, Z, X_prev, y, W, e, P, kind, dt,
+                          forgetting, k0, norm, hR, h, tracking, lower, upper, bounded):
+    """One step of the indirect (``tracking`` False) or composite law after the regressor, from
+    s of this sample: W, y (the filter's state Z, X_prev, y, W), tau = Y a^ - KD s,
+    e = W a^ - y, a^ <- a^ - k1 T P Y^T s (composite), the prediction update of a^, P and ||P||,
+    the projection of a^. Transactional: the new state (a^, P, the filter, tau, s, the recorded
+    estimate, e) is written only when every solve succeeded. Returns (status, ||P||, lambda)
+    with status OK or the stage that failed."""
     n, p = W.shape
-    if not estimation.gain_matrix_step(P, W, PWt, mu, c, np.empty((n, n)), np.empty((n, p))):
-        return False, norm, lam
-    return True, estimation.largest_eigenvalue(P, np.empty((p, p)), np.empty(p), np.empty(p)), lam
-
-
-@njit(cache=True)
-def prediction_error_step(Y, Yp, Yg, applied, s, minus_kd, a, estimate, tau, lambda_f, mu_f,
-                          b_f, c_f, started, Z, X_prev, y, W, e, P, kind, dt, forgetting, k0,
-                          norm, hR, h, tracking, lower, upper, bounded):
-    """One step of the indirect (``tracking`` False) or composite law after the regressor:
-    returns (status, ||P||, lambda) with status OK or the stage that failed."""
-    model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z, X_prev, y, W)
-    slotine_li_effort(Y, a, minus_kd, s, estimate, tau)
-    n, p = W.shape
+    Z1, X1, y1, W1 = Z.copy(), X_prev.copy(), y.copy(), W.copy()
+    model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z1, X1, y1, W1)
+    tau1, estimate1, e1 = np.empty(n), np.empty(p), np.empty(n)
+    slotine_li_effort(Y, a, minus_kd, s, estimate1, tau1)
     for i in range(n):  # e = W a^ - y
         wa = 0.0
         for j in range(p):
-            wa += W[i, j] * a[j]
-        e[i] = wa - y[i]
+            wa += W1[i, j] * a[j]
+        e1[i] = wa - y1[i]
+    a1, P1 = a.copy(), P.copy()
     PWt = np.zeros((p, n))
     for i in range(p):  # P W^T
         for j in range(n):
             for k in range(p):
-                PWt[i, j] += P[i, k] * W[j, k]
+                PWt[i, j] += P[i, k] * W1[j, k]
     if tracking:  # a^ <- a^ - k1 T P Y^T s
         Ys = np.zeros(p)
         for j in range(p):
@@ -135,28 +110,32 @@ def prediction_error_step(Y, Yp, Yg, applied, s, minus_kd, a, estimate, tau, lam
             drift = 0.0
             for k in range(p):
                 drift += P[i, k] * Ys[k]
-            a[i] -= h * drift
-    if not estimation.prediction_update(a, PWt, hR, W, y, np.empty((p, n)), np.empty((n, n)),
+            a1[i] -= h * drift
+    if not estimation.prediction_update(a1, PWt, hR, W1, y1, np.empty((p, n)), np.empty((n, n)),
                                         np.empty(n)):
         return PREDICTION_UPDATE_FAILED, norm, 0.0
-    ok, norm, lam = gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm)
+    ok, norm1, lam = estimation.gain_matrix_update(kind, P1, W1, PWt, dt, forgetting, k0, norm)
     if not ok:
-        return GAIN_MATRIX_FAILED, norm, lam
-    project(a, lower, upper, bounded)
-    return OK, norm, lam
+        return GAIN_MATRIX_FAILED, norm, 0.0
+    project(a1, lower, upper, bounded)
+    Z[:], X_prev[:], y[:], W[:] = Z1, X1, y1, W1
+    a[:], P[:], tau[:], estimate[:], e[:], sliding_variable[:] = a1, P1, tau1, estimate1, e1, s
+    return OK, norm1, lam
 
 
 # -- PID family ------------------------------------------------------------------------------
 @njit(cache=True)
-def pid_step(q, dq, q_d, dq_d, applied, dt, Kp, KI, I_min, I_max, inv_g2, gain, K_bound,
+def pid_step(q, dq, q_d, dq_d, effort_limit, dt, Kp, KI, I_min, I_max, inv_g2, gain, K_bound,
              tuning_dt, s_target, integral, s, u):
     """Choi 2003 eq. (3)-(4): e = q_d - q; the integral of e with anti-windup (clamped to
-    [I_min, I_max]; frozen where the last command u was clipped, (u - applied) e > 0);
+    [I_min, I_max]; frozen where the last command u exceeded the effort limit L in the
+    direction e pushes, (u - clip(u, -L, L)) e > 0);
     s = e' + Kp e + KI int(e); auto-tuning (``tuning_dt`` = Gamma T, empty: fixed gains)
     K^ += Gamma T s^2 outside |s| <= s_target, K^ <= K_bound; tau = (K + gamma^-2) s."""
     for i in range(q.shape[0]):
         e = q_d[i] - q[i]
-        if not (u[i] - applied[i]) * e > 0.0:
+        excess = u[i] - min(max(u[i], -effort_limit[i]), effort_limit[i])
+        if not excess * e > 0.0:
             integral[i] += e * dt
         integral[i] = max(min(integral[i], I_max[i]), I_min[i])
         s[i] = (dq_d[i] - dq[i]) + Kp[i] * e + KI[i] * integral[i]
@@ -210,10 +189,10 @@ def warm_up() -> None:
     a, lo, hi = f(p), np.full(p, -1.0), np.full(p, 1.0)
     slotine_li_errors(*v[:6], v[6], v[7], v[8])
     direct_step(Y, v[0], v[1], np.eye(p), a, f(p), v[2], lo, hi, True)
-    for kind in (GRADIENT, BGF):
-        prediction_error_step(Y, Y, Y, v[0], v[1], v[2], a, f(p), v[3], 1.0, 0.5, 0.2, 0.5, True,
-                              f((n, p)), f((n, p)), v[4], W, v[5], np.eye(p), kind, 1e-3, 1.0,
-                              10.0, 1.0, np.eye(n), 1e-3, True, lo, hi, True)
+    for kind in (estimation.GRADIENT, estimation.BGF):
+        prediction_error_step(Y, Y, Y, v[0], v[1], v[2], a, f(n), f(p), v[3], 1.0, 0.5, 0.2, 0.5,
+                              True, f((n, p)), f((n, p)), v[4], W, v[5], np.eye(p), kind, 1e-3,
+                              1.0, 10.0, 1.0, np.eye(n), 1e-3, True, lo, hi, True)
     pid_step(*v[:5], 1e-3, *v[5:9], 1.0, f(n), f(n), f(n), f(n), f(n), f(n), f(n))
     pid_step(*v[:5], 1e-3, *v[5:9], 1.0, f(n), f(n), f(0), f(0), f(n), f(n), f(n))
     robust_step(*v[:4], 1.0, 1.0, 0.0, 1.0, f(n), f(n))

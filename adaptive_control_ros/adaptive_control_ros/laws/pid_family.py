@@ -19,6 +19,7 @@ import numpy as np
 
 from msgs_schema.values import per_joint
 
+from . import kernels
 from .base import ControlLaw, gain_field
 from .sampled_data import LIMIT_ACTIONS, LIMIT_FRACTION, SampledDataLimit, smallest_inertia  # noqa: F401
 
@@ -111,9 +112,6 @@ class PidLaw(ControlLaw):
         n = self.n
         self.gain = np.zeros(n)
         self.integral = np.zeros(n)
-        self._e = np.zeros(n)
-        self._tmp = np.zeros(n)
-        self._frozen = np.zeros(n, dtype=bool)
         self.set_gains(gains)
         self.reset()
 
@@ -165,32 +163,15 @@ class PidLaw(ControlLaw):
         self.sliding_variable[:] = 0.0
         self.reset_gains()
 
-    def _tune(self, s: np.ndarray) -> None:
-        """Fixed gains: no tuning."""
+    _tuning_dt = _s_target = np.zeros(0)  # fixed gains: no tuning (AutotuningPidLaw sets them)
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort=None):
-        e, s, tmp, u = self._e, self.sliding_variable, self._tmp, self.effort
-        np.subtract(q_d, q, out=e)
-        # Anti-windup: (u_i - clip(u_i)) e_i > 0 where the last command u exceeded the effort
-        # limit and e_i pushes further into it (0 within the limit).
-        np.clip(u, -self.effort_limit, self.effort_limit, out=tmp)
-        np.subtract(u, tmp, out=tmp)
-        tmp *= e
-        np.greater(tmp, 0.0, out=self._frozen)
-        np.multiply(e, self.dt, out=tmp)
-        np.copyto(tmp, 0.0, where=self._frozen)
-        self.integral += tmp
-        np.minimum(self.integral, self._I_max, out=self.integral)
-        np.maximum(self.integral, self._I_min, out=self.integral)
-        np.subtract(dq_d, dq, out=s)                     # s = e' + Kp e + KI int(e)
-        np.multiply(self._Kp, e, out=tmp)
-        s += tmp
-        np.multiply(self._KI, self.integral, out=tmp)
-        s += tmp
-        self._tune(s)
-        np.add(self.gain, self._inv_g2, out=tmp)         # tau = (K + gamma^-2) s
-        np.multiply(tmp, s, out=u)
-        return u
+        """Choi eq. (3)-(4) with the anti-windup above (``kernels.pid_step``)."""
+        kernels.pid_step(q, dq, q_d, dq_d, self.effort_limit, self.dt, self._Kp, self._KI,
+                         self._I_min, self._I_max, self._inv_g2, self.gain, self._K_bound,
+                         self._tuning_dt, self._s_target, self.integral, self.sliding_variable,
+                         self.effort)
+        return self.effort
 
 
 class AutotuningPidLaw(PidLaw):
@@ -214,20 +195,8 @@ class AutotuningPidLaw(PidLaw):
         tuned = self.gain.copy()
         super().set_gains(gains)
         np.minimum(tuned, self._K_bound, out=self.gain)
-        self._Gamma_dt = per_joint("tuning_rate", gains.tuning_rate, self.n) * self.dt
+        self._tuning_dt = per_joint("tuning_rate", gains.tuning_rate, self.n) * self.dt
         self._s_target = self._Kp * per_joint("target_error", gains.target_error, self.n)
-        self._abs_s = np.zeros(self.n)
-        self._inside = np.zeros(self.n, dtype=bool)
-
-    def _tune(self, s):
-        r = self._tmp
-        np.multiply(s, s, out=r)                          # K^_i' = Gamma_i s_i^2 ...
-        r *= self._Gamma_dt
-        np.abs(s, out=self._abs_s)
-        np.less_equal(self._abs_s, self._s_target, out=self._inside)
-        np.copyto(r, 0.0, where=self._inside)             # ... outside the non-tuning region
-        self.gain += r
-        np.minimum(self.gain, self._K_bound, out=self.gain)
 
 
 # -- Nicosia & Tomei 1993 -------------------------------------------------------------------
@@ -292,14 +261,11 @@ class RobustLaw(ControlLaw):
         self.sliding_variable[:] = 0.0
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort=None):
-        g, e2 = self.gains, self.sliding_variable
-        np.subtract(q, q_d, out=e2)                       # e2 = (q' - q_d') + k (q - q_d)
-        e2 *= g.k
-        e2 += dq
-        e2 -= dq_d
-        d = min(g.k0 + g.k1 * (dq @ dq + dq_d @ dq_d), self.limit.damping_max)
-        self.gain[0] = d
-        np.multiply(e2, -d, out=self.effort)
+        """Eq. (29) (``kernels.robust_step``)."""
+        g = self.gains
+        self.gain[0] = kernels.robust_step(q, dq, q_d, dq_d, g.k, g.k0, g.k1,
+                                           self.limit.damping_max, self.sliding_variable,
+                                           self.effort)
         return self.effort
 
 
@@ -348,7 +314,6 @@ class SelfTuningLaw(ControlLaw):
         self.limit = SampledDataLimit.of(model, dt)
         self.gain = np.zeros(1)
         self.parameter_estimate = np.zeros(self.n)
-        self._z_dt = np.zeros(self.n)
         self.set_gains(gains)
         self.reset()
 
@@ -391,17 +356,10 @@ class SelfTuningLaw(ControlLaw):
         self.gain[0] = min(self.gains.l1_initial, self._l1_bound)
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort=None):
-        z, theta, l1 = self.sliding_variable, self.parameter_estimate, self.gain
-        np.subtract(q, q_d, out=z)                        # z = q' + K (q - q_d)
-        z *= self._K
-        z += dq
-        w = 1.0 + dq @ dq
-        d = min(l1[0] * w, self.limit.damping_max)
-        np.multiply(z, -d, out=self.effort)               # u = -l1^ z (1 + q'^T q') + theta^
-        self.effort += theta
-        np.multiply(z, self._Gamma_dt, out=self._z_dt)
-        theta -= self._z_dt                               # theta^' = -Gamma z
-        l1[0] = min(l1[0] + self.dt * w * (z @ z), self._l1_bound)   # l1^' = (1 + |q'|^2) |z|^2
+        """Theorem 2 (``kernels.self_tuning_step``)."""
+        self.gain[0] = kernels.self_tuning_step(
+            q, dq, q_d, self._K, self._Gamma_dt, self.dt, self.gain[0], self._l1_bound,
+            self.limit.damping_max, self.sliding_variable, self.parameter_estimate, self.effort)
         return self.effort
 
 

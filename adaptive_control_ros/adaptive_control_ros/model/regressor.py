@@ -375,41 +375,42 @@ class FilteredRegressor:
     first-order (triangle) hold: ``Z+ = mu Z + b X_prev + (c - b) X``. The first sample starts the
     filters consistently from any state (``F[Yp] = Yp``, ``F[Yg] = 0``, ``y = 0``), so that
     ``W a = y`` holds from the start for the true ``a``. One step is one compiled kernel
-    (``kernels.filter_step``).
+    (``kernels.filter_step``), which a law's step kernel also calls on the state here: ``Z``,
+    ``X_prev``, ``y``, ``W``, ``started`` and the coefficients ``lambda_f, mu, b, c``.
     """
 
     def __init__(self, n: int, p: int, lambda_f: float, dt: float):
         self.dt = dt
         self.W, self.y = np.zeros((n, p)), np.zeros(n)
-        self._Z, self._X_prev = np.zeros((n, p)), np.zeros((n, p))
+        self.Z, self.X_prev = np.zeros((n, p)), np.zeros((n, p))
         self.set_bandwidth(lambda_f)
         self.reset()
 
     def set_bandwidth(self, lambda_f: float) -> None:
         h = lambda_f * self.dt
         self.lambda_f = lambda_f
-        self._mu = np.exp(-h)
-        self._c = -np.expm1(-h)  # weight of a held input
-        self._b = (self._c - self._mu * h) / h  # triangle hold: weight of the previous sample
+        self.mu = np.exp(-h)
+        self.c = -np.expm1(-h)  # weight of a held input
+        self.b = (self.c - self.mu * h) / h  # triangle hold: weight of the previous sample
 
     def reset(self) -> None:
-        self._started = False
-        for state in (self.W, self.y, self._Z, self._X_prev):
+        self.started = False
+        for state in (self.W, self.y, self.Z, self.X_prev):
             state[:] = 0.0
 
     def update(self, Yp: np.ndarray, Yg: np.ndarray, applied_effort: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(W, y) at this sample from Yp, Yg at this sample and the effort held since the last."""
-        kernels.filter_step(Yp, Yg, applied_effort, self.lambda_f, self._mu, self._b, self._c,
-                            self._started, self._Z, self._X_prev, self.y, self.W)
-        self._started = True
+        kernels.filter_step(Yp, Yg, applied_effort, self.lambda_f, self.mu, self.b, self.c,
+                            self.started, self.Z, self.X_prev, self.y, self.W)
+        self.started = True
         return self.W, self.y
 
     def saved(self) -> tuple:
-        """The filters' state, for ``restore`` (a law's step that fails is undone)."""
-        return self._started, self._inputs.copy(), self._outputs.copy()
+        """The filters' state (started, Z, X_prev, y, W), for ``restore``."""
+        return (self.started,) + tuple(state.copy() for state in (self.Z, self.X_prev, self.y, self.W))
 
     def restore(self, saved: tuple) -> None:
         """The filters back to a state from ``saved``."""
-        self._started = saved[0]
-        np.copyto(self._inputs, saved[1])
-        np.copyto(self._outputs, saved[2])
+        self.started = saved[0]
+        for state, value in zip((self.Z, self.X_prev, self.y, self.W), saved[1:]):
+            np.copyto(state, value)
