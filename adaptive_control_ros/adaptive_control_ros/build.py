@@ -27,6 +27,7 @@ import yaml
 from msgs_schema.values import kind_of, per_joint
 
 from .laws.adaptive import ADAPTIVE_LAWS
+from .laws.kernels import warm_up
 from .laws.pid_family import PID_LAWS
 from .model.robot_model import RobotModel
 
@@ -178,6 +179,7 @@ def build_law(values: dict):
     law = law_type(robot, check_gains(law_type, gains_type, robot, gains, dt), dt)
     limit = values.get("effort_limit", effort_limit_spec(robot).default)
     law.set_effort_limit(per_joint("effort_limit", limit, robot.n))
+    warm_up(law)  # its compiled kernels loaded (or compiled) now, not at the first step
     return law
 
 

@@ -21,14 +21,14 @@ from benchlib import ROBOT_CASES, closed_loop_case, emit, law_gains, log, stats_
 DT = 1e-3
 
 
-def real_time_factor(duration: float, repeats: int) -> dict:
+def real_time_factor(duration: float, repeats: int, robot: str = "tr_robot") -> dict:
     from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
-    law_type, gains, source = law_gains("composite", "tr_robot")
+    law_type, gains, source = law_gains("composite", robot)
     walls = []
     for _ in range(repeats):
-        plant, reference = closed_loop_case("tr_robot")
-        law = law_type(RobotModel("tr_robot"), gains, DT)
+        plant, reference = closed_loop_case(robot)
+        law = law_type(RobotModel(robot), gains, DT)
         t0 = time.perf_counter()
         run_closed_loop(plant, law, reference, duration)
         walls.append(time.perf_counter() - t0)
@@ -164,9 +164,11 @@ def main() -> None:
             log(f"  only on one side: {', '.join(eq['only_on_one_side'])}")
     log(f"in-process TR composite: {args.duration} s sim x {args.repeats}")
     result["rtf"] = real_time_factor(args.duration, args.repeats)
+    result["rtf_arm3"] = real_time_factor(args.duration, args.repeats, "arm3")  # issue 14: >= 15x
     result["breakdown"] = breakdown(min(args.duration, 3.0))
     log(f"  {result['rtf']['real_time_factor']:.2f}x real time, "
-        f"{result['rtf']['us_per_step']:.0f} us per step")
+        f"{result['rtf']['us_per_step']:.0f} us per step; arm3 composite "
+        f"{result['rtf_arm3']['real_time_factor']:.2f}x")
     emit(result)
 
 

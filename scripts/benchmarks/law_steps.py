@@ -71,7 +71,61 @@ def step_times(duration: float, repeats: int) -> list[dict]:
 
 def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     """Median time of each part of CompositeLaw.compute, each part timed alone on the states
-    of a closed-loop run, in the order compute() calls them."""
+    of a closed-loop run, in the order compute() calls them (the compiled step of issue 14;
+    ``composite_breakdown_numpy`` for a source tree whose laws are numpy code)."""
+    from adaptive_control_ros.laws import adaptive
+    if not hasattr(adaptive, "kernels"):
+        return composite_breakdown_numpy(robot, duration)
+    import pinocchio as pin
+    from adaptive_control_ros.estimation import kernels as estimation
+    from adaptive_control_ros.laws import kernels
+    from adaptive_control_ros.model.robot_model import RobotModel
+    from adaptive_control_ros.runner import run_closed_loop
+    law_type, gains, _ = law_gains("composite", robot)
+    plant, reference = closed_loop_case(robot)
+    timed = TimedLaw(law_type(RobotModel(robot), gains, DT), record=True)
+    run_closed_loop(plant, timed, reference, duration)
+    law, clock = timed.law, time.perf_counter
+    standard = law.regressor.standard
+    pinocchio_calls = 2 * law.n + 3
+    parts: dict[str, list] = {k: [] for k in (
+        "errors and s (kernel)", "regressor Y, Yp, Yg (Pinocchio + assembly kernel)",
+        f"of which {pinocchio_calls} Pinocchio calls", "step kernel (filter, effort, e, a^, P, ||P||)",
+        "of which ||P|| (kernel)")}
+    p = law.regressor.p
+    A, v, u = np.empty((p, p)), np.empty(p), np.empty(p)
+    regressor, model, data, zero = pin.computeJointTorqueRegressor, standard._model, standard._data, standard._zero
+    law.reset()
+    for q, dq, q_d, dq_d, ddq_d, effort in timed.inputs:
+        t = [clock()]
+        law._errors(q, dq, q_d, dq_d, ddq_d, law._s)
+        t.append(clock())
+        Y, Yp, Yg = law.regressor.all(q, dq, law._dq_r, law._ddq_r)
+        t.append(clock())
+        for _ in range(pinocchio_calls):  # the same number of calls on this state
+            regressor(model, data, q, dq, zero)
+        t.append(clock())
+        gm, f = law.gain_matrix, law.filter
+        status, norm, rate = kernels.prediction_error_step(
+            Y, Yp, Yg, effort, law._s, law._minus_kd, law._a, law.sliding_variable,
+            law.parameter_estimate, law.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
+            f.X_prev, f.y, f.W, law.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
+            gm.k0, gm.norm, law._hR, law._h, law.uses_tracking_error, law._lower, law._upper,
+            law._bounded)
+        f.started, gm.norm, gm.rate = True, norm, rate
+        t.append(clock())
+        estimation.largest_eigenvalue(gm.P, A, v, u)  # inside the step already: timed again alone
+        t.append(clock())
+        for (name, samples), a, b in zip(parts.items(), t[:-1], t[1:]):
+            samples.append(b - a)
+    medians = {k: float(np.median(v[100:]) * 1e6) for k, v in parts.items()}
+    total = stats_us(timed.times[100:])
+    return {"robot": robot, "parameters": int(law.parameter_estimate.size), "parts_median_us": medians,
+            "compute": total}
+
+
+def composite_breakdown_numpy(robot: str = "arm3", duration: float = 2.0) -> dict:
+    """The parts of the numpy composite step (source trees before issue 14)."""
     from scipy.linalg import blas
     from adaptive_control_ros.estimation.estimators import spectral_norm
     from adaptive_control_ros.model.robot_model import RobotModel
@@ -139,16 +193,22 @@ def call_costs() -> dict:
             t.append(time.perf_counter() - t0)
         return float(np.median(t) * 1e6)
 
-    import eigenpy
     from scipy.linalg import lapack
     W, WP = np.ones((3, 16)), np.zeros((3, 16))
-    solver = eigenpy.SelfAdjointEigenSolver(16)  # kept, as GainMatrix keeps its own
-    return {"numpy_add_3_us": median(lambda: np.add(q, v, out=out)),
-            "matmul_3x16_16x16_us": median(lambda: np.matmul(W, P, out=WP)),
-            "dsyev_16_us": median(lambda: lapack.dsyev(P, compute_v=0)),
-            "pinocchio_regressor_us": median(
-                lambda: pin.computeJointTorqueRegressor(robot.model, data, q, v, v)),
-            "eigen_16_us": median(lambda: spectral_norm(P, solver))}
+    costs = {"numpy_add_3_us": median(lambda: np.add(q, v, out=out)),
+             "matmul_3x16_16x16_us": median(lambda: np.matmul(W, P, out=WP)),
+             "dsyev_16_us": median(lambda: lapack.dsyev(P, compute_v=0)),
+             "pinocchio_regressor_us": median(
+                 lambda: pin.computeJointTorqueRegressor(robot.model, data, q, v, v))}
+    try:
+        from adaptive_control_ros.estimation.kernels import largest_eigenvalue
+        A, x, y = np.empty((16, 16)), np.empty(16), np.empty(16)
+        costs["largest_eigenvalue_kernel_16_us"] = median(lambda: largest_eigenvalue(P, A, x, y))
+    except ImportError:  # a source tree before the kernels: Eigen's solver
+        import eigenpy
+        solver = eigenpy.SelfAdjointEigenSolver(16)
+        costs["eigen_16_us"] = median(lambda: spectral_norm(P, solver))
+    return costs
 
 
 def norm_alternatives(robot: str = "arm3", duration: float = 2.0) -> dict:

@@ -138,6 +138,18 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add(f"| in-process runner, TR-robot composite | >= {TARGETS['in_process']:.0f}x real time | "
         f"{_ba(rtf, _get(b, 'in_process', 'rtf', 'real_time_factor'), 2, 'x')} | "
         f"{_met(rtf >= TARGETS['in_process'])} |")
+    arm3 = _get(r, "in_process", "rtf_arm3", "real_time_factor")
+    if arm3 is not None:
+        add(f"| in-process runner, arm3 composite (issue 14) | >= 15x real time | "
+            f"{_ba(arm3, _get(b, 'in_process', 'rtf_arm3', 'real_time_factor'), 2, 'x')} | "
+            f"{_met(arm3 >= 15.0)} |")
+    su = r.get("startup")
+    if su:
+        bsu = _get(b, "startup", "later_median_s")
+        add(f"| controller_node start-up to its first answered state, warm kernel cache (issue 14) "
+            f"| <= before + 1 s | {_ba(su['later_median_s'], bsu, 2, ' s')} "
+            f"(first run {su['first_s']:.2f} s) | "
+            f"{_met(su['later_median_s'] <= bsu + 1.0) if bsu is not None else '-'} |")
     if rt500:
         add(f"| realtime mode 500 Hz: p99 period jitter | < {TARGETS['jitter_500']:.0f} us | "
             f"{_ba(rt500['jitter_p99_us'], _get(_realtime(b, 500.0), 'jitter_p99_us'), 0, ' us')} "
@@ -293,7 +305,7 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         add(f"\nSame results as before the speed changes: every adaptive law on every robot, 2 s "
             f"each, largest difference of q, q', effort and a^ from the before run "
             f"{eq['largest_relative_difference']:.2g} (relative to each signal's largest value; "
-            f"worst: {eq['worst_key']}).")
+            f"worst: {eq.get('worst_run', eq.get('worst_key'))}).")
     add("")
 
     # -- realtime -----------------------------------------------------------------------------
@@ -398,7 +410,22 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
     comp = _step(r, "arm3", "composite")
     costs = r["law_steps"].get("call_costs", {})
     bd = next((x for x in r["law_steps"].get("composite_breakdown", []) if x["robot"] == "arm3"), None)
-    if costs and bd:
+    if costs and bd and "step kernel (filter, effort, e, a^, P, ||P||)" in bd["parts_median_us"]:
+        parts = bd["parts_median_us"]
+        pin_key = next(k for k in parts if k.endswith("Pinocchio calls"))
+        add(f"The composite step on arm3 takes {comp['median_us']:.0f} us (target 25 us), compiled "
+            f"(issue 14: numba kernels, one call each for the errors, the regressor's assembly "
+            f"and the whole update): errors {parts['errors and s (kernel)']:.1f} us, the "
+            f"regressor {parts['regressor Y, Yp, Yg (Pinocchio + assembly kernel)']:.0f} us of "
+            f"which {parts[pin_key]:.0f} us are its 2n + 3 = 9 Pinocchio regressor evaluations "
+            f"({costs['pinocchio_regressor_us']:.1f} us each from Python), the step kernel "
+            f"{parts['step kernel (filter, effort, e, a^, P, ||P||)']:.0f} us of which ||P|| "
+            f"{parts['of which ||P|| (kernel)']:.0f} us (Householder tridiagonalisation and a "
+            "Sturm multisection, equal to dsyev to a few 1e-16; numba's eigvalsh and Eigen's "
+            "solver took 16-19 us on 16 x 16). Pinocchio's calls are the floor of what remains; "
+            "the rest is the dispatch of three compiled calls (about 0.6 us each plus 0.15 us "
+            "per array argument).\n")
+    elif costs and bd:
         parts = bd["parts_median_us"]
         add(f"The composite step on arm3 takes {comp['median_us']:.0f} us (target 25 us). Its "
             f"regressor alone needs 2n + 3 = 9 Pinocchio regressor evaluations "
@@ -419,7 +446,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         "law's parameters by one 2-D product.")
     bcomp = _step(b, "arm3", "composite")
     bbd = next((x for x in (_get(b, "law_steps", "composite_breakdown") or []) if x["robot"] == "arm3"), None)
-    if bcomp and bbd and bd:
+    if bcomp and bbd and bd and "filters W, y" in bd["parts_median_us"]:
         f_a, f_b = bd["parts_median_us"]["filters W, y"], bbd["parts_median_us"]["filters W, y"]
         add(f"Measured effect: the composite step on arm3 {bcomp['median_us']:.0f} -> "
             f"{comp['median_us']:.0f} us ({100 * (comp['median_us'] / bcomp['median_us'] - 1):+.0f}%), "

@@ -24,8 +24,8 @@ from benchlib import ROOT, log, machine, require_namespace
 
 HERE = Path(__file__).resolve().parent
 PACKAGES = ("adaptive_control_ros", "trajectory_ros", "plant_sim_ros", "msgs_schema")
-GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "realtime", "live_view",
-          "study")
+GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "startup", "realtime",
+          "live_view", "study")
 
 
 def _jiffies() -> tuple[int, int, int]:
@@ -140,6 +140,8 @@ def main() -> None:
         elif args.before and (args.before.parent / "trajectories.npz").is_file():
             in_process += ["--compare", str(args.before.parent / "trajectories.npz")]
         results["in_process"] = runner.run("in_process", "in_process.py", *in_process)
+    if "startup" in only:
+        results["startup"] = runner.run("startup", "startup.py", "--runs", "2" if q else "4")
     if "realtime" in only:
         results["realtime"] = runner.run("realtime", "realtime.py", "--duration",
                                          "3" if q else "8", "--workdir", str(out / "realtime"))

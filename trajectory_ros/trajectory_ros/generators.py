@@ -100,6 +100,7 @@ class TRCircle(Trajectory):
                 f"l = {self.length:g} m"
             )
         self.rate = self.omega
+        self(0.0)  # its compiled kernel loaded (or compiled) now, not at the first call
 
     @classmethod
     def default_data(cls, model):
@@ -160,6 +161,7 @@ class XYCircle(Trajectory):
         self._axis = np.array([self._AXIS[name] for name in self.joint_names], dtype=np.int64)
         self._scale = 1.0 / self.wheel_radius[self._axis]
         self.rate = self.omega
+        self(0.0)  # its compiled kernel loaded (or compiled) now, not at the first call
 
     @classmethod
     def default_data(cls, model):

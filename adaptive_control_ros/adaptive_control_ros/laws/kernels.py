@@ -2,8 +2,8 @@
 step over preallocated arrays, the loops written as the equations read (``adaptive`` and
 ``pid_family`` give the equations and their sources; the textbook-form tests are the oracles).
 Compiled code is cached on disk (``__pycache__`` beside this file): a fresh clone compiles once,
-later processes load it; ``warm_up()`` compiles or loads every kernel at start, so that no step
-waits for the compiler.
+later processes load it; ``warm_up(law)`` compiles or loads a law's kernels when it is built, so
+that no step waits for the compiler.
 
 Slotine-Li laws (report eq. 2.3-2.5, 2.8, 2.25, 3.11, 3.12):
 - ``slotine_li_errors``: q~ = q - q_d, s = q~' + Lambda q~, q_r' = q_d' - Lambda q~,
@@ -180,20 +180,24 @@ def self_tuning_step(q, dq, q_d, K, Gamma_dt, dt, l1, l1_bound, damping_max, z, 
     return min(l1 + dt * w * zz, l1_bound)
 
 
-def warm_up() -> None:
-    """Compile (first run of a clone) or load from the on-disk cache every kernel of the laws,
-    the regressor and the estimators, on the argument types of a step, so that no step compiles."""
-    n, p, f = 2, 3, np.zeros
-    Y, W = f((n, p)), f((n, p))
-    v = [f(n) for _ in range(9)]
-    a, lo, hi = f(p), np.full(p, -1.0), np.full(p, 1.0)
-    slotine_li_errors(*v[:6], v[6], v[7], v[8])
-    direct_step(Y, v[0], v[1], np.eye(p), a, f(p), v[2], lo, hi, True)
-    for kind in (estimation.GRADIENT, estimation.BGF):
-        prediction_error_step(Y, Y, Y, v[0], v[1], v[2], a, f(n), f(p), v[3], 1.0, 0.5, 0.2, 0.5,
-                              True, f((n, p)), f((n, p)), v[4], W, v[5], np.eye(p), kind, 1e-3,
-                              1.0, 10.0, 1.0, np.eye(n), 1e-3, True, lo, hi, True)
-    pid_step(*v[:5], 1e-3, *v[5:9], 1.0, f(n), f(n), f(n), f(n), f(n), f(n), f(n))
-    pid_step(*v[:5], 1e-3, *v[5:9], 1.0, f(n), f(n), f(0), f(0), f(n), f(n), f(n))
-    robust_step(*v[:4], 1.0, 1.0, 0.0, 1.0, f(n), f(n))
-    self_tuning_step(*v[:3], v[3], v[4], 1e-3, 1.0, 2.0, 3.0, f(n), f(n), f(n))
+def warm_up(law) -> None:
+    """Compile (a fresh clone's first run) or load from the on-disk cache the kernels ``law``
+    steps with, on the argument types of its steps, so that no step waits for the compiler:
+    one step from a zero state, after which every array and number of the law (and of its
+    filter and gain matrix) is put back as it was."""
+    parts = [law] + [getattr(law, name) for name in ("filter", "gain_matrix")
+                     if getattr(law, name, None) is not None]
+    saved = [{key: value.copy() if isinstance(value, np.ndarray) else value
+              for key, value in vars(part).items()} for part in parts]
+    zero = np.zeros(law.n)
+    try:
+        law.compute(zero, zero, zero, zero, zero, zero.copy() if law.has_estimator else None)
+    finally:
+        for part, state in zip(parts, saved):
+            for key, value in state.items():
+                current = vars(part)[key]
+                if isinstance(value, np.ndarray) and isinstance(current, np.ndarray) \
+                        and current.shape == value.shape:
+                    np.copyto(current, value)  # the same array: views of it stay valid
+                else:
+                    setattr(part, key, value)
