@@ -1,0 +1,134 @@
+"""The compiled (numba) kernels of issue 14 against their textbook forms, and their start-up:
+||P|| against LAPACK dsyev (random, clustered and equal eigenvalues), the Slotine-Li errors and
+effort, the PID family's steps against their equations, ``warm_up`` leaving a law as it was and
+compiling every kernel of its step, and a new process loading the kernels from the on-disk cache
+instead of compiling them (no ROS)."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.linalg import lapack
+
+from adaptive_control_ros.build import build_law
+from adaptive_control_ros.estimation.kernels import largest_eigenvalue
+from adaptive_control_ros.laws import kernels
+from adaptive_control_ros.model import kernels as model_kernels
+
+
+def _eig(P):
+    p = P.shape[0]
+    return largest_eigenvalue(P, np.empty((p, p)), np.empty(p), np.empty(p))
+
+
+@pytest.mark.parametrize("p", [1, 2, 3, 16])
+def test_largest_eigenvalue_is_dsyevs_with_clusters(p):
+    rng = np.random.default_rng(p)
+    for _ in range(40):
+        Q, _ = np.linalg.qr(rng.normal(size=(p, p)))
+        ev = np.full(p, rng.uniform(0.1, 10.0))
+        ev[: rng.integers(0, p) + 1] *= 1.0 - 10.0 ** rng.uniform(-16, -1)  # a cluster at the top
+        ev[: p // 2] *= rng.uniform(0, 1)
+        P = (Q * ev) @ Q.T
+        P = (P + P.T) / 2
+        exact = lapack.dsyev(P, compute_v=0)[0][-1]
+        assert abs(_eig(P) - exact) <= 1e-14 * exact
+    assert _eig(3.0 * np.eye(p)) == 3.0
+
+
+def test_slotine_li_errors_and_effort_are_their_equations():
+    rng = np.random.default_rng(1)
+    n, p = 3, 5
+    q, dq, q_d, dq_d, ddq_d, lam = rng.normal(size=(6, n))
+    s, dq_r, ddq_r = np.zeros(n), np.zeros(n), np.zeros(n)
+    kernels.slotine_li_errors(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r)
+    assert np.allclose(s, dq - dq_d + lam * (q - q_d), rtol=0, atol=1e-15)
+    assert np.allclose(dq_r, dq_d - lam * (q - q_d), rtol=0, atol=1e-15)
+    assert np.allclose(ddq_r, ddq_d - lam * (dq - dq_d), rtol=0, atol=1e-15)
+    Y, a, kd = rng.normal(size=(n, p)), rng.normal(size=p), rng.uniform(1, 2, n)
+    estimate, tau = np.zeros(p), np.zeros(n)
+    kernels.slotine_li_effort(Y, a, -kd, s, estimate, tau)
+    assert np.allclose(tau, Y @ a - kd * s, rtol=0, atol=1e-14)
+    np.testing.assert_array_equal(estimate, a)
+
+
+def test_pid_family_steps_are_their_equations():
+    rng = np.random.default_rng(2)
+    n, dt = 3, 1e-3
+    q, dq, q_d, dq_d = rng.normal(size=(4, n))
+    Kp, KI, limit = np.full(n, 20.0), np.full(n, 100.0), np.array([0.5, np.inf, 0.5])
+    u = np.array([1.0, 1.0, -0.1])  # joint 0 beyond its limit (frozen where e pushes further)
+    integral, s, gain = np.full(n, 0.01), np.zeros(n), np.full(n, 0.1)
+    e = q_d - q
+    frozen = (u - np.clip(u, -limit, limit)) * e > 0
+    expected_integral = np.clip(0.01 + np.where(frozen, 0.0, e * dt), -1.0, 1.0)
+    expected_s = dq_d - dq + Kp * e + KI * expected_integral
+    tuning = np.full(n, 3000.0) * dt
+    expected_gain = np.minimum(gain + np.where(np.abs(expected_s) > 0.1, tuning * expected_s ** 2, 0), 5.0)
+    kernels.pid_step(q, dq, q_d, dq_d, limit, dt, Kp, KI, np.full(n, -1.0), np.full(n, 1.0), 4.0,
+                     gain, np.full(n, 5.0), tuning, np.full(n, 0.1), integral, s, u)
+    assert np.allclose(integral, expected_integral, rtol=0, atol=1e-15)
+    assert np.allclose(s, expected_s, rtol=0, atol=1e-12)
+    assert np.allclose(gain, expected_gain, rtol=0, atol=1e-12)
+    assert np.allclose(u, (expected_gain + 4.0) * expected_s, rtol=0, atol=1e-12)
+    e2, u = np.zeros(n), np.zeros(n)
+    d = kernels.robust_step(q, dq, q_d, dq_d, 1000.0, 10.0, 2.0, 1e9, e2, u)
+    assert d == pytest.approx(10.0 + 2.0 * (dq @ dq + dq_d @ dq_d), rel=1e-15)
+    assert np.allclose(u, -d * (dq - dq_d + 1000.0 * (q - q_d)), rtol=1e-14, atol=0)
+    K, rate, theta, z = np.full(n, 5.0), np.full(n, 1.0), rng.normal(size=n), np.zeros(n)
+    theta0, w = theta.copy(), 1.0 + dq @ dq
+    l1 = kernels.self_tuning_step(q, dq, q_d, K, rate * dt, dt, 200.0, 220.0, 1e9, z, theta, u)
+    z_expected = dq + K * (q - q_d)
+    assert np.allclose(u, -200.0 * w * z_expected + theta0, rtol=0, atol=1e-11)
+    assert np.allclose(theta, theta0 - dt * z_expected, rtol=0, atol=1e-15)
+    assert l1 == pytest.approx(min(200.0 + dt * w * (z_expected @ z_expected), 220.0), rel=1e-15)
+
+
+def test_filter_step_starts_at_rest_then_holds_the_effort():
+    n, p, lam, dt = 2, 3, 10.0, 1e-3
+    mu, c = np.exp(-lam * dt), -np.expm1(-lam * dt)
+    b = (c - mu * lam * dt) / (lam * dt)
+    Yp, Yg, u = np.ones((n, p)), 2 * np.ones((n, p)), np.array([1.0, -2.0])
+    Z, X, y, W = np.zeros((n, p)), np.zeros((n, p)), np.zeros(n), np.zeros((n, p))
+    model_kernels.filter_step(Yp, Yg, u, lam, mu, b, c, False, Z, X, y, W)
+    assert not W.any() and not y.any()
+    model_kernels.filter_step(Yp, Yg, u, lam, mu, b, c, True, Z, X, y, W)
+    np.testing.assert_allclose(y, c * u, rtol=1e-15)
+    np.testing.assert_allclose(W, lam * Yp + (mu * -lam * Yp + b * (Yg - lam * Yp)
+                                              + (c - b) * (Yg - lam * Yp)), rtol=1e-14)
+
+
+@pytest.mark.parametrize("values", [{"controller": "composite", "model": "tr_robot"},
+                                    {"controller": "direct", "model": "arm3"},
+                                    {"controller": "autotuning_pid", "model": "tr_robot",
+                                     "limit_action": "clamp"},
+                                    {"controller": "self_tuning", "model": "arm3"}])
+def test_warm_up_compiles_the_step_and_leaves_the_law_as_it_was(values):
+    law = build_law(values)  # warm_up(law) inside
+    state = {k: v.copy() for k, v in vars(law).items() if isinstance(v, np.ndarray)}
+    compiled = {name: len(f.signatures) for name, f in vars(kernels).items() if hasattr(f, "signatures")}
+    kernels.warm_up(law)
+    for k, v in state.items():
+        np.testing.assert_array_equal(vars(law)[k], v, err_msg=k)
+    z = np.full(law.n, 0.1)
+    law.compute(z, z, z, z, z, z if law.has_estimator else None)
+    assert compiled == {name: len(f.signatures) for name, f in vars(kernels).items()
+                        if hasattr(f, "signatures")}, "the first step compiled a kernel"
+
+
+def test_a_new_process_loads_the_kernels_from_the_disk_cache():
+    build_law({"controller": "composite", "model": "tr_robot"})  # compiled or loaded: cached
+    script = (
+        "import json\n"
+        "from adaptive_control_ros.build import build_law\n"
+        "from adaptive_control_ros.laws import kernels\n"
+        "from adaptive_control_ros.model import kernels as model\n"
+        "build_law({'controller': 'composite', 'model': 'tr_robot'})\n"
+        "used = [kernels.slotine_li_errors, kernels.prediction_error_step, model.all_columns]\n"
+        "print(json.dumps([(sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values()))"
+        " for f in used]))\n")
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    for hits, misses in json.loads(out.stdout.strip().splitlines()[-1]):
+        assert hits >= 1 and misses == 0
