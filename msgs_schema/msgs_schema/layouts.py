@@ -10,7 +10,9 @@ No node builds a layout by hand: they use ``Layout`` and the constructors below.
 """
 from __future__ import annotations
 
+import array
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -28,13 +30,23 @@ a corrupt or runaway value (1e300, a wrapped integer) would ruin a law's estimat
 simulation diverge."""
 
 
+SMALL = 64
+"""Arrays up to this size are checked and encoded in plain Python: a numpy call costs about a
+microsecond (more on a loaded machine) whatever its size, a Python comparison of a float a few
+tens of nanoseconds, and the loop's messages hold 2 to 20 values."""
+
+
 def check_values(values: np.ndarray, what: str, max_abs: float = MAX_ABS_VALUE) -> None:
     """Raise SchemaError unless every value is finite and within ``max_abs``."""
-    within = np.abs(values) <= max_abs  # False for NaN too
-    if not within.all():
-        bad = float(values[~within][0])
-        raise SchemaError(f"{what} holds a non-finite value ({bad})" if not np.isfinite(bad)
-                          else f"{what} holds {bad:g}, beyond +-{max_abs:g}")
+    if values.ndim == 1 and values.size <= SMALL:
+        if all(-max_abs <= x <= max_abs for x in values.tolist()):  # False for NaN too
+            return
+    elif (np.abs(values) <= max_abs).all():
+        return
+    within = np.abs(values) <= max_abs
+    bad = float(values[~within][0])
+    raise SchemaError(f"{what} holds a non-finite value ({bad})" if not np.isfinite(bad)
+                      else f"{what} holds {bad:g}, beyond +-{max_abs:g}")
 
 
 @dataclass(frozen=True)
@@ -51,11 +63,15 @@ class Layout:
             if size < 0:
                 raise SchemaError(f"field {label!r} has negative size {size}")
 
-    @property
+    @cached_property
     def size(self) -> int:
         return sum(size for _, size in self.fields)
 
     def slices(self) -> dict[str, slice]:
+        return dict(self._slices)
+
+    @cached_property
+    def _slices(self) -> dict[str, slice]:
         out, start = {}, 0
         for label, size in self.fields:
             out[label] = slice(start, start + size)
@@ -88,7 +104,7 @@ class Layout:
         if data.size != self.size:
             raise SchemaError(f"{data.size} values where the layout has {self.size}")
         check_values(data, "the message", max_abs)
-        return {label: data[sl] for label, sl in self.slices().items()}
+        return {label: data[sl] for label, sl in self._slices.items()}
 
     @staticmethod
     def of(msg: Float64MultiArray) -> "Layout":
@@ -97,26 +113,31 @@ class Layout:
 
 
 class Encoder:
-    """Fills one pre-built message of a layout; ``encode`` reuses its buffer."""
+    """Fills one pre-built message of a layout; ``encode`` reuses it. A field's value is a
+    number or anything numpy reads as an array of the field's size (in C order)."""
 
     def __init__(self, layout: Layout):
         self.layout = layout
-        self._slices = layout.slices()
-        self._buffer = np.zeros(layout.size)
+        self._fields = layout.fields
         self._msg = layout.message()
 
     def encode(self, values: Mapping[str, object]) -> Float64MultiArray:
-        buf = self._buffer
-        for label, sl in self._slices.items():
-            if label not in values:
-                raise SchemaError(f"missing field {label!r}")
-            value = np.asarray(values[label], dtype=float).reshape(-1)
-            if value.size != sl.stop - sl.start:
-                raise SchemaError(
-                    f"field {label!r} has {value.size} values, layout says {sl.stop - sl.start}"
-                )
-            buf[sl] = value
-        self._msg.data = buf.tolist()
+        data = array.array("d")
+        for label, size in self._fields:
+            try:
+                value = values[label]
+            except KeyError:
+                raise SchemaError(f"missing field {label!r}") from None
+            if isinstance(value, float):  # np.float64 too
+                items = (value,)
+            elif isinstance(value, np.ndarray) and value.ndim == 1 and value.dtype == np.float64:
+                items = value.tolist()
+            else:
+                items = np.asarray(value, dtype=float).reshape(-1).tolist()
+            if len(items) != size:
+                raise SchemaError(f"field {label!r} has {len(items)} values, layout says {size}")
+            data.extend(items)
+        self._msg.data = data
         return self._msg
 
 
@@ -195,3 +216,10 @@ def stamp_seconds(stamp) -> float:
     Every node converts stamps with this one function, so a stamp read from a JointState and
     the same stamp read back from a layout compare equal."""
     return stamp.sec + stamp.nanosec * 1e-9
+
+
+def nanoseconds_to_stamp_seconds(stamp_ns: int) -> float:
+    """``stamp_seconds`` of the Time of ``stamp_ns`` nanoseconds (the same arithmetic, without
+    building a Time message)."""
+    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+    return sec + nanosec * 1e-9

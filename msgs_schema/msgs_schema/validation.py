@@ -13,7 +13,7 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from .layouts import SchemaError, check_values
+from .layouts import MAX_ABS_VALUE, SchemaError, check_values
 
 DROP_REPORT_S = 2.0
 """Wall seconds between two reports of a DropCounter (nodes flush theirs on a timer this often)."""
@@ -35,10 +35,12 @@ class JointStateReader:
         if not unknown <= set(self.FIELDS):
             raise ValueError(f"fields {sorted(unknown - set(self.FIELDS))} are not JointState's")
         self.joints = list(joints)
-        self._fields = [(f, f in optional) for f in self.FIELDS if f in need or f in optional]
+        self.values = {f: np.zeros(len(self.joints)) for f in self.FIELDS
+                       if f in need or f in optional}
+        self._fields = [(f, f in optional, self.values[f]) for f in self.values]
         self._names: Optional[list[str]] = None
-        self._index = np.zeros(len(self.joints), dtype=int)
-        self.values = {f: np.zeros(len(self.joints)) for f, _ in self._fields}
+        self._index: list[int] = []
+        self._identity = False
 
     def _index_of(self, names: list[str]) -> None:
         missing = [j for j in self.joints if j not in names]
@@ -48,7 +50,8 @@ class JointStateReader:
         if len(set(names)) != len(names):
             self._names = None
             raise SchemaError(f"its joint names {list(names)} repeat")
-        self._index[:] = [names.index(j) for j in self.joints]
+        self._index = [names.index(j) for j in self.joints]
+        self._identity = self._index == list(range(len(names)))
         self._names = list(names)
 
     def read(self, msg) -> dict[str, np.ndarray]:
@@ -56,12 +59,14 @@ class JointStateReader:
         if names != self._names:
             self._index_of(names)
         m = len(names)
-        for field, optional in self._fields:
+        for field, optional, out in self._fields:
             raw = getattr(msg, field)
-            out = self.values[field]
             if len(raw) == m:
-                np.take(np.asarray(raw, dtype=float), self._index, out=out)
-                check_values(out, field)
+                # plain Python on the few values (see layouts.SMALL): a numpy call costs more
+                picked = raw if self._identity else [raw[i] for i in self._index]
+                if not all(-MAX_ABS_VALUE <= x <= MAX_ABS_VALUE for x in picked):
+                    check_values(np.asarray(picked, dtype=float), field)  # raises, with the value
+                out[:] = picked
             elif optional and len(raw) == 0:
                 out[:] = 0.0
             else:

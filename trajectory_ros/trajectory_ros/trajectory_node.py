@@ -24,14 +24,13 @@ from __future__ import annotations
 import sys
 from typing import Any, Mapping, Optional
 
-from builtin_interfaces.msg import Time
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
-from msgs_schema.layouts import Encoder, SchemaError, reference_layout, stamp_seconds
+from msgs_schema.layouts import Encoder, SchemaError, nanoseconds_to_stamp_seconds, reference_layout
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
@@ -157,8 +156,7 @@ class TrajectoryNode(Node):
 
     def _publish(self, stamp_ns: int, count_failure: bool = True) -> bool:
         """The reference of ``stamp_ns``, its stamp converted as every node converts it."""
-        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-        stamp = stamp_seconds(Time(sec=sec, nanosec=nanosec))
+        stamp = nanoseconds_to_stamp_seconds(stamp_ns)
         try:
             q, dq, ddq = self.schedule(stamp)
         except ValueError as error:
