@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# bench.sh [--quick] [--before FILE] [--source DIR] [--out DIR] [--no-doc]: set up, then run
+# bench.sh [--quick] [--composed] [--before FILE] [--source DIR] [--out DIR] [--no-doc]: set up, then run
 # every benchmark of scripts/benchmarks (run_all.py) inside the loopback-only namespace of
 # scripts/ns.sh; prints each figure, writes DIR/results.json (default results/bench) and
 # docs/performance.md. --source DIR benchmarks another source tree (e.g. a `git archive` of an
 # older commit) for a before/after comparison; --before FILE puts that run's figures next to
-# this one's in the doc.
+# this one's in the doc. The graph rows run both ways, one process per node and composed (the
+# loop nodes in one container process); --composed also runs the lockstep repeat and variants
+# composed.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# demo.sh [--no-isolation]: the main job. Sets up on first use, runs the TR-robot comparison of
+# demo.sh [--no-isolation] [--composed]: the main job. Sets up on first use, runs the TR-robot comparison of
 # direct, indirect and composite adaptive control through ROS (five nodes per run, lockstep, the
 # report's data; scripts/experiments/report_tr_equivalent.sh), prints the seed's claims next to
 # the numbers measured here, and leaves bags, figures, summary.json and a video of the composite
-# run (composite.mp4, scripts/render.sh) under results/report_tr_equivalent/.
+# run (composite.mp4, scripts/render.sh) under results/report_tr_equivalent/. --composed: the
+# loop nodes of each run in one container process (scripts/experiments/lib.sh), same bags.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

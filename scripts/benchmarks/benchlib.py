@@ -108,13 +108,15 @@ class Graph:
         self.samples: list[tuple[float, dict[str, Optional[float]]]] = []
 
     def start(self, label: str, package: str, exe: str, args: list[str],
-              ros_args: bool = True) -> subprocess.Popen:
-        """``exe --ros-args ARGS`` (``ros_args=False``: ``exe ARGS``, e.g. a container)."""
+              ros_args: bool = True, env: Optional[dict] = None) -> subprocess.Popen:
+        """``exe --ros-args ARGS`` (``ros_args=False``: ``exe ARGS``, e.g. a container);
+        ``env``: variables set for this process only."""
         from msgs_schema.testing import executable
         out = open(self.logdir / f"{label}.log", "w")
         proc = subprocess.Popen([str(executable(package, exe)), *(["--ros-args"] if ros_args
                                                                    else []), *args],
-                                stdout=out, stderr=subprocess.STDOUT)
+                                stdout=out, stderr=subprocess.STDOUT,
+                                env=None if not env else {**os.environ, **env})
         self.procs[label] = proc
         return proc
 

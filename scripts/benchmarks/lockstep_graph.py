@@ -27,6 +27,7 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 
@@ -42,7 +43,8 @@ ROBOTS = {
 def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Path,
               profile_s: float = 0.0, recorder: bool = True, trajectory_sim_time: bool = False,
               publish_ahead: bool = True, live_view: bool = False,
-              composed: bool = False) -> dict:
+              composed: bool = False, loop_env: Optional[dict] = None,
+              recorder_env: Optional[dict] = None) -> dict:
     plant_cfg, traj_cfg, prefix = ROBOTS[robot]
     bag = workdir / "bag"
     shutil.rmtree(bag, ignore_errors=True)  # this benchmark's own bag of an earlier run
@@ -51,7 +53,7 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
     with graph:
         if recorder:
             graph.start("bag_recorder", "adaptive_control_ros", "bag_recorder",
-                        ["-p", f"output:={bag}"])
+                        ["-p", f"output:={bag}"], env=recorder_env)
         viewer = _start_live_view(graph, robot) if live_view else None
         time.sleep(1.0)
         controller_args = ["--params-file", str(config("controller", f"{prefix}_{law}"))]
@@ -75,12 +77,12 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
                 segments += [f"{package}/{exe}", "--ros-args", *args, "--"]
             started = time.monotonic()
             graph.start("loop", "adaptive_control_ros", "container", segments[:-1],
-                        ros_args=False)
+                        ros_args=False, env=loop_env)
         else:
             for label, package, exe, args in nodes[:-1]:
-                graph.start(label, package, exe, args)
+                graph.start(label, package, exe, args, env=loop_env)
             started = time.monotonic()
-            graph.start(*nodes[-1])
+            graph.start(*nodes[-1], env=loop_env)
         profiler = None
         if profile_s > 0:
             profiler = _start_profilers(graph, workdir, profile_s)
@@ -302,6 +304,11 @@ def main() -> None:
                              "process (the recorder in its own)")
     parser.add_argument("--live-view", action="store_true",
                         help="live_view beside the graph, with a viewer subscribed to everything")
+    parser.add_argument("--loop-env", nargs="+", default=[], metavar="NAME=VALUE",
+                        help="environment variables of the loop nodes' processes only (e.g. "
+                             "RMW_FASTRTPS_PUBLICATION_MODE=ASYNCHRONOUS)")
+    parser.add_argument("--recorder-env", nargs="+", default=[], metavar="NAME=VALUE",
+                        help="environment variables of the recorder's process only")
     parser.add_argument("--profile", type=float, default=0.0, metavar="S",
                         help="py-spy every node for S wall seconds")
     parser.add_argument("--workdir", type=Path, default=None)
@@ -314,8 +321,10 @@ def main() -> None:
                        recorder=not args.no_recorder,
                        trajectory_sim_time=args.trajectory_sim_time,
                        publish_ahead=not args.no_publish_ahead, live_view=args.live_view,
-                       composed=args.composed)
-    result.update(live_view=args.live_view, robot=args.robot, law=args.law, observer=args.observer,
+                       composed=args.composed,
+                       loop_env=dict(v.split("=", 1) for v in args.loop_env),
+                       recorder_env=dict(v.split("=", 1) for v in args.recorder_env))
+    result.update(loop_env=args.loop_env, live_view=args.live_view, robot=args.robot, law=args.law, observer=args.observer,
                   composed=args.composed,
                   recorder=not args.no_recorder, trajectory_sim_time=args.trajectory_sim_time,
                   publish_ahead=not args.no_publish_ahead,

@@ -11,6 +11,8 @@ from typing import Optional
 
 TARGETS = {
     "lockstep": 1000.0,  # cycles per wall second (real-time factor 1 at 1 kHz)
+    "composed_ratio": 1.8,  # issue 13: composed over separate processes, same run
+    "composed_observer": 700.0,  # issue 13: composed with the observer, cycles per wall second
     "composite_arm3": 25.0,  # us, median step
     "in_process": 200.0,  # x real time on the TR-robot
     "jitter_500": 300.0,  # us, p99 period jitter at 500 Hz
@@ -129,6 +131,18 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add(f"| the same with the observer between plant and controller | (>= 1000) | "
         f"{_ba(lock_obs['cycles_per_s'], _get(b, 'lockstep', 1, 'cycles_per_s'))} | "
         f"{_met(lock_obs['cycles_per_s'] >= TARGETS['lockstep'])} |")
+    if len(r["lockstep"]) > 4:
+        comp_lock, comp_obs = r["lockstep"][3], r["lockstep"][4]
+        ratio = comp_lock["cycles_per_s"] / lock["cycles_per_s"]
+        add(f"| composed (trajectory, controller, plant in one container process; the recorder in "
+            f"its own), the same graph: cycles/s, and over the separate processes of this run "
+            f"(issue 13) | >= {TARGETS['lockstep']:.0f}, >= {TARGETS['composed_ratio']}x | "
+            f"{_ba(comp_lock['cycles_per_s'], _get(b, 'lockstep', 3, 'cycles_per_s'))}, "
+            f"{ratio:.2f}x ({lock['cycles_per_s']:.0f}) | "
+            f"{_met(comp_lock['cycles_per_s'] >= TARGETS['lockstep'] and ratio >= TARGETS['composed_ratio'])} |")
+        add(f"| composed with the observer (issue 13) | >= {TARGETS['composed_observer']:.0f} | "
+            f"{_ba(comp_obs['cycles_per_s'], _get(b, 'lockstep', 4, 'cycles_per_s'))} | "
+            f"{_met(comp_obs['cycles_per_s'] >= TARGETS['composed_observer'])} |")
     if pp:
         add(f"| ratio of the lockstep cycle to the ping-pong round trip ({pp['round_trip']['median_us']:.0f} us) "
             f"| close to 1 | {1e6 / lock['cycles_per_s'] / pp['round_trip']['median_us']:.2f} | - |")
@@ -197,7 +211,8 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     rows = [("full graph", lock, _get(b, "lockstep", 0)),
             ("full graph + observer", lock_obs, _get(b, "lockstep", 1))]
     if len(r["lockstep"]) > 2:
-        rows.append(("full graph, again (run-to-run spread)", r["lockstep"][2], _get(b, "lockstep", 2)))
+        rows.append(("full graph, composed, again (run-to-run spread)" if r.get("composed") else
+                     "full graph, again (run-to-run spread)", r["lockstep"][2], _get(b, "lockstep", 2)))
     for k, label in ((3, "full graph, composed (loop nodes in one container process)"),
                      (4, "full graph + observer, composed")):
         if len(r["lockstep"]) > k:
@@ -222,10 +237,13 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         total = sum(cpu.values())
         add(f"| {label} | " + " | ".join(f"{cpu[p]:.0f}" if p in cpu else "-" for p in procs)
             + f" | {total:.0f} | {2e6 / total:.0f} |")
-    prof = r.get("lockstep_profile", {}).get("profile")
-    if prof:
-        add("\nWhere each process spends its time in the loop (py-spy, "
-            f"{r['lockstep_profile']['cycles_per_s']:.0f} cycles/s while sampled; Python frames: "
+    for key, graph in (("lockstep_profile", "one process per node"),
+                       ("lockstep_profile_composed", "composed: the loop nodes in one container")):
+        prof = r.get(key, {}).get("profile")
+        if not prof:
+            continue
+        add(f"\nWhere each process spends its time in the loop, {graph} (py-spy, "
+            f"{r[key]['cycles_per_s']:.0f} cycles/s while sampled; Python frames: "
             "time inside rclpy's C++ executor and the rmw/DDS layers shows as the innermost "
             "Python frame that called it, e.g. `run_node` for the EventsExecutor's spin_once, "
             "`Publisher.publish` for serialisation and the DDS write):\n")
@@ -317,12 +335,12 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     doc.write_text("\n".join(L) + "\n")
 
 
-CHAIN = ("plant", "trajectory", "controller")
-CHAIN_MESSAGES = 11
+CHAIN = ("plant", "trajectory", "controller", "loop")
+CHAIN_MESSAGES = 9
 """Message operations per lockstep cycle of the three loop nodes: plant takes the command and
-publishes /clock and /joint_states; trajectory takes /joint_states and /clock (use_sim_time) and
-publishes /reference (the next period's: publish_ahead); controller takes /joint_states,
-/reference and /clock and publishes the command and /controller/state."""
+publishes /clock and /joint_states; trajectory takes /joint_states and publishes /reference (the
+next period's: publish_ahead); controller takes /joint_states and /reference and publishes the
+command and /controller/state (trajectory and controller read no clock: no /clock take)."""
 CRITICAL = ("plant", "controller")
 """The critical path of a lockstep cycle with publish_ahead: plant -> controller -> plant."""
 
@@ -355,8 +373,8 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         f"{law['median_us']:.0f} us of the controller's {cpu.get('controller', 0):.0f} us). The "
         f"rest is rclpy and Fast DDS: a cycle makes {CHAIN_MESSAGES} message operations on the "
         "loop nodes (plant: take the command, publish /clock and /joint_states; trajectory: take "
-        "/joint_states and /clock, publish /reference; controller: take /joint_states, "
-        "/reference and /clock, publish the command and /controller/state), about "
+        "/joint_states, publish /reference; controller: take /joint_states and "
+        "/reference, publish the command and /controller/state), about "
         f"{chain / CHAIN_MESSAGES:.0f} us of CPU each with the executor's dispatch, the "
         "conversion between Python and C messages (the labelled Float64MultiArray layouts make "
         "Python objects of every dimension) and the DDS write and read; the ping-pong's "
@@ -379,7 +397,9 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         add("Variants of the same graph (one change each), to see what moves the rate:\n")
         add("| variant | cycles/s | loop nodes' CPU per cycle (us) |")
         add("|---|---:|---:|")
-        add(f"| as the experiments run it | {lock['cycles_per_s']:.0f} | {chain:.0f} |")
+        base = r["lockstep"][3] if r.get("composed") and len(r["lockstep"]) > 3 else lock
+        add(f"| as the experiments run it{', composed (all variants composed)' if base is not lock else ''} "
+            f"| {base['cycles_per_s']:.0f} | {sum(base['cpu_us_per_cycle'].get(k, 0.0) for k in CHAIN):.0f} |")
         for label, v in variants.items():
             vc = sum(v["cpu_us_per_cycle"].get(k, 0.0) for k in CHAIN)
             add(f"| {label} | {v['cycles_per_s']:.0f} | {vc:.0f} |")

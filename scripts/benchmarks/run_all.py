@@ -76,6 +76,10 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="shorter runs (a smoke test)")
     parser.add_argument("--only", nargs="+", choices=GROUPS, default=GROUPS,
                         help="run only these groups (a partial run writes no doc)")
+    parser.add_argument("--composed", action="store_true",
+                        help="the lockstep repeat and variants with the loop nodes in one "
+                             "container process (the rows and profiles of both kinds of graph, "
+                             "side by side, are always run)")
     parser.add_argument("--no-doc", action="store_true")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "performance.md")
     parser.add_argument("--host-processes", type=Path,
@@ -91,7 +95,9 @@ def main() -> None:
     q = args.quick
     runner = Runner(env, out)
     source = str(args.source.resolve()) if args.source else "working tree"
-    results = {"machine": machine(), "source": args.label or source, "quick": q}
+    results = {"machine": machine(), "source": args.label or source, "quick": q,
+               "composed": args.composed}
+    composed = ["--composed"] if args.composed else []
     log(f"benchmarks of {results['source']} -> {out}")
     only = set(args.only)
     if "ping" in only:
@@ -105,7 +111,7 @@ def main() -> None:
                        "--workdir", str(out / "lockstep")),
             runner.run("lockstep_observer", "lockstep_graph.py", "--duration", duration,
                        "--observer", "--workdir", str(out / "lockstep_observer")),
-            runner.run("lockstep_repeat", "lockstep_graph.py", "--duration", duration,
+            runner.run("lockstep_repeat", "lockstep_graph.py", "--duration", duration, *composed,
                        "--workdir", str(out / "lockstep_repeat")),
             # composed (issue 13): trajectory, [observer,] controller, plant in one container
             runner.run("lockstep_composed", "lockstep_graph.py", "--duration", duration,
@@ -117,7 +123,7 @@ def main() -> None:
     if "variants" in only:
         results["lockstep_variants"] = [
             dict(runner.run("lockstep_" + key, "lockstep_graph.py", "--duration", duration, flag,
-                            "--workdir", str(out / f"lockstep_{key}")), label=label)
+                            *composed, "--workdir", str(out / f"lockstep_{key}")), label=label)
             for key, flag, label in (
                 ("trajectory_sim_time", "--trajectory-sim-time",
                  "trajectory_node with use_sim_time true (a /clock take per cycle)"),
@@ -129,6 +135,11 @@ def main() -> None:
         results["lockstep_profile"] = runner.run(
             "lockstep_profile", "lockstep_graph.py", "--duration", "8" if q else "16", "--profile",
             "3" if q else "6", "--workdir", str(out / "lockstep_profile"))
+        # issue 13: where the composed loop's time goes (one container process, the recorder)
+        results["lockstep_profile_composed"] = runner.run(
+            "lockstep_profile_composed", "lockstep_graph.py", "--duration", "8" if q else "16",
+            "--profile", "3" if q else "6", "--composed",
+            "--workdir", str(out / "lockstep_profile_composed"))
     if "laws" in only:
         results["law_steps"] = runner.run("law_steps", "law_steps.py", "--duration",
                                           "0.5" if q else "2", "--breakdown")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# all.sh [--out DIR] [--no-isolation]: every experiment of the seeds, one after the other, into
+# all.sh [--out DIR] [--no-isolation] [--composed]: every experiment of the seeds, one after the other, into
 # DIR/<experiment>/ (default results/), then the results page docs/results.md generated from
 # their summaries and bags by claims.py.
 set -euo pipefail
@@ -9,8 +9,8 @@ out="$root/results"; pass=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) out="$2"; shift 2 ;;
-    --no-isolation) pass+=(--no-isolation); shift ;;
-    *) echo "usage: $0 [--out DIR] [--no-isolation]" >&2; exit 2 ;;
+    --no-isolation|--composed) pass+=("$1"); shift ;;
+    *) echo "usage: $0 [--out DIR] [--no-isolation] [--composed]" >&2; exit 2 ;;
   esac
 done
 experiments=(report_tr_equivalent report_tr_damping report_tr_time_varying report_tr_gamma_sweep

@@ -32,7 +32,7 @@ RECORDER=()
 OBSERVER=()
 SET_AT=()
 
-experiment_init() {  # experiment_init NAME "$@": parse --out DIR [--no-isolation]
+experiment_init() {  # experiment_init NAME "$@": parse --out DIR [--no-isolation] [--composed]
   local name="$1"; shift
   OUT="$EXP_ROOT/results/$name"
   while [ $# -gt 0 ]; do
