@@ -14,7 +14,8 @@ where each process spends its time. Variants, to see what moves the rate: ``--no
 ``--composed`` (the loop nodes in one container process, the recorder in its own);
 ``--no-publish-ahead`` (trajectory_node answers each state only when it arrives: the trajectory
 back on the loop's critical path); ``--live-view`` (live_view beside the graph, a Foxglove viewer
-subscribed to all its channels).
+subscribed to all its channels); ``--loop-env`` and ``--recorder-env`` (environment variables of
+the loop nodes' or the recorder's processes only, e.g. Fast DDS settings).
 
 Run inside scripts/ns.sh (scripts/bench.sh does).
 """

@@ -345,6 +345,69 @@ CRITICAL = ("plant", "controller")
 """The critical path of a lockstep cycle with publish_ahead: plant -> controller -> plant."""
 
 
+def composed_analysis(r: dict) -> list[str]:
+    """Issue 13: the composed loop against the separate processes of this run, where its time
+    goes, what was tried and what would come next."""
+    if len(r["lockstep"]) < 5:
+        return []
+    L = []
+    add = L.append
+    sep, comp = r["lockstep"][0], r["lockstep"][3]
+    loop_cpu = comp["cpu_us_per_cycle"].get("loop", 0.0)
+    cycle = 1e6 / comp["cycles_per_s"]
+    add("### Composed (issue 13)\n")
+    add(f"Composed, the loop runs {comp['cycles_per_s']:.0f} cycles/s against "
+        f"{sep['cycles_per_s']:.0f} as separate processes in this run "
+        f"({comp['cycles_per_s'] / sep['cycles_per_s']:.2f}x; with the observer "
+        f"{r['lockstep'][4]['cycles_per_s']:.0f}). The container uses {loop_cpu:.0f} us of CPU "
+        f"per cycle of {cycle:.0f} us: one thread (the Python nodes share the GIL on one "
+        "EventsExecutor) does every callback of the loop, so the cycle is that thread's CPU plus "
+        "its waits for a core; the recorder "
+        f"({comp['cpu_us_per_cycle'].get('bag_recorder', 0.0):.0f} us per cycle) works on the "
+        "other core.\n")
+    prof = (r.get("lockstep_profile_composed", {}).get("profile") or {}).get("loop")
+    if prof and "categories" in prof:
+        cats = ", ".join(f"{k} {100 * v:.0f}%" for k, v in list(prof["categories"].items())[:6])
+        add(f"The container's samples (section 2): {cats}.\n")
+    add("Measured while building it (same minutes, A/B interleaved; the machine was shared by "
+        "other jobs, load average 5-14, so rates fell to a third of a quiet machine's and "
+        "differences under 20% are noise):\n")
+    add("- Every message to a reader in another process costs the publishing thread a "
+        "shared-memory push and a semaphore post that wakes that reader: a JointState publish "
+        "took 67-70 us of the publisher's CPU with one reader in its own process and 104-126 us "
+        "with one more in another process. Composed, the loop's messages reach the trajectory "
+        "and the controller by Fast DDS's intra-process delivery, but the recorder takes all five "
+        "topics of a cycle (/clock, /joint_states, /reference, the command, /controller/state) "
+        "from another process: about 200 us of the container's thread per cycle. A py-spy "
+        "profile with native frames of the container without the recorder (a /joint_states "
+        "probe in another process, the bench's) put 17% of its samples in that one shared-memory "
+        "send per cycle. That is the gap to the 1,014-1,230 cycles/s measured with the three "
+        "nodes and a probe all in one process.\n")
+    add("- Tried, no gain: asynchronous publication for the container's writers (290-381 vs "
+        "491-542 cycles/s: intra-process deliveries then also go through Fast DDS's sending "
+        "thread), asynchronous only for /clock and /controller/state, which no loop node reads "
+        "(220-298 vs 193-326), Fast DDS over UDPv4 only (318-433 vs 491-542), the recorder under "
+        "SCHED_BATCH, SCHED_IDLE or nice 10, so that its wake-ups do not preempt the loop "
+        "(230-504 vs 347-545).\n")
+    add("- Cut (same messages, same values): the per-message Python work on the loop's few "
+        "values in plain Python instead of numpy calls (about 1 us each, 3 us on the loaded "
+        "machine, whatever the size): joint-state read and check 39 -> 8 us, controller-state "
+        "encode 21 -> 14 us, reference decode 20 -> 11 us, effort-command decode 7 -> 3 us; two "
+        "joint-state reads a cycle, so about 80 us less per cycle there.\n")
+    add("What would come next: the recorder's five cross-process sends per cycle are the "
+        "largest single cost left to the loop's thread; a recorder that does not take /clock "
+        "(its values are the stamps of /joint_states) saves one, and the other four need a "
+        "cheaper transport than rclpy over Fast DDS gives. Past that, the per-message cost of "
+        "rclpy itself (a JointState publish with one reader took 67-70 us of CPU on the loaded "
+        "machine): the "
+        "loop nodes as rclcpp components in a C++ container, or the plant and the controller's "
+        "law behind one node (no message between them), are the steps that change the order "
+        "of magnitude. In realtime mode the same CPU per tick bounds the rate: a timer on the "
+        "EventsExecutor skips the periods it missed, so 1 kHz needs a tick, with its "
+        "controller and trajectory answers, under 1 ms of one core.\n")
+    return L
+
+
 def analysis(r: dict, b: Optional[dict]) -> list[str]:
     """Where the time goes and what was tried, from the numbers of this run."""
     L = []
@@ -413,6 +476,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         "construction (the observer's output message is now reused); `.tolist()` of 2-3 values "
         "costs less than filling a preallocated array.array (measured 0.7 vs 1.1 us), so the "
         "plant keeps it.\n")
+    L += composed_analysis(r)
 
     add("### Controller step\n")
     comp = _step(r, "arm3", "composite")
