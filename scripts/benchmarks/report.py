@@ -378,11 +378,17 @@ def composed_analysis(r: dict) -> list[str]:
         "with one more in another process. Composed, the loop's messages reach the trajectory "
         "and the controller by Fast DDS's intra-process delivery, but the recorder takes all five "
         "topics of a cycle (/clock, /joint_states, /reference, the command, /controller/state) "
-        "from another process: about 200 us of the container's thread per cycle. A py-spy "
-        "profile with native frames of the container without the recorder (a /joint_states "
-        "probe in another process, the bench's) put 17% of its samples in that one shared-memory "
-        "send per cycle. That is the gap to the 1,014-1,230 cycles/s measured with the three "
-        "nodes and a probe all in one process.\n")
+        "from another process: about 200 us of the container's thread per cycle (a py-spy "
+        "profile with native frames, which slows what it samples, put 17% of the container's "
+        "samples in the one shared-memory send per cycle to a /joint_states probe in another "
+        "process).\n")
+    add("- The issue's 1,014-1,230 cycles/s (the three nodes and a /joint_states probe in one "
+        "process, no recorder) against 780-912 as three processes is the same ratio as here "
+        "(776 composed without the recorder on a quiet machine; 573 as processes in issue 8's "
+        "run): the difference is the machine's speed at the time, not the setup. The probe in the "
+        "loop's own process (that setup, run here) was no faster than in another: 214-346 "
+        "against 478-817 cycles/s, interleaved, load average 8.6-10 (its Python take costs the "
+        "loop's thread more than a send to another process does).\n")
     add("- Tried, no gain: asynchronous publication for the container's writers (290-381 vs "
         "491-542 cycles/s: intra-process deliveries then also go through Fast DDS's sending "
         "thread), asynchronous only for /clock and /controller/state, which no loop node reads "
