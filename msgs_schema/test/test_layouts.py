@@ -83,3 +83,15 @@ def test_layout_bound_only_where_asked():
     assert layout.decode(msg)["stamp"][0] == 2e6
     with pytest.raises(SchemaError, match="2e\\+06, beyond"):
         layout.decode(msg, MAX_ABS_VALUE)
+
+
+def test_encoder_writes_every_kind_of_value_as_numpy_reads_it():
+    """A number, a numpy scalar, an integer, a tuple, float32 and 2-D arrays and a bool: the
+    message holds np.asarray(value, float) of each, flattened in C order, to the bit."""
+    layout = Layout((("a", 1), ("b", 1), ("c", 1), ("d", 2), ("e", 3), ("f", 4), ("g", 1), ("h", 0)))
+    values = {"a": 0.1, "b": np.float64(1 / 3), "c": 7, "d": (2, 0.2), "e": np.float32([0.1, 2, 3]),
+              "f": np.arange(4.0).reshape(2, 2) / 7, "g": True, "h": np.zeros(0)}
+    expected = np.concatenate([np.asarray(values[k], dtype=float).reshape(-1) for k, _ in layout.fields])
+    data = np.asarray(Encoder(layout).encode(values).data)
+    assert data.tobytes() == expected.tobytes()
+    assert layout.decode(Encoder(layout).encode(values))["f"].tobytes() == expected[8:12].tobytes()

@@ -26,6 +26,17 @@ def test_reader_picks_joints_by_name_into_its_buffers():
     np.testing.assert_array_equal(again["effort"], [7.0, 8.0])
 
 
+def test_reader_checks_only_its_own_joints():
+    """A bad value of a joint the node does not read is no reason to drop the state; one of
+    its own joints is, wherever the joint sits in the message."""
+    reader = JointStateReader(["x", "phi"], ("position",))
+    values = reader.read(state(["phi", "extra", "x"], [1.0, np.nan, 2.0]))
+    np.testing.assert_array_equal(values["position"], [2.0, 1.0])
+    with pytest.raises(SchemaError, match=r"position holds a non-finite value \(inf\)"):
+        reader.read(state(["phi", "extra", "x"], [np.inf, 0.0, 2.0]))
+    np.testing.assert_array_equal(values["position"], [2.0, 1.0])  # the refused state left no trace
+
+
 @pytest.mark.parametrize("msg, reason", [
     (state(["x"], [0.0], [0.0]), r"lack \['phi'\]"),
     (state([], [], []), r"lack \['x', 'phi'\]"),
