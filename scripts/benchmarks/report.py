@@ -408,9 +408,17 @@ def composed_analysis(r: dict) -> list[str]:
         "machine): the "
         "loop nodes as rclcpp components in a C++ container, or the plant and the controller's "
         "law behind one node (no message between them), are the steps that change the order "
-        "of magnitude. In realtime mode the same CPU per tick bounds the rate: a timer on the "
-        "EventsExecutor skips the periods it missed, so 1 kHz needs a tick, with its "
-        "controller and trajectory answers, under 1 ms of one core.\n")
+        "of magnitude.\n")
+    add("Realtime mode gains nothing from composition, by construction: the plant's timer does "
+        "not wait for the command, so as separate processes the plant's tick and the controller's "
+        "step run in parallel on the two cores, one period apart, while composed the tick and "
+        "the answers of trajectory and controller must all fit in one period of one thread (the "
+        "GIL: one executor thread runs them in turn; a timer on the EventsExecutor skips the "
+        "periods it missed). Measured one after the other (6 s, load average 12): 497.6 Hz at "
+        "500 Hz (p99 jitter 1.8 ms) and 781.5 Hz at 1 kHz as processes, 347.6 Hz and 530.0 Hz "
+        "composed; on a quiet machine 734 Hz (p99 0.83 ms) and 486 Hz (p99 0.88 ms) composed. "
+        "1 kHz composed needs a tick with both answers under 1 ms of one core; as processes, "
+        "each node's share under 1 ms of its own.\n")
     return L
 
 
