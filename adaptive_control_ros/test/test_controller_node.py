@@ -14,9 +14,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from adaptive_control_ros.laws.adaptive import ADAPTIVE_LAWS
-from adaptive_control_ros.nodes.controller_node import make_gains
-from adaptive_control_ros.model.robot_model import RobotModel
+from adaptive_control_ros.build import LAWS, build_law, make_gains
 from msgs_schema import qos, topics
 from msgs_schema.layouts import Encoder, Layout, controller_state_layout, reference_layout, stamp_seconds
 from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched
@@ -33,19 +31,19 @@ ros = pytest.fixture(scope="module")(rclpy_for_module)
 
 
 def replica(config: str):
-    """The core law the node runs, from the same parameter file."""
+    """The core law the node runs, from the same parameter file (build.build_law, as the node
+    builds it), its gain values and gains type."""
     values = yaml.safe_load((CONFIG / config).read_text())["/**"]["ros__parameters"]
-    law_type, gains_type = ADAPTIVE_LAWS[values["controller"]]
-    defaults = {f: getattr(gains_type(), f) for f in gains_type.__dataclass_fields__}
-    gains = {**defaults, **{k: v for k, v in values.items() if k in defaults}}
-    return law_type(RobotModel(values["model"]), make_gains(gains_type, gains), 1e-3), gains, gains_type
+    law = build_law(values)
+    gains_type = LAWS[values["controller"]][1]
+    return law, {f: getattr(law.gains, f) for f in gains_type.__dataclass_fields__}, gains_type
 
 
 class Harness(Node):
     """Trajectory side of the loop: one reference per new state stamp (unless held), and a
     recorder of states, commands and controller states."""
 
-    def __init__(self, name: str, answer_states: bool = True):
+    def __init__(self, name: str, answer_states: bool = True, layout: Layout = STATE_LAYOUT):
         super().__init__(name)
         self.reference = make_trajectory("tr_circle", "tr_robot")
         self.encoder = Encoder(reference_layout(2))
@@ -60,7 +58,7 @@ class Harness(Node):
             self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS,
                                      lambda m: self.commands.append(list(m.data)), qos.LOOP),
             self.create_subscription(Float64MultiArray, topics.CONTROLLER_STATE,
-                                     lambda m: self.controller.append(STATE_LAYOUT.decode(m)),
+                                     lambda m: self.controller.append(layout.decode(m)),
                                      qos.LOOP)]
         self.client = self.create_client(SetParameters, "/controller/set_parameters")
 
@@ -296,3 +294,30 @@ def test_states_before_any_reference_do_not_block_the_controller(ros, tmp_path):
         assert spin_until(node, lambda: len(node.controller) >= 11, 60)
         node.barrier(0.1)  # any other answer would have come before this one
     assert sorted(node.answered()) == [0.0, *stamps[30:], 0.1]
+
+
+def test_a_pid_law_runs_on_joint_states_without_effort(ros, tmp_path):
+    """pid on the TR-robot fed joint states with an empty effort field (as many ros2_control
+    robots publish) and a constant error e = q_d - q = 0.05: every command equals the core law
+    fed no applied effort, whose integral grows by e T per step (the integral acts: it is not
+    frozen for want of an effort echo)."""
+    node = Harness("harness_pid", answer_states=False,
+                   layout=controller_state_layout(2, 0, 2, with_estimator=False))
+    stamps = [k * 1e-3 for k in range(6)]
+    with NodeProcess("adaptive_control_ros", "controller_node",
+                     ["--ros-args", "-p", "controller:=pid", "-p", "model:=tr_robot"],
+                     log=tmp_path / "controller.log"):
+        q = lambda t: node.reference(t)[0] - 0.05  # noqa: E731
+        node.handshake(0.0, q(0.0), (0.0, 0.0), ())
+        for t in stamps[1:]:
+            node.publish_reference(t)
+            node.joint_pub.publish(_joint_state(t, q(t), (0.0, 0.0), ()))
+            assert spin_until(node, lambda: t in node.answered(), 60), \
+                (tmp_path / "controller.log").read_text()
+    node.destroy_node()
+    law = build_law({"controller": "pid", "model": "tr_robot"})
+    answered = node.answered()
+    for t in stamps:
+        u = law.compute(q(t), np.zeros(2), *node.references[t], None)
+        np.testing.assert_allclose(answered[t], u, rtol=1e-12, atol=0.0)
+    np.testing.assert_allclose(law.integral, len(stamps) * 0.05 * 1e-3, rtol=1e-9)

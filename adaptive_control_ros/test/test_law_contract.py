@@ -9,6 +9,7 @@ import pytest
 from adaptive_control_ros.build import LAWS, build_law
 from adaptive_control_ros.laws.adaptive import CompositeGains, CompositeLaw
 from adaptive_control_ros.laws.pid_family import PidGains, PidLaw
+from adaptive_control_ros.laws.stepping import LawStepper
 from adaptive_control_ros.model.robot_model import RobotModel
 from msgs_schema.values import per_joint
 
@@ -71,9 +72,11 @@ def test_a_failed_solve_leaves_the_law_as_before_the_step(tr):
     before = {"a": law._a.copy(), "P": law.gain_matrix.P.copy(), "effort": law.effort.copy(),
               "estimate": law.parameter_estimate.copy(), "s": law.sliding_variable.copy(),
               "error": law.prediction_error.copy(), "filter": law.filter.saved()}
-    with pytest.raises(np.linalg.LinAlgError):
-        law.compute(np.array([0.3, 0.2]), np.array([1.0, 0.1]), np.array([0.31, 0.21]),
-                    np.zeros(2), np.zeros(2), np.array([1.0, -2.0]))
+    stepper = LawStepper(law)  # the controller node's step: no command, counted, the reason
+    assert stepper(np.array([0.3, 0.2]), np.array([1.0, 0.1]), np.array([0.31, 0.21]),
+                   np.zeros(2), np.zeros(2), np.array([1.0, -2.0])) is None
+    assert stepper.failed == 1 and stepper.steps == 0
+    assert stepper.last_failure.startswith("LinAlgError: ")
     np.testing.assert_array_equal(law._a, before["a"])
     np.testing.assert_array_equal(law.gain_matrix.P, before["P"])
     np.testing.assert_array_equal(law.effort, before["effort"])
@@ -83,6 +86,11 @@ def test_a_failed_solve_leaves_the_law_as_before_the_step(tr):
     after = law.filter.saved()
     assert after[0] == before["filter"][0]
     np.testing.assert_array_equal(after[1], before["filter"][1])
+    np.testing.assert_array_equal(after[2], before["filter"][2])
+    with pytest.raises(np.linalg.LinAlgError):  # the law itself raises, and again leaves it
+        law.compute(np.array([0.3, 0.2]), np.array([1.0, 0.1]), np.array([0.31, 0.21]),
+                    np.zeros(2), np.zeros(2), np.array([1.0, -2.0]))
+    np.testing.assert_array_equal(law._a, before["a"])
 
 
 def test_build_law_takes_the_effort_limit_default_from_the_model():

@@ -35,6 +35,7 @@ from msgs_schema.layouts import Encoder, SchemaError, reference_layout, stamp_se
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
+from msgs_schema.lockstep import stamp_ns as lockstep_ns
 from msgs_schema.values import kind_of
 from plant_sim_ros.models import model_error
 
@@ -130,7 +131,7 @@ class TrajectoryNode(Node):
         except SchemaError as error:
             self.dropped.drop(str(error))
             return
-        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp_ns = lockstep_ns(msg.header.stamp)
         last_ns, self._last_state_ns = self._last_state_ns, stamp_ns
         if stamp_ns != self._ahead_ns and not self._publish(stamp_ns):
             return

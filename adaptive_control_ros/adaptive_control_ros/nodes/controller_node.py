@@ -20,13 +20,10 @@ the others run on joint states without one) and
 joint of the model, in its joint order) and ``/controller/state``.
 
 Lockstep: exactly one command per state stamp, computed once the reference with that stamp has
-arrived (``BUFFERED`` of each are kept and matched by stamp; when full, the earliest state
-goes, since the newest matters, and the reference farthest from the latest state's stamp, so
-that no flood of references with stray stamps evicts the one the loop waits for). A state re-announced with the stamp
-already answered gets the same command again, without advancing the law, only when the first
-answer found no matched subscriber (start-up); an answer that was delivered is never doubled; a stamp earlier than
-the last answered one means the plant was reset: the law restarts from its initial estimates.
-Malformed joint states and references (wrong names or sizes, values NaN, Inf or beyond
+arrived; the pairing by integer-nanosecond stamp, eviction, re-announce and restart rules are
+``msgs_schema.lockstep.Lockstep`` (tested there on sequences), the step itself
+``laws.stepping.LawStepper`` (a failed step gives no command and is counted and logged with
+its reason; the law's state is as before it). Malformed joint states and references (wrong names or sizes, values NaN, Inf or beyond
 ``MAX_ABS_VALUE``) are dropped and counted; the counts are logged with the last reason at most
 once per ``DROP_REPORT_S`` (a log line costs more than the check).
 """
@@ -44,8 +41,9 @@ from std_srvs.srv import Trigger
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import (
-    MAX_ABS_VALUE, Encoder, SchemaError, controller_state_layout, reference_layout, stamp_seconds,
+    MAX_ABS_VALUE, Encoder, SchemaError, controller_state_layout, reference_layout,
 )
+from msgs_schema.lockstep import BUFFERED, Lockstep, ns_seconds, seconds_ns, stamp_ns
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
@@ -53,10 +51,8 @@ from msgs_schema.values import per_joint
 from plant_sim_ros.models import model_error
 
 from ..build import LAWS, effort_limit_spec, gain_fields, make_gains
+from ..laws.stepping import LawStepper
 from ..model.robot_model import RobotModel
-
-BUFFERED = 16
-"""States and references kept while waiting for their partner of the same stamp."""
 
 
 def _structure_specs() -> list[ParameterSpec]:
@@ -103,20 +99,14 @@ class ControllerNode(Node):
             check_all=self._check_gains, on_change=self._on_gains)
         self.law = self.law_type(self.robot, make_gains(self.gains_type, self.gains.values), self.dt)
         self.law.set_effort_limit(self._effort_limit(self.gains.values))
-        self._pending = False
+        self.stepper = LawStepper(self.law)
 
-        self.steps = self.repeated = self.restarts = 0
-        self.failed = 0
         warn = self.get_logger().warning
         self.dropped_states = DropCounter(warn, "joint states")
         self.dropped_references = DropCounter(warn, "references")
         self.unmatched = DropCounter(warn, "unmatched states or references (buffer full)")
         self.create_timer(DROP_REPORT_S, self._report_drops, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self._last_stamp: Optional[float] = None
-        self._latest_state: Optional[float] = None  # stamp of the latest well-formed state
-        self._answer_delivered = False
-        self._states: dict[float, tuple] = {}
-        self._references: dict[float, tuple] = {}
+        self.lockstep = Lockstep(BUFFERED, evicted=self.unmatched.drop)
         self._reader = JointStateReader(
             self.robot.joint_names, ("position", "velocity", "effort") if self.law.has_estimator
             else ("position", "velocity"))
@@ -175,8 +165,20 @@ class ControllerNode(Node):
         return None
 
     def _on_gains(self, changed: dict) -> None:
-        self._pending = True
+        self.stepper.pending = self._apply_parameters
         self.get_logger().info(f"gains {', '.join(sorted(changed))} accepted: applied at the next step")
+
+    def _apply_parameters(self, law) -> None:
+        law.set_gains(make_gains(self.gains_type, self.gains.values))
+        law.set_effort_limit(self._effort_limit(self.gains.values))
+
+    @property
+    def steps(self) -> int:
+        return self.stepper.steps
+
+    @property
+    def failed(self) -> int:
+        return self.stepper.failed
 
     # -- inputs ------------------------------------------------------------------------------
     def _report_drops(self) -> None:
@@ -200,23 +202,7 @@ class ControllerNode(Node):
         state = self._parse_state(msg)
         if state is None:
             return
-        stamp = stamp_seconds(msg.header.stamp)
-        self._latest_state = stamp
-        last = self._last_stamp
-        if last is not None:
-            if stamp == last:  # re-announced: the plant still waits for this command
-                self.repeated += 1
-                # Answer again only if the first answer had no matched subscriber to reach
-                # (start-up): a delivered answer that is merely slow must not be doubled, or
-                # the plant would take the copy as the answer to its next state.
-                if not self._answer_delivered:
-                    self._answer_delivered = self.command_pub.get_subscription_count() > 0
-                    self.command_pub.publish(self._command)
-                return
-            if stamp < last:
-                self._restart(stamp)
-        self._keep(self._states, stamp, state)
-        self._try_step(stamp)
+        self._act(self.lockstep.state(stamp_ns(msg.header.stamp), state))
 
     def _on_reference(self, msg: Float64MultiArray) -> None:
         try:
@@ -224,33 +210,20 @@ class ControllerNode(Node):
         except SchemaError as err:
             self.dropped_references.drop(str(err))
             return
-        stamp = float(fields_["stamp"][0])
-        if stamp == self._last_stamp:
-            return  # answered already (the reference of a re-announced state)
-        self._keep(self._references, stamp,
-                   (fields_["position"], fields_["velocity"], fields_["acceleration"]))
-        self._try_step(stamp)
+        self._act(self.lockstep.reference(
+            seconds_ns(float(fields_["stamp"][0])),
+            (fields_["position"], fields_["velocity"], fields_["acceleration"])))
 
-    def _keep(self, buffer: dict, stamp: float, value) -> None:
-        buffer[stamp] = value
-        if len(buffer) > BUFFERED:
-            anchor = self._latest_state
-            if buffer is self._states or anchor is None:
-                del buffer[min(buffer)]
-                self.unmatched.drop(f"{BUFFERED} waiting: the earliest dropped")
-            else:
-                del buffer[max(buffer, key=lambda s: abs(s - anchor))]
-                self.unmatched.drop(f"{BUFFERED} waiting: the farthest from the latest state dropped")
-
-    def _restart(self, stamp: float) -> None:
-        """The plant went back in time (reset): start the law again."""
-        self.restarts += 1
-        self.law.reset()
-        self._last_stamp = None
-        self._states.clear()
-        for old in [s for s in self._references if s != stamp]:
-            del self._references[old]
-        self.get_logger().info(f"stamp went back to {stamp:.6f} s: plant reset, law restarted")
+    def _act(self, decision) -> None:
+        if decision.restart:
+            self.law.reset()
+            self.get_logger().info(f"stamp went back to {ns_seconds(self.lockstep.latest_state):.6f} s:"
+                                   " plant reset, law restarted")
+        if decision.resend:  # delivered: a subscriber matched before the publish
+            self.lockstep.resent(self.command_pub.get_subscription_count() > 0)
+            self.command_pub.publish(self._command)
+        if decision.step is not None:
+            self._step(decision.step)
 
     # -- control -----------------------------------------------------------------------------
     def _on_reset(self, request, response):
@@ -267,38 +240,18 @@ class ControllerNode(Node):
         response.message = f"{self.law_name}: tuned gains reset to {self.law.gain.tolist()}"
         return response
 
-    def _try_step(self, stamp: float) -> None:
-        if stamp not in self._states or stamp not in self._references:
+    def _step(self, pair) -> None:
+        (q, dq, effort), (q_d, dq_d, ddq_d) = pair.state, pair.reference
+        u = self.stepper(q, dq, q_d, dq_d, ddq_d, effort)
+        if u is None:  # the law's state is as before the step
+            self.get_logger().error(
+                f"no command for t = {ns_seconds(pair.stamp):.6f} s (failure {self.stepper.failed}): "
+                f"{self.stepper.last_failure}", throttle_duration_sec=1.0)
             return
-        if self._last_stamp is not None and stamp < self._last_stamp:
-            return
-        q, dq, effort = self._states.pop(stamp)
-        q_d, dq_d, ddq_d = self._references.pop(stamp)
-        for buffer in (self._states, self._references):
-            for old in [s for s in buffer if s < stamp]:
-                del buffer[old]
-        try:
-            if self._pending:
-                self._pending = False
-                self.law.set_gains(make_gains(self.gains_type, self.gains.values))
-                self.law.set_effort_limit(self._effort_limit(self.gains.values))
-            u = self.law.compute(q, dq, q_d, dq_d, ddq_d, effort)
-        except (ValueError, np.linalg.LinAlgError) as err:
-            self.failed += 1  # the law's state is as before the step (a transactional compute)
-            self.get_logger().error(f"no command for t = {stamp:.6f} s (failure {self.failed}): "
-                                    f"{type(err).__name__}: {err}", throttle_duration_sec=1.0)
-            return
-        if not np.all(np.isfinite(u)):
-            self.failed += 1
-            self.get_logger().error(f"no command for t = {stamp:.6f} s: the law gave {u.tolist()}",
-                                    throttle_duration_sec=1.0)
-            return
-        self._last_stamp = stamp
-        self.steps += 1
         self._command.data = (u / self._gear).tolist()
-        self._answer_delivered = self.command_pub.get_subscription_count() > 0
+        self.lockstep.answered(pair.stamp, self.command_pub.get_subscription_count() > 0)
         self.command_pub.publish(self._command)
-        self._publish_state(stamp, q, dq, q_d, dq_d)
+        self._publish_state(ns_seconds(pair.stamp), q, dq, q_d, dq_d)
 
     def _publish_state(self, stamp, q, dq, q_d, dq_d) -> None:
         values, law = self._state_values, self.law

@@ -30,6 +30,7 @@ from sensor_msgs.msg import JointState
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import SchemaError
+from msgs_schema.lockstep import stamp_ns
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
@@ -149,7 +150,7 @@ class ObserverNode(Node):
             values = self._readers[measured].read(msg)
         except SchemaError as err:
             return self.dropped.drop(str(err))
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp = stamp_ns(msg.header.stamp)
         if stamp == self._last_stamp and self._out is not None:
             self.pub.publish(self._out)  # re-announced: the estimate of that stamp again
             return None
