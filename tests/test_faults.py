@@ -26,12 +26,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from adaptive_control_ros.estimation.observer import JointObserver
-from adaptive_control_ros.nodes.observer_node import REPORT_POLE, observer_gain
 from adaptive_control_ros.runner import run_closed_loop
 from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Layout, SchemaError, reference_layout
 from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched
-from plant_sim_ros.plant import MujocoPlant
 from test_inprocess_equals_ros import (
     CONTROLLER_CONFIG, PLANT_CONFIG, TRAJECTORY_CONFIG, at_stamps, experiment, rows_by_stamp,
 )
@@ -203,12 +201,7 @@ def oracle_states(steps: int, restart_at: int | None = None):
 
 def replica_observer() -> JointObserver:
     """The observer core observer_node builds with its defaults for tr_robot at T = 1 ms."""
-    plant = MujocoPlant("tr_robot")
-    values = {"gain_method": "poles", "filter_pole_real": [REPORT_POLE[0]] * 2,
-              "filter_pole_imag": [REPORT_POLE[1]] * 2}
-    inertia = np.diag(plant.mass_matrix())[plant.actuated]
-    return JointObserver(1e-3, observer_gain(1e-3, values), inertia,
-                         plant.model.dof_frictionloss[plant.actuated])
+    return JointObserver.from_parameters({"model": "tr_robot", "control_period": 1e-3})
 
 
 # -- malformed messages ----------------------------------------------------------------------

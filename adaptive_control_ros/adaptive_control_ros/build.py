@@ -1,17 +1,21 @@
-"""The core objects of one experiment from node parameters, without rclpy.
+"""The core objects of one experiment from node parameters, without rclpy: one way to build
+each, shared by the nodes, the runner's users (tests, studies, benchmarks).
 
 The law registry (``LAWS``) and the mapping between a law's gains dataclass and its
-controller_node parameters (``gain_fields``, ``make_gains``) live here, so that the node, the
-in-process tests and the studies build a law, a plant and a reference from the same parameter
-values the same way:
+controller_node parameters (``gain_fields``, ``make_gains``) live here. One factory per core
+object, each from the node's parameter values (a params file's ``ros__parameters``; a missing
+name takes the node's default, an unknown one raises ValueError):
 
-- ``build_law(values)``: controller_node (``controller``, ``model``, ``control_period`` and one
-  value per gains field; a missing field takes its default, integers are taken where doubles
-  are declared); refused gains raise ``GainsRefused`` with the law's reason;
-- ``build_plant(values)``: plant_node (structure parameters, then the run-time ones applied,
-  then reset; the node's default effort limit is the model's ctrlrange, else 1e9);
-- ``build_reference(values)``: trajectory_node (``trajectory``, ``model``, the generator's data,
-  ``start_time`` and ``time_scale``).
+- ``build_law(values)``: controller_node (``controller``, ``model``, ``control_period``,
+  ``effort_limit`` and one value per gains field; integers are taken where doubles are
+  declared); refused gains raise ``GainsRefused`` with the law's reason; controller_node builds
+  its law with it;
+- ``build_plant(values)`` = ``MujocoPlant.from_parameters`` (plant_sim_ros.plant; plant_node
+  builds with its ``from_structure`` and ``apply_parameters``);
+- ``build_reference(values)`` = ``Schedule.from_parameters`` (trajectory_ros.generators, which
+  trajectory_node starts from);
+- ``build_observer(values)`` = ``JointObserver.from_parameters`` (estimation.observer, which
+  observer_node builds with).
 
 ``ros_parameters(path, node)`` reads the ``ros__parameters`` of a parameter file.
 """
@@ -25,6 +29,7 @@ import numpy as np
 import yaml
 
 from msgs_schema.values import kind_of, per_joint
+from plant_sim_ros.plant import NO_EFFORT_LIMIT
 
 from .laws.adaptive import ADAPTIVE_LAWS
 from .laws.pid_family import PID_LAWS
@@ -35,18 +40,7 @@ LAWS = {**ADAPTIVE_LAWS, **PID_LAWS}
 
 LAW_STRUCTURE = ("controller", "model", "control_period", "latest_state_only")
 """controller_node parameters fixed for the node's life (besides the gains and ``effort_limit``)."""
-PLANT_STRUCTURE = ("model", "mode", "control_period", "physics_dt", "seed", "stop_after",
-                   "wait_for_subscribers", "mass_schedule_body", "mass_schedule")
-PLANT_RUNTIME = ("initial_position", "initial_velocity", "effort_limit", "command_timeout",
-                 "timeout_action", "resend_period", "joint_damping", "disturbance",
-                 "position_noise_std", "encoder_resolution", "publish_velocity",
-                 "spring_stiffness")
-"""plant_node parameters (structure: fixed for the node's life; run time: settable later)."""
-TRAJECTORY_TIMING = ("start_time", "time_scale", "publish_ahead")
-"""trajectory_node parameters besides ``trajectory``, ``model`` and the generator's data."""
 COMMON = ("use_sim_time",)
-NO_EFFORT_LIMIT = 1e9
-"""plant_node's effort limit of an actuator without ctrlrange (none in practice)."""
 
 
 class GainsRefused(ValueError):
@@ -122,14 +116,15 @@ def ros_parameters(path: Path | str, node: str) -> dict:
     return dict(entry["ros__parameters"])
 
 
-def law_gain_values(values: dict) -> tuple[type, type, RobotModel, dict]:
+def law_gain_values(values: dict, robot: Optional[RobotModel] = None
+                    ) -> tuple[type, type, RobotModel, dict]:
     """(law class, gains type, robot, every gain value as the node holds it) of controller_node
-    parameter ``values``; unknown names raise ValueError."""
+    parameter ``values`` (``robot``: the model already read); unknown names raise ValueError."""
     name = values.get("controller", "composite")
     if name not in LAWS:
         raise ValueError(f"unknown law {name!r}: one of {', '.join(LAWS)}")
     law_type, gains_type = LAWS[name]
-    robot = RobotModel(values.get("model", "tr_robot"))
+    robot = robot or RobotModel(values.get("model", "tr_robot"))
     specs = gain_fields(gains_type, robot.n)
     unknown = sorted(set(values) - {s.name for s in specs} - set(LAW_STRUCTURE) - set(COMMON)
                      - {"effort_limit"})
@@ -171,9 +166,10 @@ def check_gains(law_type, gains_type, robot: RobotModel, gains: dict, dt: float)
     return made
 
 
-def build_law(values: dict):
-    """The control law controller_node builds from its parameter ``values``."""
-    law_type, gains_type, robot, gains = law_gain_values(values)
+def build_law(values: dict, robot: Optional[RobotModel] = None):
+    """The control law controller_node builds from its parameter ``values`` (``robot``: the
+    model of ``values["model"]`` already read)."""
+    law_type, gains_type, robot, gains = law_gain_values(values, robot)
     dt = float(values.get("control_period", 0.001))
     law = law_type(robot, check_gains(law_type, gains_type, robot, gains, dt), dt)
     limit = values.get("effort_limit", effort_limit_spec(robot).default)
@@ -182,52 +178,24 @@ def build_law(values: dict):
 
 
 def build_plant(values: dict):
-    """The MuJoCo plant plant_node builds from its parameter ``values`` (its sequence: the
-    structure, then every run-time parameter applied, then reset)."""
-    from plant_sim_ros.plant import MassSchedule, MujocoPlant
+    """The MuJoCo plant plant_node builds from its parameter ``values``
+    (``plant_sim_ros.plant.MujocoPlant.from_parameters``)."""
+    from plant_sim_ros.plant import MujocoPlant
 
-    unknown = sorted(set(values) - set(PLANT_STRUCTURE) - set(PLANT_RUNTIME) - set(COMMON))
-    if unknown:
-        raise ValueError(f"plant_node has no parameter {', '.join(unknown)}")
-    if values.get("mode", "lockstep") != "lockstep":
-        raise ValueError("the in-process plant is the lockstep plant (mode: lockstep)")
-    schedule = None
-    if values.get("mass_schedule_body"):
-        mean, amplitude, omega = (float(v) for v in values.get("mass_schedule", [2.0, 1.0, 0.5]))
-        schedule = MassSchedule(values["mass_schedule_body"], mean, amplitude, omega)
-    plant = MujocoPlant(values.get("model", "tr_robot"),
-                        control_period=float(values.get("control_period", 0.001)),
-                        physics_dt=float(values.get("physics_dt", 0.001)),
-                        mass_schedule=schedule, seed=int(values.get("seed", 0)))
-    m = plant.model
-    limited = m.actuator_ctrllimited.astype(bool)
-    default_limit = np.where(limited, np.abs(m.actuator_ctrlrange).max(axis=1), NO_EFFORT_LIMIT)
-    plant.set_initial_state(values.get("initial_position"), values.get("initial_velocity"))
-    plant.set_effort_limit(values.get("effort_limit", default_limit.tolist()))
-    plant.set_joint_damping(values.get("joint_damping", m.dof_damping.tolist()))
-    plant.set_disturbance(values.get("disturbance"))
-    plant.set_measurement(values.get("position_noise_std"), values.get("encoder_resolution"))
-    if "spring_stiffness" in values:
-        plant.set_spring_stiffness(float(values["spring_stiffness"]))
-    if not values.get("publish_velocity", True):
-        raise ValueError("publish_velocity false (positions only) needs the observer; "
-                         "the in-process runner takes the plant's velocity")
-    plant.reset()
-    return plant
+    return MujocoPlant.from_parameters(values)
 
 
 def build_reference(values: dict):
-    """The reference schedule trajectory_node builds from its parameter ``values``."""
-    from trajectory_ros.generators import Schedule, TRAJECTORIES, default_data, make_trajectory
+    """The reference schedule trajectory_node builds from its parameter ``values``
+    (``trajectory_ros.generators.Schedule.from_parameters``)."""
+    from trajectory_ros.generators import Schedule
 
-    name, model = values.get("trajectory", "tr_circle"), values.get("model", "tr_robot")
-    if name not in TRAJECTORIES:
-        raise ValueError(f"unknown trajectory {name!r}: one of {', '.join(TRAJECTORIES)}")
-    keys = default_data(name, model)
-    unknown = sorted(set(values) - set(keys) - set(TRAJECTORY_TIMING) - set(COMMON)
-                     - {"trajectory", "model"})
-    if unknown:
-        raise ValueError(f"trajectory_node ({name}) has no parameter {', '.join(unknown)}")
-    data = {key: values[key] for key in keys if key in values}
-    return Schedule(make_trajectory(name, model, **data), float(values.get("start_time", 0.0)),
-                    float(values.get("time_scale", 1.0)))
+    return Schedule.from_parameters(values)
+
+
+def build_observer(values: dict):
+    """The observer observer_node builds from its parameter ``values``
+    (``estimation.observer.JointObserver.from_parameters``)."""
+    from .estimation.observer import JointObserver
+
+    return JointObserver.from_parameters(values)

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Any, Iterable, Mapping, Optional, Sequence
 
 import mujoco
 import numpy as np
@@ -27,6 +27,18 @@ import numpy as np
 from msgs_schema.values import per_joint
 
 from .models import model_path
+
+
+STRUCTURE = ("model", "mode", "control_period", "physics_dt", "seed", "stop_after",
+             "stop_action", "wait_for_subscribers", "mass_schedule_body", "mass_schedule",
+             "viewer")
+RUNTIME = ("initial_position", "initial_velocity", "effort_limit", "command_timeout",
+           "timeout_action", "resend_period", "joint_damping", "disturbance",
+           "position_noise_std", "encoder_resolution", "pause_at", "publish_velocity",
+           "spring_stiffness")
+"""plant_node's parameters: fixed for the node's life, and settable while it runs."""
+NO_EFFORT_LIMIT = 1e9
+"""plant_node's effort limit of an actuator without ctrlrange (none in practice)."""
 
 
 @dataclass(frozen=True)
@@ -190,6 +202,64 @@ class MujocoPlant:
     def set_disturbance(self, disturbance) -> None:
         """External effort per joint added to the actuators' (N m or N)."""
         self.disturbance = self._per_joint(disturbance, 0.0, "disturbance")
+
+    # -- from node parameters ----------------------------------------------------------------
+    @classmethod
+    def from_structure(cls, values: Mapping[str, Any]) -> "MujocoPlant":
+        """The plant of plant_node's structure parameters (``STRUCTURE``; missing: the node's
+        defaults), before any run-time parameter is applied."""
+        schedule = None
+        if values.get("mass_schedule_body"):
+            mean, amplitude, omega = (float(v) for v in values.get("mass_schedule", [2.0, 1.0, 0.5]))
+            schedule = MassSchedule(values["mass_schedule_body"], mean, amplitude, omega)
+        return cls(values.get("model", "tr_robot"),
+                   control_period=float(values.get("control_period", 0.001)),
+                   physics_dt=float(values.get("physics_dt", 0.001)),
+                   mass_schedule=schedule, seed=int(values.get("seed", 0)))
+
+    def default_effort_limit(self) -> np.ndarray:
+        """plant_node's default ``effort_limit``: the actuators' ctrlrange, ``NO_EFFORT_LIMIT``
+        where none."""
+        m = self.model
+        return np.where(m.actuator_ctrllimited.astype(bool),
+                        np.abs(m.actuator_ctrlrange).max(axis=1), NO_EFFORT_LIMIT)
+
+    def apply_parameters(self, values: Mapping[str, Any], changed: Iterable[str]) -> None:
+        """plant_node's run-time parameters ``changed`` (names) from ``values``, from the next
+        step on (the initial state from the next ``reset``)."""
+        changed = set(changed)
+        if changed & {"initial_position", "initial_velocity"}:
+            self.set_initial_state(values.get("initial_position"), values.get("initial_velocity"))
+        if "effort_limit" in changed:
+            self.set_effort_limit(values.get("effort_limit"))
+        if "joint_damping" in changed:
+            self.set_joint_damping(values.get("joint_damping"))
+        if "disturbance" in changed:
+            self.set_disturbance(values.get("disturbance"))
+        if changed & {"position_noise_std", "encoder_resolution"}:
+            self.set_measurement(values.get("position_noise_std"), values.get("encoder_resolution"))
+        if "spring_stiffness" in changed and "spring_stiffness" in values:
+            self.set_spring_stiffness(float(values["spring_stiffness"]))
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, Any]) -> "MujocoPlant":
+        """The lockstep plant plant_node builds from its parameter ``values`` (a params file's
+        ``ros__parameters``), in its sequence: the structure, every run-time parameter applied
+        (missing: the node's defaults), then reset. Unknown names raise ValueError."""
+        unknown = sorted(set(values) - set(STRUCTURE) - set(RUNTIME) - {"use_sim_time"})
+        if unknown:
+            raise ValueError(f"plant_node has no parameter {', '.join(unknown)}")
+        if values.get("mode", "lockstep") != "lockstep":
+            raise ValueError("the in-process plant is the lockstep plant (mode: lockstep)")
+        if not values.get("publish_velocity", True):
+            raise ValueError("publish_velocity false (positions only) needs the observer; "
+                             "the in-process runner takes the plant's velocity")
+        plant = cls.from_structure(values)
+        full = {"effort_limit": plant.default_effort_limit().tolist(),
+                "joint_damping": plant.model.dof_damping.tolist(), **values}
+        plant.apply_parameters(full, [*RUNTIME, "effort_limit", "joint_damping"])
+        plant.reset()
+        return plant
 
     def reset(self) -> None:
         """Back to the initial state at t = 0, with the noise generator re-seeded."""

@@ -45,7 +45,7 @@ from msgs_schema.runtime import run_node
 from msgs_schema.validation import DROP_REPORT_S, DropCounter
 
 from .models import model_error
-from .plant import MassSchedule, MujocoPlant, SimulationDiverged
+from .plant import MujocoPlant, SimulationDiverged
 from .viewer import open_viewer
 
 LOCKSTEP_POLL_S = 0.05
@@ -107,8 +107,7 @@ def _runtime_specs(plant: MujocoPlant, lockstep: bool) -> list[ParameterSpec]:
 
     n, nu = plant.n, plant.n_actuators
     zeros = [0.0] * n
-    ctrl_limited = plant.model.actuator_ctrllimited.astype(bool)
-    limits = np.where(ctrl_limited, np.abs(plant.model.actuator_ctrlrange).max(axis=1), 1e9)
+    limits = plant.default_effort_limit()
     specs = [
         ParameterSpec("initial_position", "double_array", zeros, f"q(0), {n} values; used at "
                       "start and by ~/reset", length=n),
@@ -155,13 +154,7 @@ class PlantNode(Node):
         super().__init__("plant", **kwargs)
         self.structure = ParameterSet(self, _structure_specs())
         s = self.structure
-        schedule = None
-        if s["mass_schedule_body"]:
-            mean, amplitude, omega = s["mass_schedule"]
-            schedule = MassSchedule(s["mass_schedule_body"], mean, amplitude, omega)
-        self.plant = MujocoPlant(s["model"], control_period=s["control_period"],
-                                 physics_dt=s["physics_dt"], mass_schedule=schedule,
-                                 seed=s["seed"])
+        self.plant = MujocoPlant.from_structure(s.values)
         self.params = ParameterSet(self, _runtime_specs(self.plant, s["mode"] == "lockstep"),
                                    on_change=self._apply)
         self._apply(dict(self.params.values))
@@ -236,19 +229,7 @@ class PlantNode(Node):
 
     # -- parameters --------------------------------------------------------------------------
     def _apply(self, changed: dict) -> None:
-        p, values = self.plant, self.params.values
-        if "initial_position" in changed or "initial_velocity" in changed:
-            p.set_initial_state(values["initial_position"], values["initial_velocity"])
-        if "effort_limit" in changed:
-            p.set_effort_limit(values["effort_limit"])
-        if "joint_damping" in changed:
-            p.set_joint_damping(values["joint_damping"])
-        if "disturbance" in changed:
-            p.set_disturbance(values["disturbance"])
-        if "position_noise_std" in changed or "encoder_resolution" in changed:
-            p.set_measurement(values["position_noise_std"], values["encoder_resolution"])
-        if "spring_stiffness" in changed:
-            p.set_spring_stiffness(values["spring_stiffness"])
+        self.plant.apply_parameters(self.params.values, changed)
 
     # -- loop ----------------------------------------------------------------------------------
     def _publish_state(self, tick_clock: bool = True) -> None:

@@ -213,39 +213,35 @@ BENCH_GAINS = {
 }
 
 
-def law_gains(law: str, robot: str):
-    """(law class, gains, source): the package config file of ``law`` on ``robot`` where there
-    is one, else the law's defaults with the BENCH_GAINS overrides."""
-    from dataclasses import fields
-    from adaptive_control_ros.build import LAWS
-    law_type, gains_type = LAWS[law]
+def law_values(law: str, robot: str) -> tuple[dict, str]:
+    """(controller_node parameter values, source) of ``law`` on ``robot``: the package config
+    file where there is one, else the law's defaults with the BENCH_GAINS overrides."""
     path = CONFIG["controller"] / f"{ROBOT_CASES[robot][2]}_{law}.yaml"
     if path.is_file():
-        values, source = ros_parameters(path), path.name
-    else:
-        values, source = dict(BENCH_GAINS.get((law, robot), {})), "defaults"
-        if values:
-            source += " + " + ", ".join(f"{k}={v}" for k, v in values.items())
-    names = {f.name for f in fields(gains_type)}
-    kwargs = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items() if k in names}
-    return law_type, gains_type(**kwargs), source
+        return ros_parameters(path), path.name
+    values, source = dict(BENCH_GAINS.get((law, robot), {})), "defaults"
+    if values:
+        source += " + " + ", ".join(f"{k}={v}" for k, v in values.items())
+    return {"controller": law, "model": robot, **values}, source
+
+
+def law_gains(law: str, robot: str):
+    """(law class, gains, source) of ``law_values``, as controller_node builds them
+    (``build.build_law``; refused gains raise ``GainsRefused``)."""
+    from adaptive_control_ros.build import build_law
+    values, source = law_values(law, robot)
+    built = build_law(values)
+    return type(built), built.gains, source
 
 
 def closed_loop_case(robot: str):
-    """(plant, reference) of the robot's package configs: plant yaml (initial state), trajectory
-    yaml; the plant starts on the reference where its config gives no initial position."""
-    from plant_sim_ros.plant import MujocoPlant
-    from trajectory_ros.generators import make_trajectory
+    """(plant, reference) of the robot's package configs built as plant_node and
+    trajectory_node build them (``build_plant``, ``build_reference``); the plant starts on the
+    reference where its config gives no initial position."""
+    from adaptive_control_ros.build import build_plant, build_reference
     plant_cfg, traj_cfg, _ = ROBOT_CASES[robot]
     p = ros_parameters(config("plant", plant_cfg))
-    t = ros_parameters(config("trajectory", traj_cfg))
-    name = t.pop("trajectory")
-    model = t.pop("model")
-    for key in ("start_time", "time_scale", "use_sim_time"):
-        t.pop(key, None)
-    reference = make_trajectory(name, model, **t)
+    reference = build_reference(ros_parameters(config("trajectory", traj_cfg)))
     initial = p.get("initial_position") or list(reference(0.0)[0])
-    plant = MujocoPlant(p["model"], control_period=p.get("control_period", 1e-3),
-                        physics_dt=p.get("physics_dt", 1e-3), initial_position=initial,
-                        initial_velocity=p.get("initial_velocity"))
+    plant = build_plant({**p, "initial_position": initial})
     return plant, reference

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchlib import ROBOT_CASES, closed_loop_case, emit, law_gains, log, stats_us
+from benchlib import ROBOT_CASES, closed_loop_case, emit, law_gains, law_values, log, stats_us
 
 DT = 1e-3
 
@@ -86,18 +86,16 @@ def breakdown(duration: float) -> dict:
 
 def trajectories(duration: float) -> dict[str, np.ndarray]:
     """Every law (adaptive and PID family) on every robot it applies to (package gains, else
-    the law's defaults with benchlib.BENCH_GAINS), ``duration`` s each. A law that refuses its
+    the law's defaults with benchlib.BENCH_GAINS), built as the nodes build them
+    (``build_law``, ``build_plant``, ``build_reference``), ``duration`` s each. A law that refuses its
     gains on a robot is left out, named under ``skipped/``."""
-    from adaptive_control_ros.build import LAWS
-    from adaptive_control_ros.model.robot_model import RobotModel
+    from adaptive_control_ros.build import LAWS, build_law
     from adaptive_control_ros.runner import run_closed_loop
     out = {}
     for robot in ROBOT_CASES:
-        model = RobotModel(robot)
         for name in LAWS:
-            law_type, gains, _ = law_gains(name, robot)
             try:
-                law = law_type(model, gains, DT)
+                law = build_law(law_values(name, robot)[0])
             except ValueError as err:
                 out[f"skipped/{robot}/{name}"] = np.array(str(err))
                 continue

@@ -534,6 +534,11 @@ def make_trajectory(name: str, model: str | Path, **data) -> Trajectory:
     return cls.from_model(model, **{**cls.default_data(model), **data})
 
 
+SCHEDULE_PARAMETERS = ("trajectory", "model", "start_time", "time_scale", "publish_ahead",
+                       "use_sim_time")
+"""trajectory_node parameters besides the generator's data."""
+
+
 class Schedule:
     """Maps a state stamp to generator time, tau = offset + time_scale * (stamp - start_time),
     and evaluates the generator there with the chain rule (q', q'' scaled by time_scale, its
@@ -547,6 +552,22 @@ class Schedule:
             raise ValueError(f"start_time must be finite, got {start_time}")
         self.time_scale = _nonnegative("time_scale", time_scale)
         self.offset = float(offset)
+
+    @classmethod
+    def from_parameters(cls, values: dict) -> "Schedule":
+        """The schedule trajectory_node starts with from its parameter ``values`` (a params
+        file's ``ros__parameters``): ``trajectory``, ``model``, the generator's data (missing:
+        its defaults), ``start_time`` and ``time_scale``. Unknown names raise ValueError."""
+        name, model = values.get("trajectory", "tr_circle"), values.get("model", "tr_robot")
+        if name not in TRAJECTORIES:
+            raise ValueError(f"unknown trajectory {name!r}: one of {', '.join(TRAJECTORIES)}")
+        keys = default_data(name, model)
+        unknown = sorted(set(values) - set(keys) - set(SCHEDULE_PARAMETERS))
+        if unknown:
+            raise ValueError(f"trajectory_node ({name}) has no parameter {', '.join(unknown)}")
+        data = {key: values[key] for key in keys if key in values}
+        return cls(make_trajectory(name, model, **data), float(values.get("start_time", 0.0)),
+                   float(values.get("time_scale", 1.0)))
 
     def time(self, stamp: float) -> float:
         return self.offset + self.time_scale * max(stamp - self.start_time, 0.0)

@@ -104,15 +104,14 @@ class TrajectoryNode(Node):
         """Cross-parameter check: build the schedule the candidate values give, or the reason."""
         data = {key: candidate[key] for key in self._data_keys}
         try:
-            if self.schedule is not None and data == self._data:
-                trajectory = self.schedule.trajectory
-            else:
-                trajectory = make_trajectory(self.trajectory_name, self.model, **data)
-            start_time, time_scale = candidate["start_time"], candidate["time_scale"]
             if self.schedule is None:
-                schedule = Schedule(trajectory, start_time, time_scale)
+                schedule = Schedule.from_parameters(
+                    {**candidate, "trajectory": self.trajectory_name, "model": self.model})
             else:
-                schedule = self.schedule.replaced(trajectory, start_time, time_scale, self.last_stamp)
+                trajectory = (self.schedule.trajectory if data == self._data else
+                              make_trajectory(self.trajectory_name, self.model, **data))
+                schedule = self.schedule.replaced(trajectory, candidate["start_time"],
+                                                  candidate["time_scale"], self.last_stamp)
         except ValueError as error:
             return str(error)
         self._pending = (schedule, data)

@@ -128,6 +128,46 @@ class EstimatedParameters:
     min_inertia: Sequence[float] | float
 
 
+REPORT_POLE = (-37.27, 37.27)
+"""Report appendix F: continuous filter poles -37.27 +- 37.27 i (per axis)."""
+REPORT_MEASUREMENT_VARIANCE = 3.5e-11 / 0.01**2
+"""Report appendix F: R_x = 3.5e-11 m^2 on x = rx phi1, rx = 0.01 m, in rad^2."""
+REPORT_PROCESS_VARIANCE = REPORT_MEASUREMENT_VARIANCE * (REPORT_POLE[0] ** 2 + REPORT_POLE[1] ** 2) ** 2
+"""q = r w0^4 (w0 = |pole|): the Kalman filter whose poles are the report's (docs/observer.md)."""
+OBSERVER_PARAMETERS = ("model", "control_period", "gain_method", "filter_pole_real",
+                       "filter_pole_imag", "measurement_variance", "process_variance",
+                       "inertia", "friction", "use_measured_velocity", "use_sim_time")
+"""observer_node's parameters."""
+
+
+def observer_gain(period: float, values) -> np.ndarray:
+    """The gain observer_node's parameters ask for (``gain_method``: poles or riccati)."""
+    if values["gain_method"] == "poles":
+        return pole_placement_gain(period, values["filter_pole_real"], values["filter_pole_imag"])
+    return riccati_gain(period, values["measurement_variance"], values["process_variance"])
+
+
+def model_defaults(model: str) -> tuple[list[str], np.ndarray, np.ndarray]:
+    """(actuated joints, inertia a_i, Coulomb friction f_i) of an MJCF model, the defaults of
+    observer_node: the diagonal of M(q0) and the frictionloss of each actuated joint."""
+    from plant_sim_ros.plant import MujocoPlant
+
+    plant = MujocoPlant(model)
+    return (list(plant.actuated_names), np.diag(plant.mass_matrix())[plant.actuated],
+            plant.model.dof_frictionloss[plant.actuated])
+
+
+def observer_defaults(model: str) -> dict:
+    """Every observer_node parameter's default for ``model``."""
+    joints, inertia, friction = model_defaults(model)
+    n = len(joints)
+    return {"model": model, "control_period": 1e-3, "gain_method": "poles",
+            "filter_pole_real": [REPORT_POLE[0]] * n, "filter_pole_imag": [REPORT_POLE[1]] * n,
+            "measurement_variance": [REPORT_MEASUREMENT_VARIANCE] * n,
+            "process_variance": [REPORT_PROCESS_VARIANCE] * n, "inertia": inertia.tolist(),
+            "friction": friction.tolist(), "use_measured_velocity": False}
+
+
 class JointObserver:
     """Kalman observer of n decoupled joints, vectorised; see the module docstring.
 
@@ -135,6 +175,18 @@ class JointObserver:
     ``friction`` f_i >= 0 (Coulomb, default 0) per joint; ``estimated`` replaces them by an
     adaptive law's a^ at every sample.
     """
+
+    @classmethod
+    def from_parameters(cls, values: dict) -> "JointObserver":
+        """The observer observer_node builds from its parameter ``values`` (a params file's
+        ``ros__parameters``; missing: ``observer_defaults`` of its model). Unknown names raise
+        ValueError."""
+        unknown = sorted(set(values) - set(OBSERVER_PARAMETERS))
+        if unknown:
+            raise ValueError(f"observer_node has no parameter {', '.join(unknown)}")
+        full = {**observer_defaults(values.get("model", "xy_table")), **values}
+        period = float(full["control_period"])
+        return cls(period, observer_gain(period, full), full["inertia"], full["friction"])
 
     def __init__(
         self,

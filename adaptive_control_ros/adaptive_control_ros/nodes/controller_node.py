@@ -50,7 +50,7 @@ from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.values import per_joint
 from plant_sim_ros.models import model_error
 
-from ..build import LAWS, effort_limit_spec, gain_fields, make_gains
+from ..build import LAWS, build_law, effort_limit_spec, gain_fields, make_gains
 from ..laws.stepping import LawStepper
 from ..model.robot_model import RobotModel
 
@@ -97,8 +97,7 @@ class ControllerNode(Node):
             limit.name, limit.kind, limit.default, limit.description, low=limit.low,
             high=limit.high)],
             check_all=self._check_gains, on_change=self._on_gains)
-        self.law = self.law_type(self.robot, make_gains(self.gains_type, self.gains.values), self.dt)
-        self.law.set_effort_limit(self._effort_limit(self.gains.values))
+        self.law = build_law({**structure.values, **self.gains.values}, self.robot)
         self.stepper = LawStepper(self.law)
 
         warn = self.get_logger().warning

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import sys
 
-import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -34,17 +33,11 @@ from msgs_schema.lockstep import stamp_ns
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
-from plant_sim_ros.plant import MujocoPlant
 
-from ..estimation.observer import JointObserver, pole_placement_gain, riccati_gain
-
-REPORT_POLE = (-37.27, 37.27)
-"""Report appendix F: continuous filter poles -37.27 +- 37.27 i (per axis)."""
-REPORT_MEASUREMENT_VARIANCE = 3.5e-11 / 0.01**2
-"""Report appendix F: R_x = 3.5e-11 m^2 on x = rx phi1, rx = 0.01 m, in rad^2."""
-REPORT_PROCESS_VARIANCE = REPORT_MEASUREMENT_VARIANCE * (REPORT_POLE[0] ** 2 + REPORT_POLE[1] ** 2) ** 2
-"""q = r w0^4 (w0 = |pole|): the Kalman filter whose poles are the report's (docs/observer.md)."""
-
+from ..estimation.observer import (
+    REPORT_MEASUREMENT_VARIANCE, REPORT_POLE, REPORT_PROCESS_VARIANCE, JointObserver, model_defaults,
+    observer_gain,
+)
 
 def _positive(name):
     return lambda values: next((f"{name}: {v} must be > 0" for v in values if not v > 0), None)
@@ -54,13 +47,6 @@ def _negative(name):
     return lambda values: next(
         (f"{name}: {v} must be < 0 (a stable continuous pole)" for v in values if not v < 0), None
     )
-
-
-def observer_gain(period: float, values) -> np.ndarray:
-    """The gain the parameters ask for (``gain_method``: poles or riccati)."""
-    if values["gain_method"] == "poles":
-        return pole_placement_gain(period, values["filter_pole_real"], values["filter_pole_imag"])
-    return riccati_gain(period, values["measurement_variance"], values["process_variance"])
 
 
 class ObserverNode(Node):
@@ -74,11 +60,8 @@ class ObserverNode(Node):
                           " [s]", low=1e-6, high=10.0, read_only=True),
         ])
         self.period = fixed["control_period"]
-        plant = MujocoPlant(fixed["model"])
-        self.joints = list(plant.actuated_names)
+        self.joints, model_inertia, model_friction = model_defaults(fixed["model"])
         n = self.n = len(self.joints)
-        model_inertia = np.diag(plant.mass_matrix())[plant.actuated]
-        model_friction = plant.model.dof_frictionloss[plant.actuated]
         joints = lambda: n  # noqa: E731 (array length of every per-joint parameter)
         self.params = ParameterSet(self, [
             ParameterSpec("gain_method", "string", "poles", "observer gain from filter poles"
@@ -109,9 +92,7 @@ class ObserverNode(Node):
                           " velocity as the velocity instead of estimating it"),
         ], check_all=self._check, on_change=self._apply)
         values = self.params.values
-        self.observer = JointObserver(
-            self.period, observer_gain(self.period, values), values["inertia"], values["friction"]
-        )
+        self.observer = JointObserver.from_parameters({**fixed.values, **values})
         # one reader per choice of use_measured_velocity (a run-time parameter)
         self._readers = {measured: JointStateReader(
             self.joints, ("position", "velocity", "effort") if measured else ("position", "effort"))
