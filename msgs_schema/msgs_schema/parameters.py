@@ -19,6 +19,8 @@ from typing import Any, Callable, Iterable, Mapping, Optional
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.parameter import Parameter
 
+from . import rclpy_compat
+
 _TYPES = {
     "double": Parameter.Type.DOUBLE,
     "double_array": Parameter.Type.DOUBLE_ARRAY,
@@ -141,17 +143,19 @@ class ParameterSet:
     def __post_init__(self):
         self.specs = {s.name: s for s in self.specs}
         node = self.node
-        overrides = node._parameter_overrides  # rclpy keeps command-line values here
+        overrides = rclpy_compat.parameter_overrides(node)  # command-line values, undeclared
         for name, spec in self.specs.items():
             if name in overrides:
                 overrides[name] = _coerce(spec, overrides[name])
         self._declaring = True
         # rclpy concatenates the outputs of all pre-set callbacks, so a node gets exactly one,
         # which knows the specs of every ParameterSet of the node.
-        shared = getattr(node, "_parameter_set_specs", None)
-        if shared is None:
-            shared = node._parameter_set_specs = {}
+        shared, new = rclpy_compat.node_state(node, "parameter_set_specs", dict)
+        if new:
             node.add_pre_set_parameters_callback(lambda params: _coerce_all(shared, params))
+            warning = rclpy_compat.check()
+            if warning:
+                node.get_logger().warning(warning)
         shared.update(self.specs)
         node.add_on_set_parameters_callback(self._on_set)
         node.add_post_set_parameters_callback(self._post_set)

@@ -43,7 +43,6 @@ from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rclpy.signals import SignalHandlerOptions
-from rclpy.subscription import Subscription
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -55,7 +54,7 @@ from rosbags.interfaces import (
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from msgs_schema import qos, topics
+from msgs_schema import qos, rclpy_compat, topics
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 
 METADATA_VERSION = 8
@@ -246,7 +245,7 @@ class BagRecorder(Node):
 
         sub = self.create_subscription(msg_class, topic, on_message, profile, raw=True)
         # with its message info (received_timestamp); see the module docstring
-        sub._callback_type = Subscription.CallbackType.WithMessageInfo
+        rclpy_compat.with_message_info(sub)
         self._recording.append((sub, record))
         self._types[topic] = msgtype
 
@@ -264,9 +263,8 @@ class BagRecorder(Node):
     @staticmethod
     def _take(sub, record) -> None:
         """Record every message waiting in ``sub``'s queue (as the executor takes them)."""
-        with sub.handle:
-            while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
-                record(*taken)
+        while (taken := rclpy_compat.take(sub)) is not None:
+            record(*taken)
 
     def _register(self, topic: str) -> None:
         """Add ``topic`` to the bag with the QoS its publishers offer."""

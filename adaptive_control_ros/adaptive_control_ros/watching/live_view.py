@@ -42,7 +42,7 @@ from rcl_interfaces.msg import ParameterEvent
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
-from msgs_schema import topics
+from msgs_schema import rclpy_compat, topics
 from msgs_schema.layouts import SchemaError
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.runtime import run_node
@@ -85,8 +85,7 @@ class NewestSample:
         self.topic_name = self.handle.get_topic_name()
 
     def take(self) -> bytes | None:
-        with self.handle:
-            taken = self.handle.take_message(self.msg_type, True)
+        taken = rclpy_compat.take(self)
         return None if taken is None else taken[0]
 
     def destroy(self) -> None:
