@@ -1,10 +1,11 @@
 """Gain matrices P of the prediction-error estimators (report section 2.3) and the update of a^.
 
-Continuous laws (report eq. 2.16-2.21), W the filtered regressor:
-- ``gradient``: P = P0;
-- ``sls``: P' = -P W^T W P;
-- ``efls``: P' = lambda P - P W^T W P, lambda constant;
-- ``bgf``: the same with lambda(t) = lambda0 (1 - ||P|| / k0).
+Continuous laws (report eq. 2.16-2.21, numbered as in docs/references.md), W the filtered
+regressor:
+- ``gradient``: P = P0 (eq. 2.16);
+- ``sls``: P' = -P W^T W P (eq. 2.17);
+- ``efls``: P' = lambda P - P W^T W P, lambda constant (eq. 2.19);
+- ``bgf``: the same with lambda(t) = lambda0 (1 - ||P|| / k0) (eq. 2.20, 2.21).
 
 Sampled at the period T with W held over it, ``P^-1`` obeys a linear equation solved exactly:
 ``P^-1 <- mu P^-1 + c W^T W`` with ``mu = exp(-lambda T)``, ``c = (1 - mu)/lambda`` (``c = T`` for
@@ -115,6 +116,8 @@ class PredictionUpdate:
     ``k1 T ||P W^T R W|| < 2``: ``(I + U W) a+ = b`` with ``U = P W^T hR``, ``hR = k1 T R`` and
     ``b = a + U y``, solved as ``a+ = b - U (I + W U)^-1 W b`` (an n x n solve) on work
     buffers. The composite law subtracts its drift ``k1 T P Y^T s`` from a^ before the call.
+    ``a`` is written before the solve, which can fail (LinAlgError): the law's step restores
+    its state then (``IndirectLaw.compute`` is transactional).
     """
 
     def __init__(self, n: int, p: int):
