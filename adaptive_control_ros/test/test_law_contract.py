@@ -61,7 +61,8 @@ def test_pid_without_an_effort_echo_integrates_and_winds_up_only_past_its_limit(
 def test_a_failed_solve_leaves_the_law_as_before_the_step(tr):
     """Composite law a few steps along a path, then P corrupted so that the step's solves fail
     (S = mu/c I + W P W^T no longer positive definite, after PredictionUpdate has written a^):
-    the step raises and every part of the state equals its value before the call."""
+    the step gives no effort, is counted with its reason, and a^, P, ||P|| and the filters'
+    state equal their values before the call."""
     law = CompositeLaw(tr, CompositeGains(kd=(100.0,), a0=(0.1,)), DT)
     for k in range(20):
         t = k * DT
@@ -69,9 +70,9 @@ def test_a_failed_solve_leaves_the_law_as_before_the_step(tr):
         law.compute(q, np.array([np.cos(t), 0.1]), q + 0.01, np.zeros(2), np.zeros(2),
                     np.array([1.0, -2.0]))
     law.gain_matrix.P[:] = -1e12 * np.eye(law.regressor.p)
-    before = {"a": law._a.copy(), "P": law.gain_matrix.P.copy(), "effort": law.effort.copy(),
-              "estimate": law.parameter_estimate.copy(), "s": law.sliding_variable.copy(),
-              "error": law.prediction_error.copy(), "filter": law.filter.saved()}
+    before = {"a": law._a.copy(), "P": law.gain_matrix.P.copy(),
+              "filter": law.filter._state_in.copy(), "started": law.filter._started,
+              "norm": law.gain_matrix.norm}
     stepper = LawStepper(law)  # the controller node's step: no command, counted, the reason
     assert stepper(np.array([0.3, 0.2]), np.array([1.0, 0.1]), np.array([0.31, 0.21]),
                    np.zeros(2), np.zeros(2), np.array([1.0, -2.0])) is None
@@ -79,14 +80,8 @@ def test_a_failed_solve_leaves_the_law_as_before_the_step(tr):
     assert stepper.last_failure.startswith("LinAlgError: ")
     np.testing.assert_array_equal(law._a, before["a"])
     np.testing.assert_array_equal(law.gain_matrix.P, before["P"])
-    np.testing.assert_array_equal(law.effort, before["effort"])
-    np.testing.assert_array_equal(law.parameter_estimate, before["estimate"])
-    np.testing.assert_array_equal(law.sliding_variable, before["s"])
-    np.testing.assert_array_equal(law.prediction_error, before["error"])
-    after = law.filter.saved()
-    assert after[0] == before["filter"][0]
-    np.testing.assert_array_equal(after[1], before["filter"][1])
-    np.testing.assert_array_equal(after[2], before["filter"][2])
+    np.testing.assert_array_equal(law.filter._state_in, before["filter"])
+    assert law.filter._started == before["started"] and law.gain_matrix.norm == before["norm"]
     with pytest.raises(np.linalg.LinAlgError):  # the law itself raises, and again leaves it
         law.compute(np.array([0.3, 0.2]), np.array([1.0, 0.1]), np.array([0.31, 0.21]),
                     np.zeros(2), np.zeros(2), np.array([1.0, -2.0]))

@@ -40,7 +40,7 @@ class TimedLaw:
 
 
 def step_times(duration: float, repeats: int) -> list[dict]:
-    from adaptive_control_ros.nodes.controller_node import LAWS
+    from adaptive_control_ros.build import LAWS
     from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     rows = []

@@ -285,6 +285,7 @@ class IndirectLaw(_BoundedLaw):
     def __init__(self, model, gains, dt):
         self.filter = None
         self.gain_matrix = None
+        self._undo = None  # buffers of a^, P and the filters' state: a failed step is undone
         super().__init__(model, gains, dt)
         self.prediction_error = np.zeros(self.n)
 
@@ -338,31 +339,25 @@ class IndirectLaw(_BoundedLaw):
         self.filter.reset()
         self.gain_matrix_norm = self.gain_matrix.norm
 
-    def _saved(self) -> tuple:
-        """The state a step changes: a^, P, ||P||, the filter and the telemetry."""
-        gm = self.gain_matrix
-        return (self._a.copy(), gm.P.copy(), gm.norm, gm.rate, self.filter.saved(),
-                self.effort.copy(), self.sliding_variable.copy(),
-                self.parameter_estimate.copy(), self.prediction_error.copy(),
-                self.gain_matrix_norm)
-
-    def _restore(self, saved: tuple) -> None:
-        gm = self.gain_matrix
-        a, P, gm.norm, gm.rate, filtered, effort, s, estimate, error, self.gain_matrix_norm = saved
-        for target, value in ((self._a, a), (gm.P, P), (self.effort, effort),
-                              (self.sliding_variable, s), (self.parameter_estimate, estimate),
-                              (self.prediction_error, error)):
-            np.copyto(target, value)
-        self.filter.restore(filtered)
-
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
         """One step; transactional: a failed solve (``PredictionUpdate``, ``GainMatrix.step``)
-        leaves the law as it was before the call and raises."""
-        saved = self._saved()
+        leaves the law's state (a^, P, ||P||, the filters) as before the call, and raises (the
+        telemetry of the failed step, rewritten by every step, is not restored)."""
+        gm, undo = self.gain_matrix, self._undo
+        if undo is None:
+            undo = self._undo = (np.empty_like(self._a), np.empty_like(gm.P),
+                                 np.empty(self.filter.state_shape))
+        np.copyto(undo[0], self._a)
+        np.copyto(undo[1], gm.P)
+        started = self.filter.save(undo[2])
+        norm, rate = gm.norm, gm.rate
         try:
             return self._step(q, dq, q_d, dq_d, ddq_d, applied_effort)
         except (ValueError, np.linalg.LinAlgError):
-            self._restore(saved)
+            np.copyto(self._a, undo[0])
+            np.copyto(gm.P, undo[1])
+            self.filter.restore(undo[2], started)
+            gm.norm, gm.rate = norm, rate
             raise
 
     def _step(self, q, dq, q_d, dq_d, ddq_d, applied_effort):

@@ -475,12 +475,18 @@ class FilteredRegressor:
         np.copyto(self._state_in, self._state_out)  # Z+ | y+, X become Z | y, X_prev
         return self.W, self.y
 
-    def saved(self) -> tuple:
-        """The filters' state, for ``restore`` (a law's step that fails is undone)."""
-        return self._started, self._inputs.copy(), self._outputs.copy()
+    def save(self, out: np.ndarray) -> bool:
+        """The filters' state (Z | y and X_prev) copied into ``out`` (shape ``state_shape``);
+        returns whether the filters have started: with ``restore``, a law's failed step is
+        undone (the other rows of the update are rewritten at every sample)."""
+        np.copyto(out, self._state_in)
+        return self._started
 
-    def restore(self, saved: tuple) -> None:
-        """The filters back to a state from ``saved``."""
-        self._started = saved[0]
-        np.copyto(self._inputs, saved[1])
-        np.copyto(self._outputs, saved[2])
+    def restore(self, saved: np.ndarray, started: bool) -> None:
+        """The filters back to a state from ``save``."""
+        np.copyto(self._state_in, saved)
+        self._started = started
+
+    @property
+    def state_shape(self) -> tuple[int, int]:
+        return self._state_in.shape

@@ -33,6 +33,7 @@ from msgs_schema.lockstep import stamp_ns
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
+from plant_sim_ros.models import model_error
 
 from ..estimation.observer import (
     REPORT_MEASUREMENT_VARIANCE, REPORT_POLE, REPORT_PROCESS_VARIANCE, JointObserver, model_defaults,
@@ -55,7 +56,7 @@ class ObserverNode(Node):
         fixed = ParameterSet(self, [
             ParameterSpec("model", "string", "xy_table", "MJCF model name or path: the joints"
                           " (actuated, actuator order) and the default inertia and friction",
-                          read_only=True),
+                          read_only=True, check=model_error),
             ParameterSpec("control_period", "double", 1e-3, "sample time T of the measurements"
                           " [s]", low=1e-6, high=10.0, read_only=True),
         ])
