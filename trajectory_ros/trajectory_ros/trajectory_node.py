@@ -34,6 +34,7 @@ from msgs_schema.layouts import Encoder, SchemaError, nanoseconds_to_stamp_secon
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
+from msgs_schema.lockstep import stamp_ns as lockstep_ns
 from msgs_schema.values import kind_of
 from plant_sim_ros.models import model_error
 
@@ -102,15 +103,14 @@ class TrajectoryNode(Node):
         """Cross-parameter check: build the schedule the candidate values give, or the reason."""
         data = {key: candidate[key] for key in self._data_keys}
         try:
-            if self.schedule is not None and data == self._data:
-                trajectory = self.schedule.trajectory
-            else:
-                trajectory = make_trajectory(self.trajectory_name, self.model, **data)
-            start_time, time_scale = candidate["start_time"], candidate["time_scale"]
             if self.schedule is None:
-                schedule = Schedule(trajectory, start_time, time_scale)
+                schedule = Schedule.from_parameters(
+                    {**candidate, "trajectory": self.trajectory_name, "model": self.model})
             else:
-                schedule = self.schedule.replaced(trajectory, start_time, time_scale, self.last_stamp)
+                trajectory = (self.schedule.trajectory if data == self._data else
+                              make_trajectory(self.trajectory_name, self.model, **data))
+                schedule = self.schedule.replaced(trajectory, candidate["start_time"],
+                                                  candidate["time_scale"], self.last_stamp)
         except ValueError as error:
             return str(error)
         self._pending = (schedule, data)
@@ -129,7 +129,7 @@ class TrajectoryNode(Node):
         except SchemaError as error:
             self.dropped.drop(str(error))
             return
-        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        stamp_ns = lockstep_ns(msg.header.stamp)
         last_ns, self._last_state_ns = self._last_state_ns, stamp_ns
         if stamp_ns != self._ahead_ns and not self._publish(stamp_ns):
             return
