@@ -559,7 +559,7 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
         controlled = lambda since: any(t > since and nonzero(m)  # noqa: E731
                                        for t, m in probe.states[-50:])
         assert probe.spin_until(lambda: controlled(0.0), 90), graph.logs()
-        assert probe.spin_until(lambda: tracking_error(probe, 0.5) < 0.01, 30), graph.logs()
+        assert probe.spin_until(lambda: tracking_error(probe, 0.5) < 0.01, 90), graph.logs()
         error_before = tracking_error(probe, 0.5)
         controller = graph.procs["controller"].proc
         controller.send_signal(signal.SIGKILL)
@@ -580,7 +580,7 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
         t_restart = time.time()
         assert probe.spin_until(lambda: controlled(t_restart), 90), graph.logs()
         t_back = min(t for t, m in probe.states if t > t_restart and nonzero(m))
-        tracking = probe.spin_until(lambda: tracking_error(probe, 0.5) < 0.01, 30)
+        tracking = probe.spin_until(lambda: tracking_error(probe, 0.5) < 0.01, 90)
         error_after, t_tracking = tracking_error(probe, 0.5), time.time()
         alive = graph.alive()
     probe.close()

@@ -147,17 +147,20 @@ def test_realtime_watchdog_holds_the_safe_effort(ros, tmp_path):
                 assert time.monotonic() < give_up and plant.proc.poll() is None, \
                     f"the plant applied no command within 60 s: {log.read_text()}"
                 rclpy.spin_once(node, timeout_sec=0.01)
+            # outages counted so far (at start-up before any command, and any stall of this
+            # loaded test longer than the timeout): the one after the last command adds one
+            counted = node.status[-1]["watchdog_timeouts"][0]
             last, t_last = 3.0 + (k + 1) * 1e-3, time.time()
             node.pub.publish(Float64MultiArray(data=[last, 0.0]))
             assert spin_until(node, lambda: any(e == last for _, e, _ in node.received), 60)
             i_last = min(i for i, (_, e, _) in enumerate(node.received) if e == last)
             t_sim = node.received[i_last][2]
-            # the controller is gone: a status after the last command reports the outage (the
-            # one at start-up, before any command, and this one); then the states up to that
-            # status's stamp (another topic: they may come later) and 50 more
+            # the controller is gone: a status after the last command reports the outage, one
+            # more than counted before it; then the states up to that status's stamp (another
+            # topic: they may come later) and 50 more
             assert spin_until(node, lambda: node.status[-1]["stamp"][0] > t_sim
                               and node.status[-1]["watchdog_active"][0] == 1.0, 60), node.status[-1]
-            assert node.status[-1]["watchdog_timeouts"][0] >= 2
+            assert node.status[-1]["watchdog_timeouts"][0] >= counted + 1, (counted, node.status[-1])
             t_status = node.status[-1]["stamp"][0]
             assert spin_until(node, lambda: node.received[-1][2] >= t_status + 0.05, 60)
         after = node.received[i_last:]  # from the first state of the last command on
