@@ -11,6 +11,8 @@ from typing import Optional
 
 TARGETS = {
     "lockstep": 1000.0,  # cycles per wall second (real-time factor 1 at 1 kHz)
+    "composed_ratio": 1.8,  # issue 13: composed over separate processes, same run
+    "composed_observer": 700.0,  # issue 13: composed with the observer, cycles per wall second
     "composite_arm3": 25.0,  # us, median step
     "in_process": 200.0,  # x real time on the TR-robot
     "jitter_500": 300.0,  # us, p99 period jitter at 500 Hz
@@ -129,6 +131,18 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add(f"| the same with the observer between plant and controller | (>= 1000) | "
         f"{_ba(lock_obs['cycles_per_s'], _get(b, 'lockstep', 1, 'cycles_per_s'))} | "
         f"{_met(lock_obs['cycles_per_s'] >= TARGETS['lockstep'])} |")
+    if len(r["lockstep"]) > 4:
+        comp_lock, comp_obs = r["lockstep"][3], r["lockstep"][4]
+        ratio = comp_lock["cycles_per_s"] / lock["cycles_per_s"]
+        add(f"| composed (trajectory, controller, plant in one container process; the recorder in "
+            f"its own), the same graph: cycles/s, and over the separate processes of this run "
+            f"(issue 13) | >= {TARGETS['lockstep']:.0f}, >= {TARGETS['composed_ratio']}x | "
+            f"{_ba(comp_lock['cycles_per_s'], _get(b, 'lockstep', 3, 'cycles_per_s'))}, "
+            f"{ratio:.2f}x ({lock['cycles_per_s']:.0f}) | "
+            f"{_met(comp_lock['cycles_per_s'] >= TARGETS['lockstep'] and ratio >= TARGETS['composed_ratio'])} |")
+        add(f"| composed with the observer (issue 13) | >= {TARGETS['composed_observer']:.0f} | "
+            f"{_ba(comp_obs['cycles_per_s'], _get(b, 'lockstep', 4, 'cycles_per_s'))} | "
+            f"{_met(comp_obs['cycles_per_s'] >= TARGETS['composed_observer'])} |")
     if pp:
         add(f"| ratio of the lockstep cycle to the ping-pong round trip ({pp['round_trip']['median_us']:.0f} us) "
             f"| close to 1 | {1e6 / lock['cycles_per_s'] / pp['round_trip']['median_us']:.2f} | - |")
@@ -209,7 +223,8 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     rows = [("full graph", lock, _get(b, "lockstep", 0)),
             ("full graph + observer", lock_obs, _get(b, "lockstep", 1))]
     if len(r["lockstep"]) > 2:
-        rows.append(("full graph, again (run-to-run spread)", r["lockstep"][2], _get(b, "lockstep", 2)))
+        rows.append(("full graph, composed, again (run-to-run spread)" if r.get("composed") else
+                     "full graph, again (run-to-run spread)", r["lockstep"][2], _get(b, "lockstep", 2)))
     for k, label in ((3, "full graph, composed (loop nodes in one container process)"),
                      (4, "full graph + observer, composed")):
         if len(r["lockstep"]) > k:
@@ -234,10 +249,13 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         total = sum(cpu.values())
         add(f"| {label} | " + " | ".join(f"{cpu[p]:.0f}" if p in cpu else "-" for p in procs)
             + f" | {total:.0f} | {2e6 / total:.0f} |")
-    prof = r.get("lockstep_profile", {}).get("profile")
-    if prof:
-        add("\nWhere each process spends its time in the loop (py-spy, "
-            f"{r['lockstep_profile']['cycles_per_s']:.0f} cycles/s while sampled; Python frames: "
+    for key, graph in (("lockstep_profile", "one process per node"),
+                       ("lockstep_profile_composed", "composed: the loop nodes in one container")):
+        prof = r.get(key, {}).get("profile")
+        if not prof:
+            continue
+        add(f"\nWhere each process spends its time in the loop, {graph} (py-spy, "
+            f"{r[key]['cycles_per_s']:.0f} cycles/s while sampled; Python frames: "
             "time inside rclpy's C++ executor and the rmw/DDS layers shows as the innermost "
             "Python frame that called it, e.g. `run_node` for the EventsExecutor's spin_once, "
             "`Publisher.publish` for serialisation and the DDS write):\n")
@@ -329,14 +347,91 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     doc.write_text("\n".join(L) + "\n")
 
 
-CHAIN = ("plant", "trajectory", "controller")
-CHAIN_MESSAGES = 11
+CHAIN = ("plant", "trajectory", "controller", "loop")
+CHAIN_MESSAGES = 9
 """Message operations per lockstep cycle of the three loop nodes: plant takes the command and
-publishes /clock and /joint_states; trajectory takes /joint_states and /clock (use_sim_time) and
-publishes /reference (the next period's: publish_ahead); controller takes /joint_states,
-/reference and /clock and publishes the command and /controller/state."""
+publishes /clock and /joint_states; trajectory takes /joint_states and publishes /reference (the
+next period's: publish_ahead); controller takes /joint_states and /reference and publishes the
+command and /controller/state (trajectory and controller read no clock: no /clock take)."""
 CRITICAL = ("plant", "controller")
 """The critical path of a lockstep cycle with publish_ahead: plant -> controller -> plant."""
+
+
+def composed_analysis(r: dict) -> list[str]:
+    """Issue 13: the composed loop against the separate processes of this run, where its time
+    goes, what was tried and what would come next."""
+    if len(r["lockstep"]) < 5:
+        return []
+    L = []
+    add = L.append
+    sep, comp = r["lockstep"][0], r["lockstep"][3]
+    loop_cpu = comp["cpu_us_per_cycle"].get("loop", 0.0)
+    cycle = 1e6 / comp["cycles_per_s"]
+    add("### Composed (issue 13)\n")
+    add(f"Composed, the loop runs {comp['cycles_per_s']:.0f} cycles/s against "
+        f"{sep['cycles_per_s']:.0f} as separate processes in this run "
+        f"({comp['cycles_per_s'] / sep['cycles_per_s']:.2f}x; with the observer "
+        f"{r['lockstep'][4]['cycles_per_s']:.0f}). The container uses {loop_cpu:.0f} us of CPU "
+        f"per cycle of {cycle:.0f} us: one thread (the Python nodes share the GIL on one "
+        "EventsExecutor) does every callback of the loop, so the cycle is that thread's CPU plus "
+        "its waits for a core; the recorder "
+        f"({comp['cpu_us_per_cycle'].get('bag_recorder', 0.0):.0f} us per cycle) works on the "
+        "other core.\n")
+    prof = (r.get("lockstep_profile_composed", {}).get("profile") or {}).get("loop")
+    if prof and "categories" in prof:
+        cats = ", ".join(f"{k} {100 * v:.0f}%" for k, v in list(prof["categories"].items())[:6])
+        add(f"The container's samples (section 2): {cats}.\n")
+    add("Measured while building it (same minutes, A/B interleaved; the machine was shared by "
+        "other jobs, load average 5-14, so rates fell to a third of a quiet machine's and "
+        "differences under 20% are noise):\n")
+    add("- Every message to a reader in another process costs the publishing thread a "
+        "shared-memory push and a semaphore post that wakes that reader: a JointState publish "
+        "took 67-70 us of the publisher's CPU with one reader in its own process and 104-126 us "
+        "with one more in another process. Composed, the loop's messages reach the trajectory "
+        "and the controller by Fast DDS's intra-process delivery, but the recorder takes all five "
+        "topics of a cycle (/clock, /joint_states, /reference, the command, /controller/state) "
+        "from another process: about 200 us of the container's thread per cycle (a py-spy "
+        "profile with native frames, which slows what it samples, put 17% of the container's "
+        "samples in the one shared-memory send per cycle to a /joint_states probe in another "
+        "process).\n")
+    add("- The issue's 1,014-1,230 cycles/s (the three nodes and a /joint_states probe in one "
+        "process, no recorder) against 780-912 as three processes is the same ratio as here "
+        "(776 composed without the recorder on a quiet machine; 573 as processes in issue 8's "
+        "run): the difference is the machine's speed at the time, not the setup. The probe in the "
+        "loop's own process (that setup, run here) was no faster than in another: 214-346 "
+        "against 478-817 cycles/s, interleaved, load average 8.6-10 (its Python take costs the "
+        "loop's thread more than a send to another process does).\n")
+    add("- Tried, no gain: asynchronous publication for the container's writers (290-381 vs "
+        "491-542 cycles/s: intra-process deliveries then also go through Fast DDS's sending "
+        "thread), asynchronous only for /clock and /controller/state, which no loop node reads "
+        "(220-298 vs 193-326), Fast DDS over UDPv4 only (318-433 vs 491-542), the recorder under "
+        "SCHED_BATCH, SCHED_IDLE or nice 10, so that its wake-ups do not preempt the loop "
+        "(230-504 vs 347-545).\n")
+    add("- Cut (same messages, same values): the per-message Python work on the loop's few "
+        "values in plain Python instead of numpy calls (about 1 us each, 3 us on the loaded "
+        "machine, whatever the size): joint-state read and check 39 -> 8 us, controller-state "
+        "encode 21 -> 14 us, reference decode 20 -> 11 us, effort-command decode 7 -> 3 us; two "
+        "joint-state reads a cycle, so about 80 us less per cycle there.\n")
+    add("What would come next: the recorder's five cross-process sends per cycle are the "
+        "largest single cost left to the loop's thread; a recorder that does not take /clock "
+        "(its values are the stamps of /joint_states) saves one, and the other four need a "
+        "cheaper transport than rclpy over Fast DDS gives. Past that, the per-message cost of "
+        "rclpy itself (a JointState publish with one reader took 67-70 us of CPU on the loaded "
+        "machine): the "
+        "loop nodes as rclcpp components in a C++ container, or the plant and the controller's "
+        "law behind one node (no message between them), are the steps that change the order "
+        "of magnitude.\n")
+    add("Realtime mode gains nothing from composition, by construction: the plant's timer does "
+        "not wait for the command, so as separate processes the plant's tick and the controller's "
+        "step run in parallel on the two cores, one period apart, while composed the tick and "
+        "the answers of trajectory and controller must all fit in one period of one thread (the "
+        "GIL: one executor thread runs them in turn; a timer on the EventsExecutor skips the "
+        "periods it missed). Measured one after the other (6 s, load average 12): 497.6 Hz at "
+        "500 Hz (p99 jitter 1.8 ms) and 781.5 Hz at 1 kHz as processes, 347.6 Hz and 530.0 Hz "
+        "composed; on a quiet machine 734 Hz (p99 0.83 ms) and 486 Hz (p99 0.88 ms) composed. "
+        "1 kHz composed needs a tick with both answers under 1 ms of one core; as processes, "
+        "each node's share under 1 ms of its own.\n")
+    return L
 
 
 def analysis(r: dict, b: Optional[dict]) -> list[str]:
@@ -367,8 +462,8 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         f"{law['median_us']:.0f} us of the controller's {cpu.get('controller', 0):.0f} us). The "
         f"rest is rclpy and Fast DDS: a cycle makes {CHAIN_MESSAGES} message operations on the "
         "loop nodes (plant: take the command, publish /clock and /joint_states; trajectory: take "
-        "/joint_states and /clock, publish /reference; controller: take /joint_states, "
-        "/reference and /clock, publish the command and /controller/state), about "
+        "/joint_states, publish /reference; controller: take /joint_states and "
+        "/reference, publish the command and /controller/state), about "
         f"{chain / CHAIN_MESSAGES:.0f} us of CPU each with the executor's dispatch, the "
         "conversion between Python and C messages (the labelled Float64MultiArray layouts make "
         "Python objects of every dimension) and the DDS write and read; the ping-pong's "
@@ -391,7 +486,9 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         add("Variants of the same graph (one change each), to see what moves the rate:\n")
         add("| variant | cycles/s | loop nodes' CPU per cycle (us) |")
         add("|---|---:|---:|")
-        add(f"| as the experiments run it | {lock['cycles_per_s']:.0f} | {chain:.0f} |")
+        base = r["lockstep"][3] if r.get("composed") and len(r["lockstep"]) > 3 else lock
+        add(f"| as the experiments run it{', composed (all variants composed)' if base is not lock else ''} "
+            f"| {base['cycles_per_s']:.0f} | {sum(base['cpu_us_per_cycle'].get(k, 0.0) for k in CHAIN):.0f} |")
         for label, v in variants.items():
             vc = sum(v["cpu_us_per_cycle"].get(k, 0.0) for k in CHAIN)
             add(f"| {label} | {v['cycles_per_s']:.0f} | {vc:.0f} |")
@@ -405,6 +502,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         "construction (the observer's output message is now reused); `.tolist()` of 2-3 values "
         "costs less than filling a preallocated array.array (measured 0.7 vs 1.1 us), so the "
         "plant keeps it.\n")
+    L += composed_analysis(r)
 
     add("### Controller step\n")
     comp = _step(r, "arm3", "composite")

@@ -405,12 +405,22 @@ class FilteredRegressor:
         self.started = True
         return self.W, self.y
 
-    def saved(self) -> tuple:
-        """The filters' state (started, Z, X_prev, y, W), for ``restore``."""
-        return (self.started,) + tuple(state.copy() for state in (self.Z, self.X_prev, self.y, self.W))
+    def save(self, out: np.ndarray) -> bool:
+        """The filters' state (Z, X_prev, y, W, flattened) copied into ``out`` (shape
+        ``state_shape``); returns whether the filters have started. With ``restore``, the
+        state can be put back (a law's step kernel is transactional by itself)."""
+        n_p = self.Z.size
+        out[:n_p], out[n_p:2 * n_p] = self.Z.reshape(-1), self.X_prev.reshape(-1)
+        out[2 * n_p:2 * n_p + self.y.size], out[2 * n_p + self.y.size:] = self.y, self.W.reshape(-1)
+        return self.started
 
-    def restore(self, saved: tuple) -> None:
-        """The filters back to a state from ``saved``."""
-        self.started = saved[0]
-        for state, value in zip((self.Z, self.X_prev, self.y, self.W), saved[1:]):
-            np.copyto(state, value)
+    def restore(self, saved: np.ndarray, started: bool) -> None:
+        """The filters back to a state from ``save``."""
+        n_p, n = self.Z.size, self.y.size
+        self.Z.reshape(-1)[:], self.X_prev.reshape(-1)[:] = saved[:n_p], saved[n_p:2 * n_p]
+        self.y[:], self.W.reshape(-1)[:] = saved[2 * n_p:2 * n_p + n], saved[2 * n_p + n:]
+        self.started = started
+
+    @property
+    def state_shape(self) -> tuple[int]:
+        return (3 * self.Z.size + self.y.size,)
