@@ -10,10 +10,13 @@ from __future__ import annotations
 import copy
 import json
 import signal
+import socket
+import ssl
 import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Optional
 
 import psutil
 import pytest
@@ -171,6 +174,43 @@ def test_diverged_run_recorded_as_failed(tmp_path, engine):
     assert rows["direct"]["status"] == "ok" and rows["direct"]["max_position_error"] < 0.01
 
 
+def test_joint_friction_is_coulomb_friction():
+    """The plant's joint_friction (MuJoCo frictionloss) on the TR-robot's carriage x (5 kg in
+    all at phi = 0, where x and phi decouple): 20 N against 5 N of friction accelerates it at
+    (20 - 5) / 5 = 3 m/s^2 (x(0.5 s) = 0.375 m); 4 N does not move it beyond the soft
+    constraint's creep (frictionless: 0.1 m)."""
+    from adaptive_control_ros.build import build_plant
+
+    def x_after(push: float, friction: float) -> float:
+        plant = build_plant({"model": "tr_robot", "joint_friction": [friction, 0.0]})
+        for _ in range(500):
+            plant.step([push, 0.0])
+        return float(plant.position[0])
+
+    assert x_after(20.0, 5.0) == pytest.approx(0.375, rel=1e-3)
+    assert x_after(20.0, 0.0) == pytest.approx(0.5, rel=1e-3)
+    assert x_after(4.0, 0.0) == pytest.approx(0.1, rel=1e-3)
+    assert abs(x_after(4.0, 5.0)) < 1e-3
+    with pytest.raises(ValueError, match="joint_friction"):
+        build_plant({"model": "tr_robot", "joint_friction": [-1.0, 0.0]})
+
+
+def test_sweep_over_friction_changes_the_metric(tmp_path, engine):
+    """A sweep over dry friction on phi (unknown to the law): every point runs, and the error
+    grows with the friction."""
+    spec = sweep_spec(duration=0.5)
+    spec["plant"]["set"]["joint_friction"] = [0.0, 0.0]
+    spec["sweep"] = {"laws": [{"name": "composite", "file": COMPOSITE}],
+                     "grid": {"joint_friction[1]": [0.0, 2.0, 8.0]}}
+    summary = run_study(load_spec(write(tmp_path, "friction", spec)), tmp_path / "out", engine=engine)
+    assert summary["status"] == {"ok": 3}
+    rows = sorted(records(tmp_path / "out"), key=lambda r: r["values"]["joint_friction[1]"])
+    errors = [r["rms_position_error"] for r in rows]
+    assert errors[0] < errors[1] < errors[2], errors
+    header = (tmp_path / "out" / "trials.csv").read_text().splitlines()[0]
+    assert "joint_friction[1]" in header and header.endswith("worker"), header
+
+
 def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
     """study.sh's process on the module's cluster (--scheduler: no cluster start-up twice)."""
     # 40 points: after the first is recorded, the rest take seconds, so SIGINT lands mid-study
@@ -201,38 +241,140 @@ def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
 
 
 # -- a real cluster on loopback ---------------------------------------------------------------
-@pytest.mark.ros
-def test_external_cluster_sweep_survives_a_killed_worker(tmp_path):
+def make_certificates(where: Path) -> dict:
+    """A CA and two certificates it signs (the cluster's, the client's), by the openssl CLI;
+    {"ca", "cluster": (cert, key), "client": (cert, key), "stranger": a self-signed pair}."""
+    where.mkdir()
+
+    def openssl(*args: str) -> None:
+        subprocess.run(["openssl", *args], cwd=where, check=True, capture_output=True)
+
+    ec = ["-newkey", "ec", "-pkeyopt", "ec_paramgen_curve:prime256v1", "-nodes", "-days", "1"]
+    openssl("req", "-x509", *ec, "-keyout", "ca.key", "-out", "ca.pem", "-subj", "/CN=study-test-ca")
+    (where / "leaf.ext").write_text("basicConstraints=CA:FALSE\nsubjectAltName=IP:127.0.0.1\n"
+                                    "extendedKeyUsage=serverAuth,clientAuth\n")
+    for name in ("cluster", "client"):
+        openssl("req", *ec, "-keyout", f"{name}.key", "-out", f"{name}.csr", "-subj", f"/CN={name}")
+        openssl("x509", "-req", "-in", f"{name}.csr", "-CA", "ca.pem", "-CAkey", "ca.key",
+                "-CAcreateserial", "-out", f"{name}.pem", "-days", "1", "-extfile", "leaf.ext")
+    openssl("req", "-x509", *ec, "-keyout", "stranger.key", "-out", "stranger.pem",
+            "-subj", "/CN=stranger")
+    return {"ca": str(where / "ca.pem"),
+            **{n: (str(where / f"{n}.pem"), str(where / f"{n}.key"))
+               for n in ("cluster", "client", "stranger")}}
+
+
+def tls_refused(host: str, port: int, ca: str, cert: Optional[tuple]) -> bool:
+    """Whether the TLS server at host:port closes a connection of this client certificate
+    (None: none) before it sends anything: the handshake (TLS 1.2) or the first read (TLS 1.3,
+    the server's alert) fails. A server that accepted the client would wait for its first
+    message: the read times out, and this returns False."""
+    context = ssl.create_default_context(cafile=ca)
+    context.check_hostname = False  # the cluster's certificate names 127.0.0.1 as an IP
+    if cert is not None:
+        context.load_cert_chain(*cert)
+    with socket.create_connection((host, port), timeout=30) as raw:
+        try:
+            with context.wrap_socket(raw) as conn:
+                return conn.recv(1) == b""
+        except (ssl.SSLError, ConnectionResetError):
+            return True
+        except socket.timeout:
+            return False
+
+
+@pytest.fixture(scope="module")
+def tls_cluster(tmp_path_factory):
+    """`dask scheduler` and two `dask worker` processes (worker-a, worker-b) on 127.0.0.1 that
+    speak TLS only and require certificates of the test's CA (make_certificates); yields
+    {"address", "workers": {name: address}, "procs": {name: Popen}, "tls": certificates}.
+    Every process is stopped and waited for after the module (the killed-worker test, which
+    kills one, comes last)."""
     from distributed import Client
+    from distributed.security import Security
 
     from msgs_schema.testing import require_isolated_network
 
     require_isolated_network()
+    where = tmp_path_factory.mktemp("cluster")
+    tls = make_certificates(where / "certs")
     dask = str(Path(sys.executable).with_name("dask"))
-    scheduler_file = tmp_path / "scheduler.json"
-    logs = {name: (tmp_path / f"{name}.log").open("w") for name in ("scheduler", "a", "b")}
+    scheduler_file = where / "scheduler.json"
+    certs = ["--tls-ca-file", tls["ca"], "--tls-cert", tls["cluster"][0], "--tls-key", tls["cluster"][1]]
+    logs = {name: (where / f"{name}.log").open("w") for name in ("scheduler", "a", "b")}
     procs = {"scheduler": subprocess.Popen(
-        [dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
-         "--scheduler-file", str(scheduler_file)], stdout=logs["scheduler"], stderr=subprocess.STDOUT)}
-    study = None
+        [dask, "scheduler", "--host", "tls://127.0.0.1", "--port", "0", "--no-dashboard",
+         "--scheduler-file", str(scheduler_file), *certs],
+        stdout=logs["scheduler"], stderr=subprocess.STDOUT)}
     try:
         for name in ("a", "b"):  # they wait for the scheduler file
             procs[name] = subprocess.Popen(
                 [dask, "worker", "--scheduler-file", str(scheduler_file), "--host", "127.0.0.1",
-                 "--nthreads", "1", "--no-nanny", "--no-dashboard", "--name", f"worker-{name}"],
-                stdout=logs[name], stderr=subprocess.STDOUT)
+                 "--nthreads", "1", "--no-nanny", "--no-dashboard", "--name", f"worker-{name}",
+                 *certs], stdout=logs[name], stderr=subprocess.STDOUT)
         wait_for(lambda: scheduler_file.is_file() and scheduler_file.read_text().rstrip().endswith("}"),
                  120, "the scheduler file written")
         address = json.loads(scheduler_file.read_text())["address"]
-        with Client(address, timeout=60) as client:
+        assert address.startswith("tls://127.0.0.1:"), address
+        security = Security(tls_ca_file=tls["ca"], tls_client_cert=tls["client"][0],
+                            tls_client_key=tls["client"][1], require_encryption=True)
+        with Client(address, timeout=60, security=security) as client:
             wait_for(lambda: len(client.scheduler_info()["workers"]) == 2, 120, "two workers registered")
             workers = {w["name"]: a for a, w in client.scheduler_info()["workers"].items()}
-        assert all(a.startswith("tcp://127.0.0.1:") for a in workers.values()), workers
-        out = tmp_path / "out"
-        path = write(tmp_path, "sweep", sweep_spec(points_per_law=6))
-        study = subprocess.Popen([sys.executable, "-m", "adaptive_control_ros.studies", str(path),
-                                  "--out", str(out), "--scheduler", address],
-                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        assert all(a.startswith("tls://127.0.0.1:") for a in workers.values()), workers
+        yield {"address": address, "workers": workers, "procs": procs, "tls": tls}
+    finally:
+        for proc in procs.values():
+            if proc.poll() is None:
+                proc.terminate()
+                try:
+                    proc.wait(timeout=30)
+                except subprocess.TimeoutExpired:
+                    proc.kill()
+                    proc.wait()
+        for f in logs.values():
+            f.close()
+
+
+def tls_options(tls: dict) -> list[str]:
+    return ["--tls-ca-file", tls["ca"], "--tls-cert", tls["client"][0], "--tls-key", tls["client"][1]]
+
+
+@pytest.mark.ros
+def test_tls_scheduler_runs_a_sweep_with_certificates_and_refuses_without(tmp_path, tls_cluster,
+                                                                         capsys):
+    """study.sh's --tls-* run a sweep on the TLS cluster; without them the study stops before
+    anything runs (no study directory), and the scheduler closes a TLS connection without a
+    client certificate or with one of another CA before any message is exchanged."""
+    address, tls = tls_cluster["address"], tls_cluster["tls"]
+    spec = sweep_spec(points_per_law=2, duration=0.3)
+    spec["sweep"].pop("random")
+    path = str(write(tmp_path, "sweep", spec))
+    assert study_main([path, "--scheduler", address, "--out", str(tmp_path / "refused")]) == 2
+    stderr = capsys.readouterr().err
+    assert f"cannot connect to the scheduler {address}" in stderr and "--tls-ca-file" in stderr, stderr
+    assert not (tmp_path / "refused").exists()
+    host, port = address.removeprefix("tls://").rsplit(":", 1)
+    for cert in (None, tls["stranger"]):  # no client certificate; one of another CA
+        assert tls_refused(host, int(port), tls["ca"], cert), cert
+    assert study_main([path, "--scheduler", address, "--out", str(tmp_path / "out"),
+                       *tls_options(tls)]) == 0
+    rows = records(tmp_path / "out")
+    assert sorted(r["trial"] for r in rows) == list(range(4)), rows
+    assert all(r["status"] == "ok" for r in rows), rows
+    assert {r["worker"] for r in rows} <= set(tls_cluster["workers"].values()), rows
+
+
+@pytest.mark.ros
+def test_external_cluster_sweep_survives_a_killed_worker(tmp_path, tls_cluster):
+    """Kills one of the module's cluster workers: last of the module."""
+    address, workers, procs = (tls_cluster[k] for k in ("address", "workers", "procs"))
+    out = tmp_path / "out"
+    path = write(tmp_path, "sweep", sweep_spec(points_per_law=6))
+    study = subprocess.Popen([sys.executable, "-m", "adaptive_control_ros.studies", str(path),
+                              "--out", str(out), "--scheduler", address, *tls_options(tls_cluster["tls"])],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
         wait_for(lambda: (out / "trials.jsonl").is_file() and len(records(out)) >= 1, 120,
                  "a first point recorded")
         victim = next(n for n, a in workers.items() if a == records(out)[0]["worker"])
@@ -241,16 +383,9 @@ def test_external_cluster_sweep_survives_a_killed_worker(tmp_path):
         text = study.communicate(timeout=300)[0]
         assert study.returncode == 0, text
     finally:
-        for p in [study, *procs.values()]:
-            if p is not None and p.poll() is None:
-                p.terminate()
-                try:
-                    p.wait(timeout=30)
-                except subprocess.TimeoutExpired:
-                    p.kill()
-                    p.wait()
-        for f in logs.values():
-            f.close()
+        if study.poll() is None:
+            study.kill()
+            study.wait()
     rows = records(out)
     assert sorted(r["trial"] for r in rows) == list(range(12)) and len(rows) == 12
     assert all(r["status"] == "ok" for r in rows), rows

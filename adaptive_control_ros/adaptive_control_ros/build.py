@@ -38,7 +38,7 @@ PLANT_STRUCTURE = ("model", "mode", "control_period", "physics_dt", "seed", "sto
 PLANT_RUNTIME = ("initial_position", "initial_velocity", "effort_limit", "command_timeout",
                  "timeout_action", "resend_period", "joint_damping", "disturbance",
                  "position_noise_std", "encoder_resolution", "publish_velocity",
-                 "spring_stiffness")
+                 "spring_stiffness", "joint_friction")
 """plant_node parameters (structure: fixed for the node's life; run time: settable later)."""
 TRAJECTORY_TIMING = ("start_time", "time_scale", "publish_ahead")
 """trajectory_node parameters besides ``trajectory``, ``model`` and the generator's data."""
@@ -198,6 +198,7 @@ def build_plant(values: dict):
     plant.set_initial_state(values.get("initial_position"), values.get("initial_velocity"))
     plant.set_effort_limit(values.get("effort_limit", default_limit.tolist()))
     plant.set_joint_damping(values.get("joint_damping", m.dof_damping.tolist()))
+    plant.set_joint_friction(values.get("joint_friction", m.dof_frictionloss.tolist()))
     plant.set_disturbance(values.get("disturbance"))
     plant.set_measurement(values.get("position_noise_std"), values.get("encoder_resolution"))
     if "spring_stiffness" in values:

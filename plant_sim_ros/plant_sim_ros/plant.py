@@ -5,6 +5,9 @@ does) and integrates ``physics_dt`` steps of MuJoCo inside it. Options that the 
 need are generic model edits:
 - ``joint_damping``: viscous damping per joint, unknown to the controller (report: b = 100 on
   the TR-robot's phi); MuJoCo's integrators treat joint damping implicitly.
+- ``joint_friction``: dry (Coulomb) friction per joint, the largest friction force or torque
+  (MuJoCo's ``frictionloss``: a soft constraint of the solver, so a joint held below it creeps
+  slowly instead of sticking exactly), unknown to the controller.
 - ``mass_schedule``: a body whose mass follows ``m(t) = mean + amplitude sin(omega t)`` (report:
   payload m2(t) = 2 + sin(0.5 t)). The mass is set before each control period; MuJoCo then
   simulates ``M(q, t) q'' + C(q, q', t) q' = tau`` with the current mass and leaves out the
@@ -173,6 +176,13 @@ class MujocoPlant:
     def set_joint_damping(self, damping) -> None:
         """Viscous damping per joint (N m s/rad or N s/m), from the next step on."""
         self.model.dof_damping[:] = self._per_joint(damping, 0.0, "joint_damping")
+
+    def set_joint_friction(self, friction) -> None:
+        """Dry friction per joint (N m or N, MuJoCo's frictionloss), from the next step on."""
+        friction = self._per_joint(friction, 0.0, "joint_friction")
+        if np.any(friction < 0):
+            raise ValueError(f"joint_friction must be >= 0, got {friction.tolist()}")
+        self.model.dof_frictionloss[:] = friction
 
     def set_spring_stiffness(self, stiffness: float) -> None:
         """Stiffness of every tendon spring of the model, from the next step on."""

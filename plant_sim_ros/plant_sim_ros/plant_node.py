@@ -127,6 +127,9 @@ def _runtime_specs(plant: MujocoPlant, lockstep: bool) -> list[ParameterSpec]:
         ParameterSpec("joint_damping", "double_array", plant.model.dof_damping.tolist(),
                       "viscous damping per joint, unknown to the controller (report: b = 100 on "
                       "phi)", low=0.0, high=1e9, length=n),
+        ParameterSpec("joint_friction", "double_array", plant.model.dof_frictionloss.tolist(),
+                      "dry (Coulomb) friction per joint, the largest friction effort (MuJoCo "
+                      "frictionloss), unknown to the controller", low=0.0, high=1e9, length=n),
         ParameterSpec("disturbance", "double_array", zeros, "external effort per joint",
                       low=-1e9, high=1e9, length=n),
         ParameterSpec("position_noise_std", "double_array", zeros, "standard deviation of the "
@@ -243,6 +246,8 @@ class PlantNode(Node):
             p.set_effort_limit(values["effort_limit"])
         if "joint_damping" in changed:
             p.set_joint_damping(values["joint_damping"])
+        if "joint_friction" in changed:
+            p.set_joint_friction(values["joint_friction"])
         if "disturbance" in changed:
             p.set_disturbance(values["disturbance"])
         if "position_noise_std" in changed or "encoder_resolution" in changed:

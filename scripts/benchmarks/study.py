@@ -1,19 +1,36 @@
 """Study throughput on the embedded Dask cluster (adaptive_control_ros.studies): the same sweep
 of ``--trials`` TR-robot composite trials (tr_robot.yaml, tr_circle, tr_composite.yaml,
 ``--duration`` s each; the points differ only in the noise seed, which the plant does not use
-without noise) with 1 worker, then with 2 workers, in one run.
+without noise) with 1 worker and with 2 workers, ``--repeats`` times in one run, interleaved
+(1, 2 / 2, 1 / 1, 2 ...) so that both see the same machine.
 
-Per run: trials per minute over the sweep (cluster start-up and one warm-up trial per worker
-excluded), a trial's wall and CPU time (wall above CPU: the worker waited for a core), and the scheduling and result overhead per trial with 1 worker:
-(sweep wall - sum of the trials' own wall times) / trials, also as a share of a trial's wall.
+Each run opens its own cluster; start-up (the workers import the trial's modules) and one short
+trial pinned to each worker are excluded from its wall time. Per run:
+- trials per minute over the sweep; a trial's wall and CPU time (wall above CPU: the worker
+  waited for a core);
+- scheduling and result overhead per trial: (sweep wall x workers - sum of the trials' own wall
+  times) / trials, also as a share of a trial's wall (with 2 workers it also counts the tail,
+  one worker idle while the other finishes the last trial);
+- the engine's CPU per trial: the CPU time of this process (scheduler, nannies, client, the
+  sweep's bookkeeping) and of the workers outside their trials, over the trials;
+- the machine while it ran (/proc/stat, not namespaced): busy cores of 2, of which this
+  benchmark's processes, and the host's load average.
+
+``cpu_bound_speedup``: the speedup the CPU accounting allows on 2 free cores, from the measured
+CPU times: with 1 worker one trial per (its trial CPU + the worker's own engine CPU), with 2
+workers two cores over (trial CPU + all the engine's CPU) per trial. Derived, not measured: the
+measured figure is ``speedup_2_over_1``.
 The embedded cluster binds 127.0.0.1 only; run inside scripts/ns.sh like the other benchmarks.
 """
 from __future__ import annotations
 
 import argparse
+import os
 import tempfile
 import time
 from pathlib import Path
+
+import psutil
 
 from benchlib import emit, log, require_namespace
 
@@ -27,6 +44,26 @@ def spec_data(trials: int, duration: float) -> dict:
                       "grid": {"seed": list(range(trials))}}}
 
 
+def _jiffies() -> tuple[int, int]:
+    """(busy, total) CPU jiffies of the machine."""
+    values = [int(v) for v in Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]]
+    total = sum(values[:8])
+    return total - values[3] - values[4] - values[7], total
+
+
+def _cpu_times() -> dict[int, float]:
+    """CPU seconds of this process and its children, by pid."""
+    out = {}
+    me = psutil.Process()
+    for proc in [me, *me.children(recursive=True)]:
+        try:
+            t = proc.cpu_times()
+            out[proc.pid] = t.user + t.system
+        except psutil.Error:
+            pass
+    return out
+
+
 def one_run(workers: int, trials: int, duration: float, work: Path) -> dict:
     from adaptive_control_ros.studies.engine import Engine
     from adaptive_control_ros.studies.spec import parse_spec
@@ -35,42 +72,94 @@ def one_run(workers: int, trials: int, duration: float, work: Path) -> dict:
     from adaptive_control_ros.studies.trial import run_case
 
     spec = parse_spec(spec_data(trials, duration))
-    warm = point_case(parse_spec(spec_data(1, 0.05)), sweep_points(parse_spec(spec_data(1, 0.05)))[0])
+    short = parse_spec(spec_data(1, 0.05))
+    warm = point_case(short, sweep_points(short)[0])
     with Engine(workers=workers) as engine:
-        engine.client.gather([engine.submit(run_case, warm, key=f"warm-{i}")
-                              for i in range(workers)])
-        store = Store(work / f"w{workers}", "bench", resume=False)
+        engine.client.gather([engine.client.submit(run_case, warm, key=f"warm-{a}", pure=False,
+                                                   workers=[a])
+                              for a in engine.worker_addresses()])
+        store = Store(work / f"w{workers}-{time.monotonic_ns()}", "bench", resume=False)
+        cpu0, (busy0, total0) = _cpu_times(), _jiffies()
         t0 = time.perf_counter()
         run_sweep(spec, engine, store)
         wall = time.perf_counter() - t0
+        cpu1, (busy1, total1) = _cpu_times(), _jiffies()
         store.close()
     rows = list(store.records.values())
+    n = len(rows)
     trial_walls = [r["wall_s"] for r in rows]
-    mean_trial = sum(trial_walls) / len(trial_walls)
-    overhead = (wall * workers - sum(trial_walls)) / len(rows)
-    result = {"workers": workers, "trials": len(rows), "duration_sim_s": duration,
-              "wall_s": wall, "trials_per_min": 60.0 * len(rows) / wall,
-              "trial_wall_mean_s": mean_trial,
-              "trial_cpu_mean_s": sum(r["cpu_s"] for r in rows) / len(rows),
+    trial_cpu = sum(r["cpu_s"] for r in rows)
+    mean_trial = sum(trial_walls) / n
+    overhead = (wall * workers - sum(trial_walls)) / n
+    used = {pid: cpu1[pid] - cpu0[pid] for pid in cpu1 if pid in cpu0}
+    client = used.pop(os.getpid())
+    workers_cpu = sum(used.values())
+    cores = os.cpu_count() or 1
+    busy = cores * (busy1 - busy0) / max(1, total1 - total0)
+    own = (client + workers_cpu) / wall
+    result = {"workers": workers, "trials": n, "duration_sim_s": duration,
+              "wall_s": wall, "trials_per_min": 60.0 * n / wall,
+              "trial_wall_mean_s": mean_trial, "trial_cpu_mean_s": trial_cpu / n,
               "overhead_per_trial_s": overhead, "overhead_share": overhead / mean_trial,
+              "client_cpu_per_trial_s": client / n,
+              "worker_cpu_outside_trials_per_trial_s": (workers_cpu - trial_cpu) / n,
+              "machine_busy_cores": busy, "benchmark_cores": own, "other_cores": busy - own,
+              "loadavg_1min": os.getloadavg()[0],
               "workers_used": len({r["worker"] for r in rows}),
               "statuses": sorted({r["status"] for r in rows})}
     log(f"  {workers} worker(s): {result['trials_per_min']:.1f} trials/min, trial "
-        f"{mean_trial:.2f} s wall ({result['trial_cpu_mean_s']:.2f} s CPU), overhead {overhead * 1e3:.0f} ms per trial "
-        f"({100 * result['overhead_share']:.1f} %)")
+        f"{mean_trial:.2f} s wall ({result['trial_cpu_mean_s']:.2f} s CPU), overhead "
+        f"{overhead * 1e3:.0f} ms per trial ({100 * result['overhead_share']:.1f} %), engine CPU "
+        f"{1e3 * client / n:.0f} + {1e3 * (workers_cpu - trial_cpu) / n:.0f} ms per trial; "
+        f"machine {busy:.2f} cores busy, {result['other_cores']:.2f} by others, load "
+        f"{result['loadavg_1min']:.1f}")
     return result
+
+
+def total(runs: list[dict]) -> dict:
+    """One worker count's runs pooled: trials per minute = all trials over all wall time."""
+    n = sum(r["trials"] for r in runs)
+    wall = sum(r["wall_s"] for r in runs)
+
+    def mean(key: str) -> float:
+        return sum(r[key] * r["trials"] for r in runs) / n
+
+    return {"workers": runs[0]["workers"], "trials": n, "duration_sim_s": runs[0]["duration_sim_s"],
+            "wall_s": wall, "trials_per_min": 60.0 * n / wall,
+            **{k: mean(k) for k in ("trial_wall_mean_s", "trial_cpu_mean_s", "overhead_per_trial_s",
+                                    "client_cpu_per_trial_s", "worker_cpu_outside_trials_per_trial_s")},
+            "overhead_share": mean("overhead_per_trial_s") / mean("trial_wall_mean_s"),
+            **{k: sum(r[k] * r["wall_s"] for r in runs) / wall
+               for k in ("machine_busy_cores", "benchmark_cores", "other_cores")},
+            "workers_used": max(r["workers_used"] for r in runs),
+            "statuses": sorted({s for r in runs for s in r["statuses"]})}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--trials", type=int, default=12)
     parser.add_argument("--duration", type=float, default=6.0)
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     require_namespace()
+    repeats = []
     with tempfile.TemporaryDirectory() as work:
-        runs = [one_run(n, args.trials, args.duration, Path(work)) for n in (1, 2)]
-    one, two = runs
-    emit({"runs": runs, "speedup_2_over_1": two["trials_per_min"] / one["trials_per_min"],
+        for i in range(args.repeats):
+            order = (1, 2) if i % 2 == 0 else (2, 1)
+            pair = {k: one_run(k, args.trials, args.duration, Path(work)) for k in order}
+            pair["speedup_2_over_1"] = pair[2]["trials_per_min"] / pair[1]["trials_per_min"]
+            log(f" repeat {i + 1}: 2 workers over 1: {pair['speedup_2_over_1']:.2f}x")
+            repeats.append(pair)
+    one, two = total([p[1] for p in repeats]), total([p[2] for p in repeats])
+    rate1 = 1.0 / (one["trial_cpu_mean_s"] + one["worker_cpu_outside_trials_per_trial_s"])
+    rate2 = 2.0 / (two["trial_cpu_mean_s"] + two["worker_cpu_outside_trials_per_trial_s"]
+                   + two["client_cpu_per_trial_s"])
+    emit({"runs": [one, two], "repeats": [{"1": p[1], "2": p[2],
+                                           "speedup_2_over_1": p["speedup_2_over_1"]}
+                                          for p in repeats],
+          "speedup_2_over_1": two["trials_per_min"] / one["trials_per_min"],
+          "speedups_per_repeat": [p["speedup_2_over_1"] for p in repeats],
+          "cpu_bound_speedup": rate2 / rate1,
           "overhead_share_1_worker": one["overhead_share"]})
 
 

@@ -7,6 +7,13 @@ dask-jobqueue, Kubernetes), reached with Dask's TLS security when certificates a
 A Dask scheduler runs whatever code a client sends it: an open scheduler port is remote code
 execution for anyone who reaches it.
 
+The embedded cluster runs with ``QUIET``: Dask's periodic housekeeping (event-loop ticks every
+20 ms, a worker's statistical profiler every 10 ms, memory and system monitors) took 3 % of a
+core per process on an idle cluster of two workers (scheduler and nannies in this process, 3.4 %;
+each worker 3.1 %), CPU that trials on a 2-core machine compete for; with ``QUIET`` 0.9 % and
+0.3 %. Every worker imports the trial's modules once on start (``warm_up``) instead of in its
+first trial's task.
+
 A task whose worker dies is run again elsewhere by the scheduler (up to its
 ``distributed.scheduler.allowed-failures``); one whose function raises is retried ``RETRIES``
 times; a task that still fails comes back as a ``failed`` record with the reason.
@@ -21,6 +28,20 @@ from typing import Callable, Iterator, Optional
 
 RETRIES = 2
 """Retries of a task whose function raised (a trial's own failures are records, not errors)."""
+
+
+QUIET = {
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.worker.profile.enabled": False,
+}
+"""Dask configuration of the embedded cluster (its scheduler, nannies and workers)."""
+
+
+def warm_up() -> None:
+    """Import what a trial needs (2.5 s on the 2-core VM), once per worker process."""
+    from . import trial  # noqa: F401  (the runner, the laws, Pinocchio, MuJoCo)
 
 
 def security_of(ca_file: Optional[str], cert: Optional[str], key: Optional[str]):
@@ -45,11 +66,21 @@ class Engine:
             raise ValueError("give --workers or --scheduler, not both")
         self.workers, self.scheduler, self.security = workers, scheduler, security
         self.dashboard = dashboard
-        self.cluster = self.client = None
+        self.cluster = self.client = self._config = None
 
     def __enter__(self) -> "Engine":
+        try:
+            self._open()
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
+        return self
+
+    def _open(self) -> None:
+        import dask
         from distributed import Client, LocalCluster
         if self.scheduler is None:
+            self._config = dask.config.set(QUIET)  # read by each server as it starts
             n = self.workers or os.cpu_count() or 1
             self.cluster = LocalCluster(
                 n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -66,13 +97,16 @@ class Engine:
                         and self.security is None else "")
                 raise ConnectionError(f"cannot connect to the scheduler {self.scheduler}: "
                                       f"{type(err).__name__}: {err}{hint}") from None
-        return self
+        self.client.run(warm_up)
 
     def __exit__(self, *exc) -> None:
         if self.client is not None:
             self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+        if self._config is not None:
+            self._config.__exit__(None, None, None)
+        self.cluster = self.client = self._config = None
 
     def worker_addresses(self) -> list[str]:
         return sorted(self.client.scheduler_info()["workers"])
