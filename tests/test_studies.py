@@ -8,12 +8,18 @@ recorded, workers registered, a process exited), with generous upper bounds.
 from __future__ import annotations
 
 import copy
+import fcntl
+import io
 import json
+import os
+import select
 import signal
 import socket
 import ssl
+import struct
 import subprocess
 import sys
+import termios
 import time
 from pathlib import Path
 from typing import Optional
@@ -24,7 +30,7 @@ import yaml
 
 from adaptive_control_ros.studies import SpecError, load_spec, run_study
 from adaptive_control_ros.studies.__main__ import main as study_main
-from adaptive_control_ros.studies.engine import Engine
+from adaptive_control_ros.studies.engine import Engine, Progress
 from adaptive_control_ros.studies.spec import parse_spec
 from adaptive_control_ros.studies.sweep import point_case, sweep_points
 from adaptive_control_ros.studies.trial import run_case
@@ -104,6 +110,38 @@ def test_bad_spec_refused_before_anything_runs(tmp_path, capsys):
     assert not out.exists()
 
 
+# -- progress -------------------------------------------------------------------------------
+def test_progress_plain_lines_off_a_terminal():
+    stream = io.StringIO()
+    progress = Progress(total=20, done=4, label="study", stream=stream)  # a line per 2 trials
+    for objective in [3.0, 1.0, None, 2.0] * 4:
+        progress.update(objective)
+    progress.close()
+    lines = stream.getvalue().splitlines()
+    assert [line.split(":")[1].split(",")[0].strip() for line in lines] == \
+        [f"{k}/20 trials" for k in range(6, 21, 2)], lines
+    assert all(", best 1, ETA " in line for line in lines[1:]), lines
+
+
+def test_progress_bar_on_a_terminal():
+    """A pseudo-terminal gets tqdm's bar: trials done of total and the best so far."""
+    master, slave = os.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # 100 columns
+    with os.fdopen(slave, "w") as terminal:
+        progress = Progress(total=5, done=0, label="study", stream=terminal)
+        assert progress.bar is not None
+        for objective in (0.5, 0.25, None, 0.75, 1.0):
+            progress.update(objective)
+        progress.close()
+        terminal.flush()
+        text = b""
+        while select.select([master], [], [], 0)[0]:
+            text += os.read(master, 65536)
+    os.close(master)
+    shown = text.decode(errors="replace")
+    assert "5/5" in shown and "best 0.25" in shown, shown
+
+
 # -- embedded cluster -----------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def engine():
@@ -136,6 +174,28 @@ def test_tiny_tune_beats_the_baseline(tmp_path, engine):
     assert best["controller"] == "composite" and best["kd"] == [summary["best"]["values"]["kd"]] * 2
     for name in ("trials.csv", "summary.json", "objective.png", "best_vs_baseline.png"):
         assert (tmp_path / "out" / name).is_file(), name
+
+
+@pytest.mark.ros
+def test_tune_best_confirmed_through_the_ros_graph(tmp_path, engine):
+    """The best gains of a 2-trial tune once through the lockstep graph (recorder, trajectory,
+    controller and plant nodes of scripts/experiments/lib.sh, best.yaml as the controller's
+    parameters): the bag's metrics equal the trial's to 1e-9."""
+    from msgs_schema.testing import require_isolated_network
+
+    require_isolated_network()
+    spec = tune_spec(trials=2)
+    spec.update(duration=0.5, metric={"window": [0.2, 0.5]})
+    out = tmp_path / "out"
+    summary = run_study(load_spec(write(tmp_path, "confirm", spec)), out, engine=engine,
+                        isolate=False)  # the test's namespace is loopback-only already
+    confirmation = summary["confirmation"]
+    assert confirmation["ok"] and confirmation["largest_difference"] <= 1e-9, confirmation
+    best = yaml.safe_load((out / "best.yaml").read_text())["controller"]["ros__parameters"]
+    ran = yaml.safe_load((out / "confirmation" / "controller.yaml").read_text())
+    assert ran["controller"]["ros__parameters"] == best
+    for m in METRICS:
+        assert confirmation["metrics"][m] == pytest.approx(summary["best"][m], abs=1e-9)
 
 
 def test_refused_gains_recorded_and_never_run(tmp_path, engine):
