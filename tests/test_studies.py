@@ -271,14 +271,21 @@ def test_sweep_over_friction_changes_the_metric(tmp_path, engine):
     assert "joint_friction[1]" in header and header.endswith("worker"), header
 
 
-def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
+@pytest.mark.parametrize("kind", ["sweep", "tune"])
+def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine, kind):
     """study.sh's process on the module's cluster (--scheduler: no cluster start-up twice)."""
-    # 40 points: after the first is recorded, the rest take seconds, so SIGINT lands mid-study
-    # however loaded the machine (with 8 the sweep was once done before the signal was handled)
-    path = write(tmp_path, "sweep", sweep_spec(points_per_law=20))
+    # 40 points or 24 trials: after the first is recorded, the rest take seconds, so SIGINT
+    # lands mid-study however loaded the machine (with 8 the sweep was once done before the
+    # signal was handled)
+    if kind == "sweep":
+        spec, ids = sweep_spec(points_per_law=20), list(range(40))
+    else:
+        spec, ids = tune_spec(trials=24), ["baseline", *range(24)]
+        spec.update(duration=0.5, metric={"window": [0.2, 0.5]})
+    path = write(tmp_path, kind, spec)
     out = tmp_path / "out"
     command = [sys.executable, "-m", "adaptive_control_ros.studies", str(path), "--out", str(out),
-               "--scheduler", engine.cluster.scheduler_address]
+               "--scheduler", engine.cluster.scheduler_address, "--no-confirm"]
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
         wait_for(lambda: (out / "trials.jsonl").is_file() and len(records(out)) >= 1, 120,
@@ -290,14 +297,25 @@ def test_sigint_keeps_finished_points_and_resume_completes(tmp_path, engine):
         proc.wait()
     assert proc.returncode == 130, text
     kept = records(out)
-    assert 1 <= len(kept) < 40, text
+    assert 1 <= len(kept) < len(ids), text
     assert "--resume" in text
     resumed = subprocess.run(command + ["--resume"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     final = records(out)
     assert final[: len(kept)] == kept  # finished points kept as they were
-    assert sorted(r["trial"] for r in final) == list(range(40))  # each point once
-    assert len(final) == 40
+    assert sorted(final_ids := [r["trial"] for r in final], key=str) == sorted(ids, key=str)
+    assert len(final_ids) == len(ids)  # each point once
+    if kind == "tune":  # every Optuna trial finished, told from its record
+        import optuna
+        from optuna.storages import JournalStorage
+        from optuna.storages.journal import JournalFileBackend
+
+        study = optuna.load_study(study_name="tiny_tune", storage=JournalStorage(
+            JournalFileBackend(str(out / "optuna.journal"))))
+        assert len(study.trials) == 24 and all(t.state.is_finished() for t in study.trials)
+        by_id = {r["trial"]: r for r in final}
+        assert all(by_id[t.number]["objective"] == t.value for t in study.trials
+                   if t.state == optuna.trial.TrialState.COMPLETE)
 
 
 # -- a real cluster on loopback ---------------------------------------------------------------

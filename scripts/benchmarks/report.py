@@ -167,7 +167,11 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         add(f"| study trials per minute, 2 workers over 1 (TR composite, {one['duration_sim_s']:g} s "
             f"trials, {one['trials']} each; study.py) | >= {TARGETS['study_speedup']}x | "
             f"{study['speedup_2_over_1']:.2f}x ({one['trials_per_min']:.1f} -> "
-            f"{two['trials_per_min']:.1f}) | {_met(study['speedup_2_over_1'] >= TARGETS['study_speedup'])} |")
+            f"{two['trials_per_min']:.1f}"
+            + (f"; repeats {', '.join(f'{x:.2f}x' for x in study['speedups_per_repeat'])}; other "
+               f"work held {two['other_cores']:.1f} of 2 cores; CPU-bound "
+               f"{study['cpu_bound_speedup']:.2f}x" if "speedups_per_repeat" in study else "")
+            + f") | {_met(study['speedup_2_over_1'] >= TARGETS['study_speedup'])} |")
         add(f"| study scheduling and result overhead per trial, 1 worker | < "
             f"{100 * TARGETS['study_overhead']:.0f} % of a trial | "
             f"{1e3 * one['overhead_per_trial_s']:.0f} ms ({100 * one['overhead_share']:.1f} % of "

@@ -24,7 +24,8 @@ sweep:
   laws:                            # each with the params of its controller_node
     - {name: direct, file: adaptive_control_ros/config/tr_direct.yaml}
   grid:                            # plant_node parameters; NAME[i] is element i of an array
-    "joint_damping[1]": [0.0, 50.0, 100.0]
+    "joint_damping[1]": [0.0, 50.0, 100.0]   # viscous b on phi (N m s/rad)
+    "joint_friction[1]": [0.0, 2.0]          # dry friction on phi (N m)
   random:                          # optional: samples drawn uniformly (log: log-uniformly)
     samples: 4
     seed: 2
@@ -34,6 +35,10 @@ sweep:
 ``plant``, ``reference`` and ``law`` are the parameters of plant_node, trajectory_node and
 controller_node: a parameter ``file`` (``ros__parameters`` of the node or of ``/**``) and/or
 ``set`` values over it; a relative path is looked up beside the spec, then in the repository.
+Any plant_node parameter can be swept: payload mass (``mass_schedule[0]`` with
+``mass_schedule_body``), damping (``joint_damping``), dry friction (``joint_friction``), spring
+stiffness (``spring_stiffness``), the noise (``position_noise_std``, ``seed``), the initial
+state (``initial_position``, ``initial_velocity``).
 An unknown key, a bad range, an unknown law or parameter raises ``SpecError`` naming it.
 """
 from __future__ import annotations

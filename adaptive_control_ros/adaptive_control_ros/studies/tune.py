@@ -5,9 +5,10 @@ not proposed twice).
 The sampler is ``TPESampler(seed=seed + trials already in the study)``; the Optuna study lives
 in ``DIR/optuna.journal`` (JournalStorage), the trial records in ``DIR/trials.jsonl``. A trial
 is recorded before it is told to Optuna, so on ``--resume`` a trial left running is told from
-its record when it finished, else run again with its sampled values: none is repeated, none
-lost. Refused gains (the law's ``validate_gains``) are recorded and told as FAIL without
-running; so is a failed (diverged) run. The spec's own gains run once as trial "baseline",
+its record when it finished, else run again with its sampled values (those a stop inside
+``ask`` left unsampled are sampled then): none is repeated, none lost. Refused gains (the
+law's ``validate_gains``) are recorded and told as FAIL without running; so is a failed
+(diverged) run. The spec's own gains run once as trial "baseline",
 each law of ``tune.compare`` once as trial "compare:NAME".
 """
 from __future__ import annotations
@@ -137,7 +138,7 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
                 else:
                     study.tell(t.number, state=TrialState.FAIL)
             else:
-                first.append(start(t.number, dict(t.params)))
+                first.append(start(t.number, resumed_values(study, t, space)))
         first = [f for f in first if f is not None] + refill()
         for future, record in engine.completed(first):
             number, values, label = pending.pop(future)
@@ -150,6 +151,20 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
     finally:
         progress.close()
     return study
+
+
+def resumed_values(study: optuna.Study, frozen, space: dict) -> dict:
+    """The values of a trial left running by a stopped study. SIGINT can land inside
+    ``study.ask`` after the trial was created and before all its values were stored: those
+    missing are sampled now, by the same sampler."""
+    values = dict(frozen.params)
+    missing = [key for key in space if key not in values]
+    if missing:
+        trial = optuna.trial.Trial(study, frozen._trial_id)
+        for key in missing:
+            d = space[key]
+            values[key] = trial.suggest_float(key, d.low, d.high, log=d.log)
+    return values
 
 
 def _baseline_value(base: dict, d) -> float:
