@@ -5,8 +5,9 @@ not proposed twice).
 The sampler is ``TPESampler(seed=seed + trials already in the study)``; the Optuna study lives
 in ``DIR/optuna.journal`` (JournalStorage), the trial records in ``DIR/trials.jsonl``. A trial
 is recorded before it is told to Optuna, so on ``--resume`` a trial left running is told from
-its record when it finished, else run again with its sampled values (those a stop inside
-``ask`` left unsampled are sampled then): none is repeated, none lost. Refused gains (the
+its record when it finished, else run again with its sampled values (those a kill inside
+``ask`` left unsampled are sampled then): none is repeated, none lost. SIGINT waits for the
+journal write in progress (``uninterrupted``). Refused gains (the
 law's ``validate_gains``) are recorded and told as FAIL without running; so is a failed
 (diverged) run. The spec's own gains run once as trial "baseline",
 each law of ``tune.compare`` once as trial "compare:NAME".
@@ -14,7 +15,10 @@ each law of ``tune.compare`` once as trial "compare:NAME".
 from __future__ import annotations
 
 import copy
-from typing import Optional
+import signal
+import threading
+from contextlib import contextmanager
+from typing import Iterator, Optional
 
 import optuna
 from optuna.distributions import FloatDistribution
@@ -66,7 +70,8 @@ def open_study(spec: Spec, store: Store) -> optuna.Study:
 
 def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
     """Run the baseline and ``spec.trials`` trials (those not finished yet)."""
-    study = open_study(spec, store)
+    with uninterrupted():
+        study = open_study(spec, store)
     base = full_law(spec)
     law_type, gains_type, robot, _ = law_gain_values(base)
     names = [f.name for f in gain_fields(gains_type, robot.n)]
@@ -81,14 +86,11 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
     def finish(number, values: dict, record: dict, label: str = "") -> None:
         record = {**record, "trial": number, "law": label or base.get("controller", ""),
                   "values": values}
-        store.add(record)
+        with uninterrupted():
+            store.add(record)
+            if isinstance(number, int):  # not the baseline, a law compared
+                tell(study, number, record)
         progress.update(record.get("objective"))
-        if not isinstance(number, int):  # the baseline, a law compared
-            return
-        if record["status"] == "ok":
-            study.tell(number, record["objective"])
-        else:
-            study.tell(number, state=TrialState.FAIL)
 
     kinds = {f.name: f.kind for f in gain_fields(gains_type, robot.n)}
 
@@ -115,7 +117,8 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
         """Ask Optuna for trials until ``capacity`` are in flight or the budget is spent."""
         new = []
         while len(pending) < capacity and len(study.trials) < spec.trials:
-            trial = study.ask(space)
+            with uninterrupted():
+                trial = study.ask(space)
             future = start(trial.number, dict(trial.params))
             if future is not None:
                 new.append(future)
@@ -131,14 +134,12 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
         for t in study.trials:  # left running by a stopped study
             if t.state != TrialState.RUNNING:
                 continue
-            if t.number in store:  # finished, not told
-                r = store.records[str(t.number)]
-                if r["status"] == "ok":
-                    study.tell(t.number, r["objective"])
-                else:
-                    study.tell(t.number, state=TrialState.FAIL)
-            else:
-                first.append(start(t.number, resumed_values(study, t, space)))
+            with uninterrupted():
+                if t.number in store:  # finished, not told
+                    tell(study, t.number, store.records[str(t.number)])
+                    continue
+                values = resumed_values(study, t, space)
+            first.append(start(t.number, values))
         first = [f for f in first if f is not None] + refill()
         for future, record in engine.completed(first):
             number, values, label = pending.pop(future)
@@ -153,10 +154,36 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
     return study
 
 
+def tell(study: optuna.Study, number: int, record: dict) -> None:
+    if record["status"] == "ok":
+        study.tell(number, record["objective"])
+    else:
+        study.tell(number, state=TrialState.FAIL)
+
+
+@contextmanager
+def uninterrupted() -> Iterator[None]:
+    """SIGINT held back until the block is done, then delivered (KeyboardInterrupt). Optuna's
+    journal writes are not safe to interrupt: seen, a KeyboardInterrupt inside the journal
+    lock's release turned into a FileNotFoundError; inside ``ask``, a trial created without
+    its values. Only in the main thread (signal handlers live there)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(frame))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught and callable(previous):
+        previous(signal.SIGINT, caught[0])
+
+
 def resumed_values(study: optuna.Study, frozen, space: dict) -> dict:
-    """The values of a trial left running by a stopped study. SIGINT can land inside
-    ``study.ask`` after the trial was created and before all its values were stored: those
-    missing are sampled now, by the same sampler."""
+    """The values of a trial left running by a stopped study. A study killed inside
+    ``study.ask`` leaves a trial created before all its values were stored: those missing are
+    sampled now, by the same sampler."""
     values = dict(frozen.params)
     missing = [key for key in space if key not in values]
     if missing:
