@@ -35,6 +35,10 @@ QUIET = {
     "distributed.admin.system-monitor.interval": "2s",
     "distributed.worker.memory.monitor-interval": "1s",
     "distributed.worker.profile.enabled": False,
+    # a worker holds only the trial it runs; the sweep's one extra waits at the scheduler for
+    # whichever worker frees first (at 1.1, the default, a worker took 2 and its neighbour
+    # could idle through the last trial)
+    "distributed.scheduler.worker-saturation": 1.0,
 }
 """Dask configuration of the embedded cluster (its scheduler, nannies and workers)."""
 
