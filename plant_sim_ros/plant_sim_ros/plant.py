@@ -5,6 +5,9 @@ does) and integrates ``physics_dt`` steps of MuJoCo inside it. Options that the 
 need are generic model edits:
 - ``joint_damping``: viscous damping per joint, unknown to the controller (report: b = 100 on
   the TR-robot's phi); MuJoCo's integrators treat joint damping implicitly.
+- ``joint_friction``: dry (Coulomb) friction per joint, the largest friction force or torque
+  (MuJoCo's ``frictionloss``: a soft constraint of the solver, so a joint held below it creeps
+  slowly instead of sticking exactly), unknown to the controller.
 - ``mass_schedule``: a body whose mass follows ``m(t) = mean + amplitude sin(omega t)`` (report:
   payload m2(t) = 2 + sin(0.5 t)). The mass is set before each control period; MuJoCo then
   simulates ``M(q, t) q'' + C(q, q', t) q' = tau`` with the current mass and leaves out the
@@ -33,7 +36,7 @@ STRUCTURE = ("model", "mode", "control_period", "physics_dt", "seed", "stop_afte
              "stop_action", "wait_for_subscribers", "mass_schedule_body", "mass_schedule",
              "viewer")
 RUNTIME = ("initial_position", "initial_velocity", "effort_limit", "command_timeout",
-           "timeout_action", "resend_period", "joint_damping", "disturbance",
+           "timeout_action", "resend_period", "joint_damping", "joint_friction", "disturbance",
            "position_noise_std", "encoder_resolution", "pause_at", "publish_velocity",
            "spring_stiffness")
 """plant_node's parameters: fixed for the node's life, and settable while it runs."""
@@ -176,6 +179,13 @@ class MujocoPlant:
         """Viscous damping per joint (N m s/rad or N s/m), from the next step on."""
         self.model.dof_damping[:] = self._per_joint(damping, 0.0, "joint_damping")
 
+    def set_joint_friction(self, friction) -> None:
+        """Dry friction per joint (N m or N, MuJoCo's frictionloss), from the next step on."""
+        friction = self._per_joint(friction, 0.0, "joint_friction")
+        if np.any(friction < 0):
+            raise ValueError(f"joint_friction must be >= 0, got {friction.tolist()}")
+        self.model.dof_frictionloss[:] = friction
+
     def set_spring_stiffness(self, stiffness: float) -> None:
         """Stiffness of every tendon spring of the model, from the next step on."""
         if self.model.ntendon == 0:
@@ -234,6 +244,8 @@ class MujocoPlant:
             self.set_effort_limit(values.get("effort_limit"))
         if "joint_damping" in changed:
             self.set_joint_damping(values.get("joint_damping"))
+        if "joint_friction" in changed:
+            self.set_joint_friction(values.get("joint_friction"))
         if "disturbance" in changed:
             self.set_disturbance(values.get("disturbance"))
         if changed & {"position_noise_std", "encoder_resolution"}:
@@ -256,8 +268,9 @@ class MujocoPlant:
                              "the in-process runner takes the plant's velocity")
         plant = cls.from_structure(values)
         full = {"effort_limit": plant.default_effort_limit().tolist(),
-                "joint_damping": plant.model.dof_damping.tolist(), **values}
-        plant.apply_parameters(full, [*RUNTIME, "effort_limit", "joint_damping"])
+                "joint_damping": plant.model.dof_damping.tolist(),
+                "joint_friction": plant.model.dof_frictionloss.tolist(), **values}
+        plant.apply_parameters(full, RUNTIME)
         plant.reset()
         return plant
 
