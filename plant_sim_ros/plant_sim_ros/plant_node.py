@@ -126,6 +126,9 @@ def _runtime_specs(plant: MujocoPlant, lockstep: bool) -> list[ParameterSpec]:
         ParameterSpec("joint_damping", "double_array", plant.model.dof_damping.tolist(),
                       "viscous damping per joint, unknown to the controller (report: b = 100 on "
                       "phi)", low=0.0, high=1e9, length=n),
+        ParameterSpec("joint_friction", "double_array", plant.model.dof_frictionloss.tolist(),
+                      "dry (Coulomb) friction per joint, the largest friction effort (MuJoCo "
+                      "frictionloss), unknown to the controller", low=0.0, high=1e9, length=n),
         ParameterSpec("disturbance", "double_array", zeros, "external effort per joint",
                       low=-1e9, high=1e9, length=n),
         ParameterSpec("position_noise_std", "double_array", zeros, "standard deviation of the "
