@@ -545,7 +545,12 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
     controller behind the plant answers the newest state, never a backlog): on this shared
     machine a Python controller falls behind a 1 or 2 ms realtime plant; and the composite law
     of tr_composite.yaml, tuned at 1 ms, diverged at 5 ms after the large error a late start or
-    a restart leaves (docs/faults.md)."""
+    a restart leaves (docs/faults.md). The plant has viscous damping (b = 5 N s/m on x, 2 N m s
+    on phi, unknown to the law): without it the robot coasts under zero effort for as long as
+    the new controller takes to start (19 s under two CPU hogs), x and phi drift metres and
+    radians away, and the law's first efforts (4e6 N) are refused as malformed; with it the
+    robot comes to rest within seconds wherever the outage ends, and the law's error from the
+    unmodelled b (about b |q'| / (KD lam) = 2e-3 m) stays inside the tracking check."""
     timeout, period = 0.5, 0.005
     controller_args = ("--params-file", str(CONFIG / "tr_computed_torque.yaml"),
                        "-p", f"control_period:={period}", "-p", "latest_state_only:=true")
@@ -554,7 +559,8 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
     with Graph(tmp_path) as graph:
         start_loop(graph, probe, plant_extra=("-p", "mode:=realtime",
                                               "-p", f"control_period:={period}",
-                                              "-p", f"command_timeout:={timeout}"),
+                                              "-p", f"command_timeout:={timeout}",
+                                              "-p", "joint_damping:=[5.0, 2.0]"),
                    controller_args=controller_args)
         controlled = lambda since: any(t > since and nonzero(m)  # noqa: E731
                                        for t, m in probe.states[-50:])
