@@ -40,6 +40,16 @@ if [ "$(cat install/.build-hash 2>/dev/null)" != "$build_hash" ]; then
     > .venv/colcon.log 2>&1 || { cat .venv/colcon.log; exit 1; }
   echo "$build_hash" > install/.build-hash
 fi
+# the compiled kernels (numba, cache=True) into numba's on-disk cache next to their sources, once
+# per change of those sources, so that no node, worker or test compiles on its first step
+kernels_hash="$( (cat requirements.lock; grep -rl --include='*.py' '@njit' msgs_schema plant_sim_ros \
+  trajectory_ros adaptive_control_ros | sort | xargs cat) | sha256sum | cut -d' ' -f1)"
+if [ "$(cat install/.kernels-hash 2>/dev/null)" != "$kernels_hash" ]; then
+  echo "setup: compiling the kernels (numba cache)"
+  # shellcheck disable=SC1091
+  (source scripts/env.sh && python -m adaptive_control_ros.precompile)
+  echo "$kernels_hash" > install/.kernels-hash
+fi
 # tests/js: Foxglove's npm protocol client (@foxglove/ws-protocol, foxglove.websocket.v1) for the
 # live_view test, from tests/js/package-lock.json; only where npm exists (the test skips otherwise)
 js_hash="$(sha256sum tests/js/package-lock.json | cut -d' ' -f1)"
