@@ -1,6 +1,6 @@
 """The rclpy internals the project uses, in one place, with a version check and a fallback.
 
-rclpy (Jazzy) has no public API for three things the nodes need:
+rclpy (Jazzy) has no public API for four things the nodes need:
 
 - the command-line parameter overrides before they are declared (``Node._parameter_overrides``),
   so that ``-p kd:=50`` is taken where a double is declared (``parameters.ParameterSet``);
@@ -9,6 +9,9 @@ rclpy (Jazzy) has no public API for three things the nodes need:
 - taking the messages waiting in a subscription's queue in one callback
   (``Subscription.handle.take_message``, the bag recorder's and live_view's drain); fallback:
   nothing is taken early, the executor delivers each message to the callback as usual;
+- a subscription that no executor dispatches (``rclpy_implementation.Subscription``, made as
+  ``Node.create_subscription`` makes it but not registered with the node: live_view's newest
+  sample of a loop topic, taken once per tick); no fallback: it raises, naming it;
 - a raw subscription's callback with its message info (``Subscription._callback_type``, the
   recorder's received timestamps); no fallback: ``with_message_info`` raises, naming it.
 
@@ -86,3 +89,22 @@ def with_message_info(subscription) -> None:
         raise RuntimeError(f"rclpy {rclpy_version()}: no Subscription._callback_type to deliver "
                            f"the message info (checked against {TESTED_RCLPY})")
     subscription._callback_type = kind
+
+
+def unregistered_subscription(node, msg_type, topic: str, qos_profile):
+    """The rclpy C subscription of ``topic`` on ``node``, not registered with the node (no
+    executor sees it; its messages are taken with ``take``); RuntimeError where this rclpy has
+    no such constructor. Destroy it with ``destroy_unregistered``."""
+    try:
+        from rclpy.impl.implementation_singleton import rclpy_implementation
+        make = rclpy_implementation.Subscription
+    except (ImportError, AttributeError):
+        raise RuntimeError(f"rclpy {rclpy_version()}: no rclpy_implementation.Subscription "
+                           f"(checked against {TESTED_RCLPY})") from None
+    with node.handle:
+        return make(node.handle, msg_type, topic, qos_profile.get_c_qos_profile())
+
+
+def destroy_unregistered(handle) -> None:
+    """Destroy a subscription of ``unregistered_subscription`` once nothing uses it."""
+    handle.destroy_when_not_in_use()

@@ -33,7 +33,6 @@ import time
 from collections import deque
 
 from rclpy.clock import Clock, ClockType
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -73,15 +72,13 @@ class NewestSample:
     """A raw subscription that no executor dispatches: ``take()`` returns the bytes of the
     newest sample not taken yet (best effort, depth 1: the middleware keeps only the newest), or
     None. So a loop topic costs live_view nothing per message, only one take per tick. (rclpy's
-    own subscription object, from ``_rclpy.Subscription`` as ``Node.create_subscription`` makes
-    it, but not registered with the node, so the executor never sees it.)"""
+    own subscription object, made as ``Node.create_subscription`` makes it but not registered
+    with the node, so the executor never sees it: ``rclpy_compat.unregistered_subscription``.)"""
 
     def __init__(self, node: Node, msg_type, topic: str):
         check_is_valid_msg_type(msg_type)  # imports the type support
         self.msg_type = msg_type
-        with node.handle:
-            self.handle = _rclpy.Subscription(node.handle, msg_type, topic,
-                                              NEWEST.get_c_qos_profile())
+        self.handle = rclpy_compat.unregistered_subscription(node, msg_type, topic, NEWEST)
         self.topic_name = self.handle.get_topic_name()
 
     def take(self) -> bytes | None:
@@ -89,7 +86,7 @@ class NewestSample:
         return None if taken is None else taken[0]
 
     def destroy(self) -> None:
-        self.handle.destroy_when_not_in_use()
+        rclpy_compat.destroy_unregistered(self.handle)
 
 
 def _known_topics(values) -> str | None:

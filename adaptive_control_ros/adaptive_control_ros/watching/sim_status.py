@@ -19,11 +19,10 @@ from typing import Optional, Sequence
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
-from rclpy.subscription import Subscription
 from rclpy.utilities import remove_ros_args
 from std_msgs.msg import Float64MultiArray
 
-from msgs_schema import qos, topics
+from msgs_schema import qos, rclpy_compat, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, SchemaError
 
 from .progress import Progress
@@ -58,7 +57,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
     sub = node.create_subscription(Float64MultiArray, topics.PLANT_STATUS, on_status, qos.LOOP)
     # with the receive time: the RTF is taken between the statuses' arrivals, not the reports
-    sub._callback_type = Subscription.CallbackType.WithMessageInfo
+    rclpy_compat.with_message_info(sub)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
 

@@ -22,10 +22,9 @@ from typing import Optional, Sequence
 
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.subscription import Subscription
 from rclpy.utilities import remove_ros_args
 
-from msgs_schema import qos
+from msgs_schema import qos, rclpy_compat
 from msgs_schema.layouts import SchemaError
 
 from .topic_format import RateMeter, format_message
@@ -102,7 +101,7 @@ def cmd_hz(node, args) -> int:
 
     sub = node.create_subscription(_message_class(msgtype), args.topic, on_message,
                                    _profile(node, args.topic), raw=True)
-    sub._callback_type = Subscription.CallbackType.WithMessageInfo  # receive times
+    rclpy_compat.with_message_info(sub)  # receive times
     next_report = time.monotonic() + 1.0
     while rclpy.ok() and not (args.count and meter.total >= args.count):
         rclpy.spin_once(node, timeout_sec=0.1)
