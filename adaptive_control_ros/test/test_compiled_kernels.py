@@ -117,6 +117,7 @@ def test_warm_up_compiles_the_step_and_leaves_the_law_as_it_was(values):
                         if hasattr(f, "signatures")}, "the first step compiled a kernel"
 
 
+@pytest.mark.processes
 def test_a_new_process_loads_the_kernels_from_the_disk_cache():
     build_law({"controller": "composite", "model": "tr_robot"})  # compiled or loaded: cached
     script = (
