@@ -567,6 +567,10 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
         assert probe.spin_until(lambda: controlled(0.0), 90), graph.logs()
         assert probe.spin_until(lambda: tracking_error(probe, 0.5) < 0.01, 90), graph.logs()
         error_before = tracking_error(probe, 0.5)
+        # outages counted so far (at start-up, when the plant came before the controller's
+        # first command, and any stall longer than the timeout): the kill adds one
+        assert probe.spin_until(lambda: bool(probe.status), 60), "no /plant/status"
+        counted = probe.status_value("watchdog_timeouts")
         controller = graph.procs["controller"].proc
         controller.send_signal(signal.SIGKILL)
         assert controller.wait(10) == -signal.SIGKILL
@@ -608,8 +612,9 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
     assert all(np.array_equal(m.effort, last) for _, m in states[k_held:k_zero])
     assert all(not nonzero(m) for m in held) and len(held) >= 20
     assert t_zero >= t_command + timeout
-    # the start (no controller yet) and the kill
-    assert status["watchdog_timeouts"][0] >= 2 and status["watchdog_active"][0] == 1.0
+    # the kill's outage, one more than counted before it
+    assert status["watchdog_timeouts"][0] >= counted + 1 and status["watchdog_active"][0] == 1.0, \
+        (counted, status)
     assert tracking
 
 
