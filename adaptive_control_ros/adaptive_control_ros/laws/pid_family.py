@@ -93,7 +93,17 @@ class AutotuningPidGains(PidGains):
         _positive(self, ("target_error", "K_max"))
 
 
-class PidLaw(ControlLaw):
+class LimitedGainsLaw(ControlLaw):
+    """A law whose gains the sampled-data limit bounds through its ``_limited(gains, n, limit)
+    -> (bound, warning)`` (the PID laws' K, the self-tuning regulator's l1^)."""
+
+    @classmethod
+    def validate_gains(cls, gains, model, dt: float) -> str | None:
+        """Raise ValueError with the reason; return a warning when limit_action clamps."""
+        return cls._limited(gains, model.n, SampledDataLimit.of(model, dt))[1]
+
+
+class PidLaw(LimitedGainsLaw):
     """Inverse-optimal PID, Choi 2003 eq. (4) with s of eq. (3); effort = tau.
 
     Anti-windup, from the law's own effort limits (``effort_limit``, the actuators' ctrlrange
@@ -136,11 +146,6 @@ class PidLaw(ControlLaw):
         warning = limit.check_damping(f"{label} + gamma^-2", float(top.max() + inv_g2),
                                       gains.limit_action, f"{label} <= {bound.min():.4g}")
         return bound, warning
-
-    @classmethod
-    def validate_gains(cls, gains, model, dt: float) -> str | None:
-        """Raise ValueError with the reason; return a warning when limit_action clamps."""
-        return cls._limited(gains, model.n, SampledDataLimit.of(model, dt))[1]
 
     def set_gains(self, gains) -> None:
         n = self.n
@@ -299,7 +304,7 @@ class SelfTuningGains:
             raise ValueError(f"l1_initial = {self.l1_initial:g} exceeds l1_max = {self.l1_max:g}")
 
 
-class SelfTuningLaw(ControlLaw):
+class SelfTuningLaw(LimitedGainsLaw):
     """Self-tuning set-point regulator, Nicosia-Tomei 1993 Theorem 2 (the seed's simulation
     form): u = -l1^ z (1 + q'^T q') + theta^, z = q' + K (q - q_d), theta^' = -Gamma z,
     l1^' = (1 + q'^T q') ||z||^2; effort = u. Gamma = diag(estimate_rate), 1 in the theorem, 0
@@ -331,11 +336,6 @@ class SelfTuningLaw(ControlLaw):
             gains.l1_max * w, gains.limit_action,
             f"l1^ <= {bound:.4g} and l1^ (1 + |q'|^2) <= {limit.damping_max:.4g}")
         return bound, warning
-
-    @classmethod
-    def validate_gains(cls, gains, model, dt: float) -> str | None:
-        """Raise ValueError with the reason; return a warning when limit_action clamps."""
-        return cls._limited(gains, model.n, SampledDataLimit.of(model, dt))[1]
 
     def set_gains(self, gains) -> None:
         n = self.n
