@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import yaml
 
-from msgs_schema import topics
+from msgs_schema import rclpy_compat, topics
 from msgs_schema.testing import NodeProcess, executable, require_isolated_network, spin_until
 
 pytestmark = pytest.mark.ros
@@ -33,6 +33,15 @@ def node():
     yield test_node
     test_node.destroy_node()
     rclpy.try_shutdown()
+
+
+def acknowledged(publishers, seconds: float = MATCH_TIMEOUT) -> None:
+    """Wait until every matched reader has acknowledged all each publisher sent (an upper
+    bound, not a window)."""
+    from rclpy.duration import Duration
+
+    for publisher in publishers:
+        assert publisher.wait_for_all_acked(Duration(seconds=seconds)), publisher.topic_name
 
 
 def recorder(output, log, *params):
@@ -76,7 +85,6 @@ def mcap_messages(bag_dir):
 
 
 def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_path):
-    from rclpy.duration import Duration
     from rclpy.parameter import Parameter
     from rclpy.serialization import serialize_message
     from rosbags.interfaces import QosReliability
@@ -106,14 +114,19 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
         t_start = time.time_ns()
         for k in range(N):
             if k == N // 2:
+                # the change reaches the recorder after state N/2 - 1 and before state N/2:
+                # both acknowledged by its readers (a reliable writer resends what a busy
+                # reader's transport dropped, and the resent sample is received, so dated, late:
+                # 73 steps late once, on a loaded machine, with no wait here)
+                acknowledged(pubs.values())
                 node.set_parameters([Parameter("kd", value=50.0)])
+                acknowledged([rclpy_compat.parameter_event_publisher(node)])
             for name, msg in messages(k).items():
                 data = serialize_message(msg)
                 pubs[name].publish(data)
                 sent[name].append(data)
             time.sleep(2e-4)  # a fast lockstep period
-        for p in pubs.values():
-            assert p.wait_for_all_acked(Duration(seconds=10))
+        acknowledged(pubs.values())
         t_end = time.time_ns()
         assert rec.stop() == 0
 
@@ -160,7 +173,7 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     changes = [e for e in bag.parameter_events()
                if e.node == "/bag_test_publisher" and e.kind == "changed"]
     assert [(e.name, e.value) for e in changes] == [("kd", 50.0)]
-    # set after state N/2 - 1 was delivered and before state N/2 was published
+    # received after state N/2 - 1 and before state N/2
     assert changes[0].time == pytest.approx((N // 2 - 1) * 1e-3)
     for p in pubs.values():
         node.destroy_publisher(p)

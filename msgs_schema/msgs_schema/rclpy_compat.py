@@ -1,6 +1,6 @@
 """The rclpy internals the project uses, in one place, with a version check and a fallback.
 
-rclpy (Jazzy) has no public API for four things the nodes need:
+rclpy (Jazzy) has no public API for five things the nodes and tests need:
 
 - the command-line parameter overrides before they are declared (``Node._parameter_overrides``),
   so that ``-p kd:=50`` is taken where a double is declared (``parameters.ParameterSet``);
@@ -13,7 +13,10 @@ rclpy (Jazzy) has no public API for four things the nodes need:
   ``Node.create_subscription`` makes it but not registered with the node: live_view's newest
   sample of a loop topic, taken once per tick); no fallback: it raises, naming it;
 - a raw subscription's callback with its message info (``Subscription._callback_type``, the
-  recorder's received timestamps); no fallback: ``with_message_info`` raises, naming it.
+  recorder's received timestamps); no fallback: ``with_message_info`` raises, naming it;
+- the publisher of a node's own /parameter_events (``Node._parameter_event_publisher``), whose
+  ``wait_for_all_acked`` tells that a parameter change has reached every reader (the recorder
+  test dates a change at an exact step with it); no fallback: it raises, naming it.
 
 The per-node state of ``ParameterSet`` (the specs every ParameterSet of a node shares in its one
 pre-set callback) is kept here in a weak mapping instead of an attribute patched onto the node.
@@ -108,3 +111,13 @@ def unregistered_subscription(node, msg_type, topic: str, qos_profile):
 def destroy_unregistered(handle) -> None:
     """Destroy a subscription of ``unregistered_subscription`` once nothing uses it."""
     handle.destroy_when_not_in_use()
+
+
+def parameter_event_publisher(node):
+    """The publisher of ``node``'s /parameter_events; RuntimeError where this rclpy keeps none
+    where it was checked."""
+    publisher = getattr(node, "_parameter_event_publisher", None)
+    if publisher is None:
+        raise RuntimeError(f"rclpy {rclpy_version()}: no Node._parameter_event_publisher "
+                           f"(checked against {TESTED_RCLPY})")
+    return publisher

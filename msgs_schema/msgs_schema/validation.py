@@ -77,16 +77,19 @@ class JointStateReader:
 class DropCounter:
     """Counts dropped messages by reason; logs the first at once, then at most one summary per
     ``period`` seconds (wall time): ``N <what> dropped (k since the last report): n x why; ...``
-    with the ``REPORTED_REASONS`` most frequent reasons since the last report."""
+    with the ``REPORTED_REASONS`` most frequent reasons since the last report, and what
+    ``context()`` says when given (for example what was received meanwhile)."""
 
     REPORTED_REASONS = 5
     KEPT_REASONS = 64
     """Distinct reasons kept between two reports; further ones are counted together."""
 
     def __init__(self, log: Callable[[str], None], what: str, period: float = DROP_REPORT_S,
-                 clock: Callable[[], float] = time.monotonic):
+                 clock: Callable[[], float] = time.monotonic,
+                 context: Optional[Callable[[], str]] = None):
         self.count = 0
         self._log, self._what, self._period, self._clock = log, what, period, clock
+        self._context = context
         self._reported = 0
         self._next_report = -np.inf
         self._reasons: dict[str, int] = {}
@@ -107,8 +110,9 @@ class DropCounter:
         rest = sum(n for _, n in ranked[self.REPORTED_REASONS:])
         if rest:
             shown += f"; {rest} x {len(ranked) - self.REPORTED_REASONS} other reasons"
+        context = "" if self._context is None else f" ({self._context()})"
         self._log(f"{self.count} {self._what} dropped ({self.count - self._reported} since the "
-                  f"last report): {shown}")
+                  f"last report): {shown}{context}")
         self._reported = self.count
         self._reasons.clear()
         self._next_report = now + self._period

@@ -71,6 +71,24 @@ def test_a_flood_of_states_keeps_the_newest():
     assert log == [("step", 5 * MS)] and len(evicted) == 3       # 0, 1, 2 went, 0's ref waits
 
 
+def test_a_fresh_matcher_joins_a_running_realtime_loop():
+    """A controller started (or restarted) while a realtime plant runs at 5 ms: it takes the
+    stream mid-way, states from a depth-1 queue (latest_state_only skips some), each reference
+    published with the state before it (publish_ahead) or with its own state. It answers every
+    state whose reference came, from the first one on, with nothing left waiting."""
+    t0 = 123_456 * 5 * MS
+    seq = [("r", t0 + 5 * MS)]  # the ahead reference of a state taken before the start
+    for k in range(1, 200):
+        t = t0 + 5 * k * MS
+        if k % 7:  # every 7th state skipped (the queue kept only a newer one)
+            seq.append(("s", t))
+        seq.append(("r", t + 5 * MS))  # its successor's reference, published ahead
+    log, lockstep = run(seq)
+    answered = [stamp for kind, stamp in log if kind == "step"]
+    assert answered == [t0 + 5 * k * MS for k in range(1, 200) if k % 7]
+    assert lockstep.restarts == 0 and lockstep.waiting == (0, 1)  # the next one's reference
+
+
 def test_an_earlier_stamp_restarts_and_drops_the_other_references():
     seq = [("s", 0), ("r", 0), ("s", MS), ("r", MS), ("r", 2 * MS), ("s", 0)]
     log, lockstep = run(seq)

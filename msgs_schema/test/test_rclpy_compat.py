@@ -42,3 +42,5 @@ def test_fallbacks_where_an_internal_is_missing():
     assert rclpy_compat.take(Bare()) is None
     with pytest.raises(RuntimeError, match="_callback_type"):
         rclpy_compat.with_message_info(Bare())
+    with pytest.raises(RuntimeError, match="_parameter_event_publisher"):
+        rclpy_compat.parameter_event_publisher(Bare())

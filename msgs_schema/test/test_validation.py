@@ -89,3 +89,17 @@ def test_drop_counter_keeps_a_bounded_number_of_reasons():
     counter.flush()
     assert lines[-1].startswith("1000 references dropped (999 since the last report): "
                                 "935 x reasons beyond the first 64; 1 x stamp 1;")
+
+
+def test_drop_counter_report_carries_its_context_at_report_time():
+    lines, received = [], [0]
+    counter = DropCounter(lines.append, "unmatched", period=10.0, clock=lambda: 0.0,
+                          context=lambda: f"{received[0]} references received")
+    counter.drop("buffer full")
+    received[0] = 7
+    counter.drop("buffer full")
+    counter.flush()
+    assert lines == ["1 unmatched dropped (1 since the last report): 1 x buffer full "
+                     "(0 references received)",
+                     "2 unmatched dropped (1 since the last report): 1 x buffer full "
+                     "(7 references received)"]

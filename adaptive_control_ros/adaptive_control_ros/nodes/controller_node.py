@@ -103,7 +103,11 @@ class ControllerNode(Node):
         warn = self.get_logger().warning
         self.dropped_states = DropCounter(warn, "joint states")
         self.dropped_references = DropCounter(warn, "references")
-        self.unmatched = DropCounter(warn, "unmatched states or references (buffer full)")
+        self.taken = {"states": 0, "references": 0}
+        """Well-formed inputs handed to the matcher: with the unmatched drops they say which
+        side of the pairing is missing (a reference topic with no publisher, a stalled one)."""
+        self.unmatched = DropCounter(warn, "unmatched states or references (buffer full)",
+                                     context=self._pairing_context)
         self.create_timer(DROP_REPORT_S, self._report_drops, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.lockstep = Lockstep(BUFFERED, evicted=self.unmatched.drop)
         self._reader = JointStateReader(
@@ -121,7 +125,8 @@ class ControllerNode(Node):
         self.state_pub = self.create_publisher(Float64MultiArray, topics.CONTROLLER_STATE, qos.LOOP)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state,
                                  qos.LATEST if structure["latest_state_only"] else qos.LOOP)
-        self.create_subscription(Float64MultiArray, topics.REFERENCE, self._on_reference, qos.LOOP)
+        self._reference_sub = self.create_subscription(
+            Float64MultiArray, topics.REFERENCE, self._on_reference, qos.LOOP)
         self.create_service(Trigger, "~/reset", self._on_reset)
         if law.tunes_gains:
             self.create_service(Trigger, "~/reset_gains", self._on_reset_gains)
@@ -184,6 +189,12 @@ class ControllerNode(Node):
         for counter in (self.dropped_states, self.dropped_references, self.unmatched):
             counter.flush()
 
+    def _pairing_context(self) -> str:
+        states, references = self.lockstep.waiting
+        return (f"{self.taken['states']} states and {self.taken['references']} references taken "
+                f"so far, {states} and {references} waiting; {topics.REFERENCE} has "
+                f"{self._reference_sub.get_publisher_count()} publishers")
+
     def destroy_node(self):
         self._report_drops()  # the final counts
         return super().destroy_node()
@@ -201,6 +212,7 @@ class ControllerNode(Node):
         state = self._parse_state(msg)
         if state is None:
             return
+        self.taken["states"] += 1
         self._act(self.lockstep.state(stamp_ns(msg.header.stamp), state))
 
     def _on_reference(self, msg: Float64MultiArray) -> None:
@@ -209,6 +221,7 @@ class ControllerNode(Node):
         except SchemaError as err:
             self.dropped_references.drop(str(err))
             return
+        self.taken["references"] += 1
         self._act(self.lockstep.reference(
             seconds_ns(float(fields_["stamp"][0])),
             (fields_["position"], fields_["velocity"], fields_["acceleration"])))
