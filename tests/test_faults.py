@@ -530,11 +530,17 @@ def test_bad_parameters_refused_with_reason_old_value_kept(ros, tmp_path):
 
 
 # -- a controller killed ---------------------------------------------------------------------
-def tracking_error(probe: Probe, seconds: float) -> float:
-    """Largest |q - q_d| over the states received in the last ``seconds`` of wall time, q_d
-    from the /reference of the same stamp (inf when none pairs)."""
-    since = time.time() - seconds
-    references = {round(r[0] * 1e9): r[1:3] for t, r in probe.references[-2000:] if t >= since}
+def tracking_error(probe: Probe, seconds: float, after: float = 0.0) -> float:
+    """Largest |q - q_d| over the states the plant sent in its last ``seconds`` (source times)
+    up to the newest the probe has taken, and not before ``after``; q_d from the /reference of
+    the same stamp; inf when none pairs. Judged on what the probe has taken: a probe that lags
+    behind the 1 kHz of messages (a loaded machine) is judged late, never on an empty window
+    (inf for as long as it lagged more than ``seconds``, as it was when it reckoned the window
+    back from its own wall clock)."""
+    if not probe.states:
+        return math.inf
+    since = max(probe.states[-1][0] - seconds, after)
+    references = {round(r[0] * 1e9): r[1:3] for _, r in probe.references[-4000:]}
     errors = [np.abs(np.asarray(m.position) - references[stamp_ns(m)]).max()
               for t, m in probe.states[-2000:] if t >= since and stamp_ns(m) in references]
     return float(max(errors)) if errors else math.inf
@@ -599,8 +605,9 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
             f"states, {sum(t > t_restart for t, _ in probe.references)} references\n"
             + graph.logs())
         t_back = min(t for t, m in probe.states if t > t_restart and nonzero(m))
-        tracking = probe.spin_until(lambda: tracking_error(probe, 0.5) < 0.01, 90)
-        error_after, t_tracking = tracking_error(probe, 0.5), time.time()
+        tracking = probe.spin_until(lambda: tracking_error(probe, 0.5, t_back) < 0.01, 90)
+        error_after, t_tracking = tracking_error(probe, 0.5, t_back), time.time()
+        logs = graph.logs()
         alive = graph.alive()
     assert alive == {"trajectory": True, "controller": False, "plant": True, "controller2": True}
     # times are the publishers' own source stamps: the probe's lag does not enter
@@ -633,7 +640,10 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
     # the kill's outage, one more than counted before it
     assert status["watchdog_timeouts"][0] >= counted + 1 and status["watchdog_active"][0] == 1.0, \
         (counted, status)
-    assert tracking
+    assert tracking, (f"|q - q_d| {error_after:.3g} after the restart; the probe took "
+                      f"{sum(t > t_back for t, _ in probe.states)} states and "
+                      f"{sum(t > t_back for t, _ in probe.references)} references sent after "
+                      f"the first new command\n{logs}")
 
 
 def test_lockstep_controller_killed_time_freezes_restart_resumes(ros, tmp_path):
