@@ -609,7 +609,8 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
         error_after, t_tracking = tracking_error(probe, 0.5, t_back), time.time()
         logs = graph.logs()
         alive = graph.alive()
-    assert alive == {"trajectory": True, "controller": False, "plant": True, "controller2": True}
+    assert alive == {"trajectory": True, "controller": False, "plant": True,
+                     "controller2": True}, logs
     # times are the publishers' own source stamps: the probe's lag does not enter
     states = [(t, m) for t, m in probe.states if t < t_back]
     # the outage: the zero states up to the new controller's first command; before them the

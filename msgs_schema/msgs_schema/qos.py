@@ -37,3 +37,17 @@ LATEST = QoSProfile(
 """A subscription that wants only the newest message (the realtime plant's effort commands: a
 zero-order hold applies the latest one, so a backlog of older ones is never worth taking).
 Matches the LOOP publishers (the depth is no part of QoS compatibility)."""
+
+RECENT = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=4,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+"""The few newest: a controller's /reference beside its ``LATEST`` /joint_states
+(``latest_state_only``). The newest state's reference and the one published ahead of the next
+are among the last four; a controller behind the plant then skips stale references as it skips
+stale states. With the references in a deep queue, a controller that fell behind under load
+took the newest state and a reference from seconds back: it paired the state only once that
+reference came, its answers lagged, and the realtime loop diverged (seen after a restart, with
+the suite, a CPU hog and other work on the two cores)."""

@@ -3,8 +3,10 @@
 Parameters fixed for the node's life (read-only: choosing another law or model needs a
 restart; the law's state is not carried across): ``controller`` (one of ``LAWS``), ``model`` (a
 model name or an MJCF path: the controller's model, the file the plant simulates),
-``control_period`` (s), ``latest_state_only`` (realtime: keep only the newest joint state, so
-that a controller slower than the plant answers the present, never a backlog). Then one parameter per field of the chosen law's gains dataclass, with
+``control_period`` (s), ``latest_state_only`` (realtime: keep only the newest joint state and
+the few newest references, ``qos.LATEST`` and ``qos.RECENT``, so that a controller slower than
+the plant answers the present, never a backlog). Then one parameter per field of the chosen
+law's gains dataclass, with
 its description and range; every set (at start-up and at run time) is checked by the law's
 ``validate_gains`` and refused with the reason, keeping the old values. Accepted values apply at
 the next step.
@@ -65,9 +67,9 @@ def _structure_specs() -> list[ParameterSpec]:
         ParameterSpec("control_period", "double", 0.001, "control period T (s) the law is "
                       "discretised at", low=1e-5, high=1.0, read_only=True),
         ParameterSpec("latest_state_only", "bool", False, "take only the newest joint state "
-                      "(realtime plant: a controller that falls behind skips stale states "
-                      "instead of answering a backlog); off for lockstep, where every state "
-                      "counts", read_only=True),
+                      "and the four newest references (realtime plant: a controller that falls "
+                      "behind skips stale inputs instead of answering a backlog); off for "
+                      "lockstep, where every state counts", read_only=True),
     ]
 
 
@@ -121,12 +123,14 @@ class ControllerNode(Node):
                               "velocity_error": np.zeros(n), "gain_matrix_norm": (),
                               "prediction_error": ()}
         self._command = Float64MultiArray()
+        latest = structure["latest_state_only"]
         self.command_pub = self.create_publisher(Float64MultiArray, topics.EFFORT_COMMANDS, qos.LOOP)
         self.state_pub = self.create_publisher(Float64MultiArray, topics.CONTROLLER_STATE, qos.LOOP)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_joint_state,
-                                 qos.LATEST if structure["latest_state_only"] else qos.LOOP)
+                                 qos.LATEST if latest else qos.LOOP)
         self._reference_sub = self.create_subscription(
-            Float64MultiArray, topics.REFERENCE, self._on_reference, qos.LOOP)
+            Float64MultiArray, topics.REFERENCE, self._on_reference,
+            qos.RECENT if latest else qos.LOOP)
         self.create_service(Trigger, "~/reset", self._on_reset)
         if law.tunes_gains:
             self.create_service(Trigger, "~/reset_gains", self._on_reset_gains)
