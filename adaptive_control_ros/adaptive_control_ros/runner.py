@@ -45,45 +45,51 @@ def run_closed_loop(
 ) -> LoopLog:
     """Run ``law`` on ``plant`` for ``duration`` seconds of sim time and log every sample.
 
-    ``joint_names`` are the law's joints (default: the plant's actuated joints); they must be
-    the plant's actuated joints in actuator order. ``observer``, if given, has
-    ``update(q_measured, applied_effort) -> (q_hat, dq_hat)`` and replaces the true state.
+    ``reference`` is a ``Schedule`` or generator (its ``into`` writes the log's rows) or any
+    callable of the time returning (q_d, q_d', q_d''). ``joint_names`` are the law's joints
+    (default: the plant's actuated joints); they must be the plant's actuated joints in actuator
+    order. ``observer``, if given, has ``update(q_measured, applied_effort) -> (q_hat, dq_hat)``
+    and replaces the true state.
     """
     names = joint_names or plant.actuated_names
     if list(names) != list(plant.actuated_names):
         raise ValueError(f"law joints {names} must be the plant's actuated joints {plant.actuated_names}")
     idx = np.array([plant.joint_names.index(nm) for nm in names], dtype=np.int64)
     steps = int(round(duration / plant.control_period))
-    n, p, g = len(idx), law.parameter_estimate.size, law.gain.size
+    n = len(idx)
+    estimate, gain = law.parameter_estimate, law.gain
     log = LoopLog(
-        t=np.zeros(steps), q=np.zeros((steps, n)), dq=np.zeros((steps, n)),
+        t=(plant.steps + np.arange(steps)) * plant.control_period,  # = plant.time at each sample
+        q=np.zeros((steps, n)), dq=np.zeros((steps, n)),
         q_d=np.zeros((steps, n)), dq_d=np.zeros((steps, n)), effort=np.zeros((steps, n)),
-        parameter_estimate=np.zeros((steps, p)), gain=np.zeros((steps, g)),
+        parameter_estimate=np.zeros((steps, estimate.size)), gain=np.zeros((steps, gain.size)),
     )
-    # The plant's state is read once per sample by one compiled call, into the log's rows; the
-    # law gets those rows (fresh arrays, written once) and the applied effort in a buffer; the
-    # plant's arrays are viewed and the step's bound methods looked up once.
+    # Everything a step touches is allocated here: the log's rows (the law gets the state's and
+    # the reference's rows, each written once), the applied effort and q_d'' buffers; the
+    # plant's arrays are viewed and the bound methods looked up once. A step is two compiled
+    # calls of the runner's (the state read, the record), the reference's, the law's and the
+    # plant's.
     compute, step = law.compute, plant.step
+    write_reference = reference.into if hasattr(reference, "into") else _writer(reference)
     position, velocity, applied_all = plant.position, plant.velocity, plant.applied_effort
-    applied = np.zeros(n)
+    applied, ddq_d = np.zeros(n), np.zeros(n)
     measured, update = (None, None) if observer is None else (plant.measured_position, observer.update)
-    has_estimate, has_gain = p > 0, g > 0
-    for k in range(steps):
-        t = plant.time
-        q, dq = log.q[k], log.dq[k]
+    for k, t, q, dq, q_d, dq_d in zip(range(steps), log.t.tolist(), log.q, log.dq, log.q_d, log.dq_d):
         read_state(position, velocity, applied_all, idx, q, dq, applied)
         if update is not None:
             q, dq = update(measured()[idx], applied.copy())
-        q_d, dq_d, ddq_d = reference(t)
+        write_reference(t, q_d, dq_d, ddq_d)
         u = compute(q, dq, q_d, dq_d, ddq_d, applied)
-        log.t[k] = t
-        log.q_d[k], log.dq_d[k], log.effort[k] = q_d, dq_d, u
-        if has_estimate:
-            log.parameter_estimate[k] = law.parameter_estimate
-        if has_gain:
-            log.gain[k] = law.gain
+        record(k, u, estimate, gain, log.effort, log.parameter_estimate, log.gain)
         step(u)
     return log
+
+
+def _writer(reference: Reference):
+    """``into`` of a plain reference callable: its (q_d, q_d', q_d'') copied into the rows."""
+    def into(t, q_d, dq_d, ddq_d):
+        q_d[:], dq_d[:], ddq_d[:] = reference(t)
+    return into
 
 
 @njit(cache=True)
@@ -91,3 +97,11 @@ def read_state(position, velocity, applied_all, idx, q, dq, applied):
     """q, q' and the applied effort of the law's joints ``idx`` from the plant's arrays."""
     for i in range(idx.shape[0]):
         q[i], dq[i], applied[i] = position[idx[i]], velocity[idx[i]], applied_all[idx[i]]
+
+
+@njit(cache=True)
+def record(k, effort, estimate, gain, effort_log, estimate_log, gain_log):
+    """Row k of the effort, estimate and gain logs."""
+    effort_log[k] = effort
+    estimate_log[k] = estimate
+    gain_log[k] = gain

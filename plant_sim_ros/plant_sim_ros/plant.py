@@ -61,6 +61,8 @@ class MassSchedule:
 _DIVERGENCE_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQVEL,
                         mujoco.mjtWarning.mjWARN_BADQACC)
 _BADQPOS, _BADQVEL, _BADQACC = (int(w) for w in _DIVERGENCE_WARNINGS)
+assert (_BADQVEL, _BADQACC) == (_BADQPOS + 1, _BADQPOS + 2)  # one slice of the counters
+_FLOAT = np.dtype(np.float64)
 
 
 class SimulationDiverged(RuntimeError):
@@ -113,6 +115,8 @@ class MujocoPlant:
         self.actuated_names = [self.joint_names[m.dof_jntid[i]] for i in self.actuated]
         self.n_actuators = m.nu
         self._gear = m.actuator_gear[:, 0].copy()
+        self._effort_bounds = np.zeros((2, m.nu))  # the clip's lower and upper rows
+        self.disturbance = np.zeros(self.n)  # set in place: the step's arrays are bound once
 
         self.set_effort_limit(effort_limit)
         if joint_damping is not None:
@@ -135,12 +139,13 @@ class MujocoPlant:
         self.applied_effort = np.zeros(self.n)
         self.clip_count = 0
         self.steps = 0
-        self._saved = (np.zeros(m.nq), np.zeros(m.nv), np.zeros(m.na))
-        self._warnings = self.data.warning.number  # a live view of MuJoCo's warning counters
-        self._effort_in = np.zeros(self.n_actuators)
+        self._saved = np.zeros(m.nq + m.nv + m.na)  # (qpos, qvel, act) of before the step
+        # a live view of MuJoCo's counters of the divergence warnings (consecutive in mjtWarning)
+        self._divergences = self.data.warning.number[_BADQPOS:_BADQACC + 1]
         d = self.data  # MjData's arrays, viewed once (the views stay valid with the data)
-        self._state_views = (d.ctrl, d.qfrc_applied, d.qpos, d.qvel, d.act)
-        self._step_function, self._model_data = mujoco.mj_step, (m, d)
+        self._hold_arrays = (self._effort_bounds, self.effort, self._gear, self.actuated,
+                             self.applied_effort, d.ctrl, d.qpos, d.qvel, d.act, self._saved)
+        self._model_data = (m, d)
         step_kernels.warm_up()
         self.reset()
 
@@ -203,7 +208,7 @@ class MujocoPlant:
         if np.any(limit <= 0):
             raise ValueError("effort_limit must be positive")
         self.effort_limit = limit
-        self._neg_effort_limit = -limit
+        self._effort_bounds[:] = -limit, limit
 
     def set_measurement(self, noise_std=None, resolution=None) -> None:
         """Position noise standard deviation and encoder resolution per joint (0: off)."""
@@ -214,8 +219,10 @@ class MujocoPlant:
         self.noise_std, self.resolution = noise, res
 
     def set_disturbance(self, disturbance) -> None:
-        """External effort per joint added to the actuators' (N m or N)."""
-        self.disturbance = self._per_joint(disturbance, 0.0, "disturbance")
+        """External effort per joint added to the actuators' (N m or N): MuJoCo's
+        ``qfrc_applied``, from the next step on."""
+        self.disturbance[:] = self._per_joint(disturbance, 0.0, "disturbance")
+        self.data.qfrc_applied[:] = self.disturbance  # MuJoCo keeps it over every step
 
     # -- from node parameters ----------------------------------------------------------------
     @classmethod
@@ -290,6 +297,7 @@ class MujocoPlant:
         self.applied_effort[:] = 0.0
         self._apply_schedule()
         mujoco.mj_forward(self.model, self.data)
+        self.data.qfrc_applied[:] = self.disturbance  # for the steps (mj_resetData zeroed it)
 
     def _apply_schedule(self) -> None:
         if self.mass_schedule is not None:
@@ -301,37 +309,45 @@ class MujocoPlant:
 
         Raises SimulationDiverged, with the state of before the step restored, when MuJoCo's
         integration diverges."""
-        requested = self._effort_in
-        if np.ndim(effort) != 1 or len(effort) != self.n_actuators:
-            raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
-        requested[:] = effort
-        ctrl, qfrc_applied, qpos, qvel, act = self._state_views
-        saved_qpos, saved_qvel, saved_act = self._saved
-        clipped = step_kernels.hold_effort(
-            requested, self._neg_effort_limit, self.effort_limit, self.effort, self._gear,
-            self.actuated, self.applied_effort, ctrl, self.disturbance, qfrc_applied, qpos, qvel,
-            act, saved_qpos, saved_qvel, saved_act)
+        if type(effort) is not np.ndarray or effort.dtype is not _FLOAT or effort.ndim != 1:
+            effort = self._effort_array(effort)
+        clipped = step_kernels.hold_effort(effort, *self._hold_arrays)
         if clipped < 0:
             raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
         if clipped:
             self.clip_count += 1
-        d, w = self.data, self._warnings
-        time_before = d.time
-        warned = (w[_BADQPOS], w[_BADQVEL], w[_BADQACC])
-        step, (m, d) = self._step_function, self._model_data
-        for _ in range(self.substeps):
-            step(m, d)
-        if (w[_BADQPOS], w[_BADQVEL], w[_BADQACC]) != warned:
-            kinds = [wt.name for wt, before in zip(_DIVERGENCE_WARNINGS, warned)
-                     if w[int(wt)] != before]
-            qpos[:], qvel[:], act[:], d.time = saved_qpos, saved_qvel, saved_act, time_before
-            mujoco.mj_forward(self.model, d)
-            raise SimulationDiverged(
-                f"MuJoCo diverged ({', '.join(kinds)}) in the step from t = {time_before:.6f} s"
-                f" with effort {self.effort.tolist()}; state of t = {time_before:.6f} s restored")
+        m, d = self._model_data
+        warned, time_before = self._divergences.tolist(), d.time
+        mujoco.mj_step(m, d, self.substeps)
+        if self._divergences.tolist() != warned:
+            self._restore(warned, time_before)
         self.steps += 1
         if self.mass_schedule is not None:
             self._apply_schedule()
+
+    def _effort_array(self, effort) -> np.ndarray:
+        """``effort`` as the 1-D float array ``step`` takes; ValueError if it is none."""
+        try:
+            array = np.array(effort, dtype=float)
+        except (TypeError, ValueError):
+            array = None
+        if array is None or array.ndim != 1:
+            raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
+        return array
+
+    def _restore(self, warned: list[int], time_before: float) -> None:
+        """Put the state of before the step back (MuJoCo reset the data to qpos0 and t = 0)
+        and raise SimulationDiverged naming the warnings the step raised."""
+        d, nq, nv = self.data, self.model.nq, self.model.nv
+        kinds = [wt.name for wt, before, after in
+                 zip(_DIVERGENCE_WARNINGS, warned, self._divergences.tolist()) if after != before]
+        d.qpos[:], d.qvel[:], d.act[:] = self._saved[:nq], self._saved[nq:nq + nv], self._saved[nq + nv:]
+        d.time = time_before
+        mujoco.mj_forward(self.model, d)
+        d.qfrc_applied[:] = self.disturbance
+        raise SimulationDiverged(
+            f"MuJoCo diverged ({', '.join(kinds)}) in the step from t = {time_before:.6f} s"
+            f" with effort {self.effort.tolist()}; state of t = {time_before:.6f} s restored")
 
     def energy(self) -> tuple[float, float]:
         """(kinetic, potential) energy of the current state, springs and gravity included."""

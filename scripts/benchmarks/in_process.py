@@ -63,6 +63,9 @@ class Timed:
     def step(self, *args):
         return self._timed(*args)
 
+    def into(self, *args):
+        return self._timed(*args)
+
 
 def breakdown(duration: float) -> dict:
     """Mean time per step of each part of the runner's loop (each wrapped and timed)."""
@@ -72,7 +75,8 @@ def breakdown(duration: float) -> dict:
     plant, reference = closed_loop_case("tr_robot")
     law = Timed(law_type(RobotModel("tr_robot"), gains, DT), "compute")
     timed_plant = Timed(plant, "step")
-    timed_reference = Timed(reference)
+    # the runner writes a reference with ``into`` into its rows, calls any other
+    timed_reference = Timed(reference, "into") if hasattr(reference, "into") else Timed(reference)
     t0 = time.perf_counter()
     run_closed_loop(timed_plant, law, timed_reference, duration)
     total = (time.perf_counter() - t0) / (duration / DT)

@@ -1,7 +1,9 @@
 """Reference trajectories of the seeds with analytic derivatives (plain Python, no rclpy).
 
 A generator is called with a time t (s) and returns new arrays (q_d, q_d', q_d''), one entry per
-joint of its model in the model's joint order (``joint_names``). ``duration`` is the time after
+joint of its model in the model's joint order (``joint_names``); ``into(t, q, dq, ddq, time_scale)``
+writes the same values, the derivatives scaled by ``time_scale`` and its square, into given arrays
+(a loop's preallocated rows: the compiled generators then allocate nothing). ``duration`` is the time after
 which the reference stays constant (``inf`` for periodic or endless ones); before t = 0 and after
 ``duration`` a finite generator holds its end point at rest. Generators whose motion depends on
 time only through ``rate * t`` (the rest of their data fixed) give that ``rate``: ``Schedule``
@@ -74,6 +76,15 @@ class Trajectory(ABC):
     def __call__(self, t: float) -> Reference:
         """(q_d, q_d', q_d'') at time ``t`` (s), new arrays."""
 
+    def into(self, t: float, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
+             time_scale: float = 1.0) -> None:
+        """q = q_d(t), dq = time_scale q_d'(t), ddq = time_scale^2 q_d''(t), written into the
+        given arrays (the chain rule of a generator run at ``time_scale``)."""
+        position, velocity, acceleration = self(t)
+        q[:] = position
+        np.multiply(velocity, time_scale, out=dq)
+        np.multiply(acceleration, time_scale * time_scale, out=ddq)
+
 
 class TRCircle(Trajectory):
     """TR-robot payload on a circle (report eq. 3.5-3.10): payload at (x + l cos phi, l sin phi),
@@ -100,6 +111,7 @@ class TRCircle(Trajectory):
                 f"l = {self.length:g} m"
             )
         self.rate = self.omega
+        self._xm, self._ym = float(self.center[0]), float(self.center[1])
         self(0.0)  # its compiled kernel loaded (or compiled) now, not at the first call
 
     @classmethod
@@ -111,13 +123,17 @@ class TRCircle(Trajectory):
         return cls(joint_names(model), link_length(model, "phi", "payload"), **data)
 
     def __call__(self, t: float) -> Reference:
-        q, dq, ddq = tr_circle(t, self.radius, self.omega, self.length, self.center[0], self.center[1])
+        q, dq, ddq = np.empty(2), np.empty(2), np.empty(2)
+        self.into(t, q, dq, ddq)
         return q, dq, ddq
+
+    def into(self, t, q, dq, ddq, time_scale=1.0) -> None:
+        tr_circle(t, self.radius, self.omega, self.length, self._xm, self._ym, time_scale, q, dq, ddq)
 
 
 @njit(cache=True)
-def tr_circle(t, r, w, l, xm, ym):
-    """(q_d, q_d', q_d'') of TRCircle as the rows of a new 3 x 2 array."""
+def tr_circle(t, r, w, l, xm, ym, time_scale, q, dq, ddq):
+    """(q_d, time_scale q_d', time_scale^2 q_d'') of TRCircle at t into q, dq, ddq."""
     c, s = math.cos(w * t), math.sin(w * t)
     # l sin(phi) = yM + r sin(wt) and its time derivatives
     h, dh, ddh = ym + r * s, r * w * c, -r * w * w * s
@@ -126,11 +142,11 @@ def tr_circle(t, r, w, l, xm, ym):
     phi = math.asin(sin_p)
     dphi = dh / (l * cos_p)
     ddphi = (ddh + l * sin_p * dphi * dphi) / (l * cos_p)
-    out = np.empty((3, 2))
-    out[0, 0], out[0, 1] = xm + r * c - l * cos_p, phi
-    out[1, 0], out[1, 1] = -r * w * s + l * sin_p * dphi, dphi
-    out[2, 0], out[2, 1] = -r * w * w * c + l * cos_p * dphi * dphi + l * sin_p * ddphi, ddphi
-    return out
+    scale2 = time_scale * time_scale
+    q[0], q[1] = xm + r * c - l * cos_p, phi
+    dq[0], dq[1] = (-r * w * s + l * sin_p * dphi) * time_scale, dphi * time_scale
+    ddq[0] = (-r * w * w * c + l * cos_p * dphi * dphi + l * sin_p * ddphi) * scale2
+    ddq[1] = ddphi * scale2
 
 
 class XYCircle(Trajectory):
@@ -160,6 +176,7 @@ class XYCircle(Trajectory):
             raise ValueError(f"wheel_radius must be > 0, got {self.wheel_radius.tolist()}")
         self._axis = np.array([self._AXIS[name] for name in self.joint_names], dtype=np.int64)
         self._scale = 1.0 / self.wheel_radius[self._axis]
+        self._xc, self._yc = float(self.center[0]), float(self.center[1])
         self.rate = self.omega
         self(0.0)  # its compiled kernel loaded (or compiled) now, not at the first call
 
@@ -173,22 +190,30 @@ class XYCircle(Trajectory):
         return cls(joint_names(model), **data)
 
     def __call__(self, t: float) -> Reference:
-        q, dq, ddq = xy_circle(t, self.radius, self.omega, self.center[0], self.center[1],
-                               self._axis, self._scale)
+        n = len(self.joint_names)
+        q, dq, ddq = np.empty(n), np.empty(n), np.empty(n)
+        self.into(t, q, dq, ddq)
         return q, dq, ddq
+
+    def into(self, t, q, dq, ddq, time_scale=1.0) -> None:
+        xy_circle(t, self.radius, self.omega, self._xc, self._yc, self._axis, self._scale,
+                  time_scale, q, dq, ddq)
 
 
 @njit(cache=True)
-def xy_circle(t, r, w, xc, yc, axis, scale):
-    """(q_d, q_d', q_d'') of XYCircle as the rows of a new 3 x n array: the table's (x, y)
-    motion on each joint's axis (0: x, 1: y), scaled by 1 / wheel radius."""
+def xy_circle(t, r, w, xc, yc, axis, scale, time_scale, q, dq, ddq):
+    """(q_d, time_scale q_d', time_scale^2 q_d'') of XYCircle at t into q, dq, ddq: the table's
+    (x, y) motion on each joint's axis (0: x, 1: y), scaled by 1 / wheel radius."""
     c, s = math.cos(w * t), math.sin(w * t)
-    motion = np.array([[xc - r * c, yc + r * s], [r * w * s, r * w * c], [r * w * w * c, -r * w * w * s]])
-    out = np.empty((3, axis.shape[0]))
+    scale2 = time_scale * time_scale
     for i in range(axis.shape[0]):
-        for k in range(3):
-            out[k, i] = motion[k, axis[i]] * scale[i]
-    return out
+        if axis[i] == 0:
+            x, dx, ddx = xc - r * c, r * w * s, r * w * w * c
+        else:
+            x, dx, ddx = yc + r * s, r * w * c, -r * w * w * s
+        q[i] = x * scale[i]
+        dq[i] = dx * scale[i] * time_scale
+        ddq[i] = ddx * scale[i] * scale2
 
 
 class Setpoint(Trajectory):
@@ -591,14 +616,21 @@ class Schedule:
         return self.offset + self.time_scale * max(stamp - self.start_time, 0.0)
 
     def __call__(self, stamp: float) -> Reference:
-        q, dq, ddq = self.trajectory(self.time(stamp))
+        """(q_d, q_d', q_d'') at ``stamp``, new arrays (``into``)."""
+        n = len(self.trajectory.joint_names)
+        q, dq, ddq = np.empty(n), np.empty(n), np.empty(n)
+        self.into(stamp, q, dq, ddq)
+        return q, dq, ddq
+
+    def into(self, stamp: float, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> None:
+        """(q_d, q_d', q_d'') at ``stamp`` written into q, dq, ddq (``Trajectory.into``)."""
         if stamp < self.start_time:
+            self.trajectory.into(self.time(stamp), q, dq, ddq)
             dq[:] = 0.0
             ddq[:] = 0.0
         else:
-            dq *= self.time_scale
-            ddq *= self.time_scale * self.time_scale
-        return q, dq, ddq
+            scale = self.time_scale
+            self.trajectory.into(self.offset + scale * (stamp - self.start_time), q, dq, ddq, scale)
 
     def replaced(self, trajectory: Trajectory, start_time: float, time_scale: float,
                  stamp: Optional[float], tolerance: float = 1e-9) -> "Schedule":
