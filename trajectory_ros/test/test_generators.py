@@ -239,6 +239,40 @@ def test_schedule_start_time_and_time_scale():
         Schedule(g, time_scale=-1.0)
 
 
+@pytest.mark.parametrize("name, model", [("tr_circle", "tr_robot"), ("xy_circle", "xy_table_flexible"),
+                                         ("sines", "arm3"), ("arm_lines", "arm3")])
+def test_into_writes_the_call_with_the_chain_rule(name, model):
+    """into(t, q, dq, ddq, c) writes (q_d, c q_d', c^2 q_d'') of the call at t, to the bit."""
+    g = make_trajectory(name, model)
+    n = len(g.joint_names)
+    q, dq, ddq = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
+    for t, scale in ((0.0, 1.0), (0.3337, 0.5), (1.25, 2.0)):
+        g.into(t, q, dq, ddq, scale)
+        ref = g(t)
+        np.testing.assert_array_equal(q, ref[0])
+        np.testing.assert_array_equal(dq, ref[1] * scale)
+        np.testing.assert_array_equal(ddq, ref[2] * (scale * scale))
+    s = Schedule(g, start_time=0.5, time_scale=0.5)
+    for stamp in (0.2, 0.5, 1.7):
+        s.into(stamp, q, dq, ddq)
+        for written, called in zip((q, dq, ddq), s(stamp)):
+            np.testing.assert_array_equal(written, called)
+
+
+def test_cartesian_path_on_and_off_its_grid_is_the_newton_solution():
+    """At a grid time the call returns the grid's point, off it the solve from the Taylor
+    guess: both what Newton gives from the grid's point, to 1e-12 rad (to the bit on it)."""
+    g = make_trajectory("arm_lines", "arm3")
+    for t in (0.0, 0.123, 0.4999, 1.0, 0.1234567, 2.9995):
+        k = int(round(t / g._grid_dt))
+        solved = g.kinematics.joint_motion(*g.tool_path(t), g._grid[k, 0])
+        for value, ref in zip(g(t), solved):
+            if t == g._grid_times[k]:
+                np.testing.assert_array_equal(value, ref)
+            else:
+                np.testing.assert_allclose(value, ref, rtol=0, atol=1e-12 * max(1.0, np.abs(ref).max()))
+
+
 def test_schedule_rephases_speed_changes_and_refuses_jumps():
     old = Schedule(make_trajectory("tr_circle", "tr_robot"))
     stamp = 2.0

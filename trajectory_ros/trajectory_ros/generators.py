@@ -330,7 +330,9 @@ class CartesianPath(Trajectory):
     At construction the path is solved on a grid of ``grid_step`` by continuation from
     ``initial_guess`` (which picks the arm's branch, e.g. elbow up) and checked: every way-point
     reachable, the Jacobian's smallest singular value at least ``min_singular_value`` all along.
-    A call starts Newton from the grid's second-order Taylor guess, so it converges in one step.
+    A call starts Newton from the grid's second-order Taylor guess, so it converges in one step;
+    a call at a grid time (a loop sampled at ``grid_step``, in the path's first period) returns
+    the grid's solution, which is what the solve gives there.
     Subclasses give ``tool_path(t) -> (x, x', x'')`` and the way-point ``segment`` of a time.
     """
 
@@ -355,6 +357,7 @@ class CartesianPath(Trajectory):
         steps = max(int(math.ceil(horizon / self.grid_step)), 1)
         times = np.linspace(0.0, horizon, steps + 1)
         self._grid_dt = horizon / steps
+        self._grid_times = times
         self._grid = np.zeros((steps + 1, 3, 3))
         q = first
         for k, t in enumerate(times):
@@ -390,6 +393,10 @@ class CartesianPath(Trajectory):
         t = self._path_time(t)
         k = int(round(t / self._grid_dt))
         q, dq, ddq = self._grid[k]
+        if t == self._grid_times[k]:
+            # the grid's own solution: Newton from it stops at once (its residual is within
+            # tolerance), and q', q'' follow from the same J(q), so the solve would return it
+            return q.copy(), dq.copy(), ddq.copy()
         delta = t - k * self._grid_dt
         guess = q + delta * (dq + 0.5 * delta * ddq)
         return self.kinematics.joint_motion(*self.tool_path(t), guess)
