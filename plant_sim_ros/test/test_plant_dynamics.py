@@ -122,6 +122,31 @@ def test_effort_limits_clip_and_count_and_bad_efforts_are_refused():
         MujocoPlant("tr_robot", control_period=0.0015, physics_dt=0.001)
 
 
+def test_disturbance_acts_as_an_applied_effort_after_reset_and_changes():
+    """The disturbance (MuJoCo's qfrc_applied, written when set and after a reset) moves the
+    plant at zero effort as the same effort commanded does, after a reset as before it, and a
+    change acts from the next step."""
+    d = np.array([3.0, -0.5])
+    disturbed, driven, free = (MujocoPlant("tr_robot", disturbance=d), MujocoPlant("tr_robot"),
+                               MujocoPlant("tr_robot"))
+    command = d[driven.actuated] / driven.model.actuator_gear[:, 0]
+    for _ in range(2):
+        for _ in range(50):
+            disturbed.step(np.zeros(2))
+            driven.step(command)
+            free.step(np.zeros(2))
+        np.testing.assert_allclose(disturbed.position, driven.position, rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(disturbed.velocity, driven.velocity, rtol=1e-12, atol=1e-15)
+        assert np.abs(disturbed.position - free.position).max() > 1e-4
+        for plant in (disturbed, driven, free):
+            plant.reset()
+    disturbed.set_disturbance([0.0, 0.0])
+    for _ in range(50):
+        disturbed.step(np.zeros(2))
+        driven.step(np.zeros(2))
+    np.testing.assert_array_equal(disturbed.position, driven.position)
+
+
 def test_control_period_holds_effort_over_substeps():
     """Holding tau over a 5 ms period of five 1 ms steps gives the same state as five held
     1 ms periods."""
