@@ -8,6 +8,7 @@ paths this way).
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,11 @@ import pinocchio as pin
 from plant_sim_ros.models import model_path
 
 _WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def _norm(v: np.ndarray) -> float:
+    """||v||, computed as numpy.linalg.norm computes it (sqrt(v . v)), without its checks."""
+    return math.sqrt(v.dot(v))
 
 
 def load_model(model: str | Path) -> pin.Model:
@@ -62,8 +68,8 @@ class ToolKinematics:
     def position_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Tool position x(q) and its translational Jacobian J(q) (3 x 3, world axes)."""
         J = pin.computeFrameJacobian(self.model, self.data, q, self.frame_id, _WORLD_ALIGNED)
-        pin.updateFramePlacement(self.model, self.data, self.frame_id)
-        return self.data.oMf[self.frame_id].translation.copy(), J[:3]
+        placement = pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        return placement.translation.copy(), J[:3]
 
     def drift(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """J'(q, q') q': the tool's classical acceleration at q'' = 0."""
@@ -88,19 +94,19 @@ class ToolKinematics:
         for _ in range(max_iterations):
             pos, J = self.position_jacobian(q)
             error = x - pos
-            residual = float(np.linalg.norm(error))
+            residual = _norm(error)
             if residual <= self.tolerance:
                 return q, J, residual
             try:
                 step = np.linalg.solve(J, error)
             except np.linalg.LinAlgError:
                 break
-            norm = np.linalg.norm(step)
+            norm = _norm(step)
             if norm > max_step:
                 step *= max_step / norm
             q += step
         pos, J = self.position_jacobian(q)
-        return q, J, float(np.linalg.norm(x - pos))
+        return q, J, _norm(x - pos)
 
     def joint_motion(
         self, x: np.ndarray, dx: np.ndarray, ddx: np.ndarray, q_guess: np.ndarray,
