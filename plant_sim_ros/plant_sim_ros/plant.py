@@ -172,11 +172,11 @@ class MujocoPlant:
     def measured_position(self) -> np.ndarray:
         """Positions as the encoders give them: noise, then quantisation, where switched on."""
         q = self.data.qpos.copy()
-        if np.any(self.noise_std > 0):
+        if self._noisy:
             q += self.noise_std * self._rng.standard_normal(self.n)
-        mask = self.resolution > 0
-        if np.any(mask):
-            q[mask] = np.round(q[mask] / self.resolution[mask]) * self.resolution[mask]
+        if self._quantised is not None:
+            mask, step = self._quantised, self.resolution[self._quantised]
+            q[mask] = np.round(q[mask] / step) * step
         return q
 
     def set_initial_state(self, position=None, velocity=None) -> None:
@@ -217,6 +217,9 @@ class MujocoPlant:
         if np.any(noise < 0) or np.any(res < 0):
             raise ValueError("noise and resolution must be >= 0")
         self.noise_std, self.resolution = noise, res
+        # what measured_position applies, decided here rather than at every sample
+        self._noisy = bool(np.any(noise > 0))
+        self._quantised = res > 0 if np.any(res > 0) else None
 
     def set_disturbance(self, disturbance) -> None:
         """External effort per joint added to the actuators' (N m or N): MuJoCo's
