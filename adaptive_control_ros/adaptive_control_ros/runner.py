@@ -64,8 +64,8 @@ def run_closed_loop(
         q_d=np.zeros((steps, n)), dq_d=np.zeros((steps, n)), effort=np.zeros((steps, n)),
         parameter_estimate=np.zeros((steps, estimate.size)), gain=np.zeros((steps, gain.size)),
     )
-    # Everything a step touches is allocated here: the log's rows (the law gets the state's and
-    # the reference's rows, each written once), the applied effort and q_d'' buffers; the
+    # The arrays a step writes are allocated here: the log (the law gets the state's and the
+    # reference's rows of it, each written once), the applied effort and q_d'' buffers; the
     # plant's arrays are viewed and the bound methods looked up once. A step is two compiled
     # calls of the runner's (the state read, the record), the reference's, the law's and the
     # plant's.

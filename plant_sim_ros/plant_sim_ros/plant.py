@@ -344,7 +344,8 @@ class MujocoPlant:
         d, nq, nv = self.data, self.model.nq, self.model.nv
         kinds = [wt.name for wt, before, after in
                  zip(_DIVERGENCE_WARNINGS, warned, self._divergences.tolist()) if after != before]
-        d.qpos[:], d.qvel[:], d.act[:] = self._saved[:nq], self._saved[nq:nq + nv], self._saved[nq + nv:]
+        saved = self._saved
+        d.qpos[:], d.qvel[:], d.act[:] = saved[:nq], saved[nq:nq + nv], saved[nq + nv:]
         d.time = time_before
         mujoco.mj_forward(self.model, d)
         d.qfrc_applied[:] = self.disturbance

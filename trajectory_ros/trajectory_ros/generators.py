@@ -1,13 +1,13 @@
 """Reference trajectories of the seeds with analytic derivatives (plain Python, no rclpy).
 
 A generator is called with a time t (s) and returns new arrays (q_d, q_d', q_d''), one entry per
-joint of its model in the model's joint order (``joint_names``); ``into(t, q, dq, ddq, time_scale)``
-writes the same values, the derivatives scaled by ``time_scale`` and its square, into given arrays
-(a loop's preallocated rows: the compiled generators then allocate nothing). ``duration`` is the time after
-which the reference stays constant (``inf`` for periodic or endless ones); before t = 0 and after
-``duration`` a finite generator holds its end point at rest. Generators whose motion depends on
-time only through ``rate * t`` (the rest of their data fixed) give that ``rate``: ``Schedule``
-uses it to re-phase a change of speed without a jump.
+joint of its model in the model's joint order (``joint_names``); ``into(t, q, dq, ddq,
+time_scale)`` writes the same values, the derivatives scaled by ``time_scale`` and its square,
+into given arrays (a loop's preallocated rows: the compiled generators then allocate nothing).
+``duration`` is the time after which the reference stays constant (``inf`` for periodic or
+endless ones); before t = 0 and after ``duration`` a finite generator holds its end point at
+rest. Generators whose motion depends on time only through ``rate * t`` (the rest of their data
+fixed) give that ``rate``: ``Schedule`` uses it to re-phase a change of speed without a jump.
 
 ``make_trajectory(name, model, **data)`` builds one by name from plain keyword data; invalid data
 raise ValueError with the reason.
