@@ -39,11 +39,14 @@ def real_time_factor(duration: float, repeats: int, robot: str = "tr_robot") -> 
 
 
 class Timed:
-    """Wraps a callable (or one method of an object) and records the wall time of each call."""
+    """Wraps a callable, or one method of an object (its other attributes pass through), and
+    records the wall time of each call."""
 
     def __init__(self, target, method: str | None = None):
         self.target, self.method, self.times = target, method, []
         self._call = getattr(target, method) if method else target
+        if method:
+            setattr(self, method, self._timed)  # only that method: hasattr says what target has
 
     def __getattr__(self, name):
         return getattr(self.target, name)
@@ -55,15 +58,6 @@ class Timed:
         return out
 
     def __call__(self, *args):
-        return self._timed(*args)
-
-    def compute(self, *args):
-        return self._timed(*args)
-
-    def step(self, *args):
-        return self._timed(*args)
-
-    def into(self, *args):
         return self._timed(*args)
 
 
