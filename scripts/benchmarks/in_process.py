@@ -39,11 +39,14 @@ def real_time_factor(duration: float, repeats: int, robot: str = "tr_robot") -> 
 
 
 class Timed:
-    """Wraps a callable (or one method of an object) and records the wall time of each call."""
+    """Wraps a callable, or one method of an object (its other attributes pass through), and
+    records the wall time of each call."""
 
     def __init__(self, target, method: str | None = None):
         self.target, self.method, self.times = target, method, []
         self._call = getattr(target, method) if method else target
+        if method:
+            setattr(self, method, self._timed)  # only that method: hasattr says what target has
 
     def __getattr__(self, name):
         return getattr(self.target, name)
@@ -57,12 +60,6 @@ class Timed:
     def __call__(self, *args):
         return self._timed(*args)
 
-    def compute(self, *args):
-        return self._timed(*args)
-
-    def step(self, *args):
-        return self._timed(*args)
-
 
 def breakdown(duration: float) -> dict:
     """Mean time per step of each part of the runner's loop (each wrapped and timed)."""
@@ -72,7 +69,8 @@ def breakdown(duration: float) -> dict:
     plant, reference = closed_loop_case("tr_robot")
     law = Timed(law_type(RobotModel("tr_robot"), gains, DT), "compute")
     timed_plant = Timed(plant, "step")
-    timed_reference = Timed(reference)
+    # the runner writes a reference with ``into`` into its rows, calls any other
+    timed_reference = Timed(reference, "into") if hasattr(reference, "into") else Timed(reference)
     t0 = time.perf_counter()
     run_closed_loop(timed_plant, law, timed_reference, duration)
     total = (time.perf_counter() - t0) / (duration / DT)
