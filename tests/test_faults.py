@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -27,7 +26,7 @@ from std_msgs.msg import Float64MultiArray
 
 from adaptive_control_ros.estimation.observer import JointObserver
 from adaptive_control_ros.runner import run_closed_loop
-from msgs_schema import qos, topics
+from msgs_schema import qos, rclpy_compat, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Layout, SchemaError, reference_layout
 from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched
 from test_inprocess_equals_ros import (
@@ -105,7 +104,9 @@ class Probe(Node):
 
     The time is when the probe took the message, or with ``source_times`` when its publisher
     sent it (the middleware's source timestamp: the publishers' view, whatever the probe's own
-    lag; rclpy's EventsExecutor cannot pass it, so the probe then spins the default executor).
+    lag). Each callback also takes what else waits in its subscription's queue, as the bag
+    recorder does: a realtime loop sends about 1,000 messages a second, and a probe taking one
+    per executor call fell 10 s behind under load.
     """
 
     def __init__(self, name: str, source_times: bool = False):
@@ -136,7 +137,7 @@ class Probe(Node):
                      lambda m, t: self.estimates.append(m))
         self._listen(Float64MultiArray, topics.PLANT_STATUS, self._on_status)
         # the EventsExecutor keeps up with a 1 kHz loop (a lagging reader slows the loop down)
-        self.spinner = SingleThreadedExecutor() if source_times else EventsExecutor()
+        self.spinner = EventsExecutor()
         self.spinner.add_node(self)
 
     def _on_state(self, msg: JointState, t: float) -> None:
@@ -152,15 +153,23 @@ class Probe(Node):
             pass  # a fault the probe itself sent to the recorder
 
     def _listen(self, kind, topic, record):
-        def counted(msg, t):
-            self.received[topic] += 1
-            record(msg, t)
+        source_times = self._source_times
 
-        if self._source_times:
-            callback = lambda msg, info: counted(msg, info["source_timestamp"] * 1e-9)  # noqa: E731
-        else:
-            callback = lambda msg: counted(msg, time.time())  # noqa: E731
-        self.readers[topic] = self.create_subscription(kind, topic, callback, qos.LOOP)
+        def counted(msg, info):
+            self.received[topic] += 1
+            record(msg, info["source_timestamp"] * 1e-9 if source_times else time.time())
+
+        def on_message(msg, info=None):
+            if info is None and source_times:  # the EventsExecutor: one (message, info) tuple
+                msg, info = msg
+            counted(msg, info)
+            while (taken := rclpy_compat.take(subscription, raw=False)) is not None:
+                counted(*taken)
+
+        subscription = self.create_subscription(kind, topic, on_message, qos.LOOP)
+        if source_times:
+            rclpy_compat.with_message_info(subscription)
+        self.readers[topic] = subscription
 
     def spin_until(self, condition, timeout: float) -> bool:
         return spin_until(self, condition, timeout, self.spinner)
@@ -307,7 +316,8 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
     observer: their drop reports), the plant steps on, and the loop's states and the observer's
     estimates equal the in-process run bit for bit. The recorder, which also gets 1000 faults
     on each topic only it subscribes to, stores every message."""
-    probe = Probe("fault_probe")
+    probe = Probe("fault_probe", source_times=True)  # the plant's send times: the
+    # probe spins only when ahead of its flood schedule, so under load it takes nothing during it
     with probe, Graph(tmp_path) as graph:
         graph.start("recorder", "adaptive_control_ros", "bag_recorder",
                     "-p", f"output:={tmp_path / 'bag'}")

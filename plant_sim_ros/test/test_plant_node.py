@@ -131,7 +131,10 @@ def test_realtime_watchdog_holds_the_safe_effort(ros, tmp_path):
         node.create_subscription(JointState, topics.JOINT_STATES, lambda m: node.received.append(
             (time.time(), m.effort[0], m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)),
             qos.LOOP)
+        # T = 5 ms: a test node spinning one callback per call fell behind a 1 kHz stream of
+        # states under load and never caught up with the status's stamp (60 s for 50 ms)
         args = ["--ros-args", "-p", "model:=tr_robot", "-p", "mode:=realtime",
+                "-p", "control_period:=0.005",
                 "-p", f"command_timeout:={WATCHDOG_TIMEOUT}", "-p", f"timeout_action:={action}"]
         log = tmp_path / f"plant_{action}.log"
         with NodeProcess("plant_sim_ros", "plant_node", args, log=log) as plant:
