@@ -126,7 +126,7 @@ def test_a_new_process_loads_the_kernels_from_the_disk_cache():
         "from adaptive_control_ros.laws import kernels\n"
         "from adaptive_control_ros.model import kernels as model\n"
         "build_law({'controller': 'composite', 'model': 'tr_robot'})\n"
-        "used = [kernels.slotine_li_errors, kernels.prediction_error_step, model.all_columns]\n"
+        "used = [kernels.slotine_li_errors_shifted, kernels.prediction_error_step, model.all_columns]\n"
         "print(json.dumps([(sum(f.stats.cache_hits.values()), sum(f.stats.cache_misses.values()))"
         " for f in used]))\n")
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)

@@ -94,7 +94,8 @@ def lu_solve(A, b):
 @njit(cache=True)
 def largest_eigenvalue(P, A, v, u):
     """||P||, the largest eigenvalue of the symmetric P (p x p); A (p x p), v, u (p) are work
-    arrays (A ends as the tridiagonal T in its diagonal and subdiagonal)."""
+    arrays (A ends as the tridiagonal T in its diagonal and subdiagonal; only the lower triangle
+    of A is used)."""
     p = P.shape[0]
     A[:] = P
     # Householder: A <- H A H with H = I - 2 v v^T / v^T v zeroing column k below the subdiagonal
@@ -112,21 +113,23 @@ def largest_eigenvalue(P, A, v, u):
         for i in range(k + 1, p):
             vv += v[i] * v[i]
         beta = 2.0 / vv
-        for i in range(k + 1, p):  # u = beta A v (A symmetric: a sum of its rows)
+        for i in range(k + 1, p):  # u = beta A v from the lower triangle of A (A symmetric)
             u[i] = 0.0
-        for j in range(k + 1, p):
-            bv = beta * v[j]
-            for i in range(k + 1, p):
-                u[i] += A[j, i] * bv
+        for i in range(k + 1, p):
+            bv, row = beta * v[i], 0.0
+            for j in range(k + 1, i):
+                row += A[i, j] * v[j]
+                u[j] += A[i, j] * bv
+            u[i] += beta * (row + A[i, i] * v[i])
         vu = 0.0
         for i in range(k + 1, p):
             vu += v[i] * u[i]
         half = 0.5 * beta * vu
         for i in range(k + 1, p):  # q = u - (beta/2)(v^T u) v
             u[i] -= half * v[i]
-        for i in range(k + 1, p):  # A <- A - v q^T - q v^T
+        for i in range(k + 1, p):  # A <- A - v q^T - q v^T, on the lower triangle
             vi, ui = v[i], u[i]
-            for j in range(k + 1, p):
+            for j in range(k + 1, i + 1):
                 A[i, j] -= vi * u[j] + ui * v[j]
         A[k + 1, k] = alpha
     # T: diagonal d_i = A[i, i], off-diagonal e_i = A[i + 1, i]; lambda_max in [max d, Gershgorin]
@@ -136,12 +139,19 @@ def largest_eigenvalue(P, A, v, u):
         lo = max(lo, A[i, i])
         hi = max(hi, A[i, i] + radius)
     # multisection on the Sturm count (u: the squared off-diagonal) down to the last bit: the
-    # counts at SECTIONS points of [lo, hi] at once (independent recurrences, in parallel)
+    # counts at SECTIONS points of [lo, hi] at once (independent recurrences, in parallel),
+    # from Laguerre's bracket where the Sturm counts confirm it, else from Gershgorin's
     for i in range(p):
         v[i] = A[i, i]
         u[i] = A[i, i - 1] * A[i, i - 1] if i > 0 else 0.0
     x, pivot = np.empty(SECTIONS), np.empty(SECTIONS)
     below = np.empty(SECTIONS, dtype=np.int64)
+    lower, upper = _laguerre_bracket(v, u, hi)
+    margin = 4.0 * EPSILON * max(abs(lower), abs(upper))
+    x[0], x[1] = lower - margin, upper + margin
+    _eigenvalues_below(v, u, x[:2], pivot[:2], below[:2])
+    if below[0] < p and below[1] == p and lo <= x[0] and x[1] <= hi:
+        lo, hi = x[0], x[1]
     while True:
         step = (hi - lo) / (SECTIONS + 1)
         for k in range(SECTIONS):
@@ -161,6 +171,39 @@ def largest_eigenvalue(P, A, v, u):
 
 
 SECTIONS = 8
+LAGUERRE_STEPS = 16
+
+
+@njit(cache=True)
+def _laguerre_bracket(d, e2, x):
+    """[lower, upper] around the largest eigenvalue of the tridiagonal T (diagonal d, squared
+    off-diagonal e2, e2[0] = 0) from Laguerre's iteration started at x above every eigenvalue
+    (it stays above and converges cubically to a simple largest eigenvalue). At such an x,
+    G = sum_j 1/(x - l_j) and H = sum_j 1/(x - l_j)^2 (from the pivots q_i of T - x I and their
+    x-derivatives: G = sum q_i'/q_i, H = sum (q_i'/q_i)^2 - q_i''/q_i) bound it:
+    x - G/H <= l_max <= x - p/(G + sqrt((p - 1)(p H - G^2))) (the Laguerre step). Stops when
+    the bracket is down to 1e-13 relative or after LAGUERRE_STEPS steps (a cluster of
+    eigenvalues at the top converges linearly); the caller checks it on the Sturm counts."""
+    p = d.shape[0]
+    lower, upper = -np.inf, x
+    for _ in range(LAGUERRE_STEPS):
+        q, dq, ddq, G, H = 1.0, 0.0, 0.0, 0.0, 0.0
+        for i in range(p):
+            r = e2[i] / q
+            q, dq, ddq = d[i] - x - r, -1.0 + r * dq / q, r * (ddq / q - 2.0 * (dq / q) ** 2)
+            if q == 0.0:
+                q = -EPSILON * (abs(x) + EPSILON)
+            g = dq / q
+            G += g
+            H += g * g - ddq / q
+        if not (G > 0.0 and H > 0.0):
+            break
+        lower = max(lower, x - G / H)
+        x = x - p / (G + np.sqrt(max((p - 1) * (p * H - G * G), 0.0)))
+        upper = min(upper, x)
+        if upper - lower <= 1e-13 * abs(upper):
+            break
+    return lower, upper
 
 
 @njit(cache=True)

@@ -323,8 +323,9 @@ class IndirectLaw(_BoundedLaw):
         kernel writes the new state only once every solve succeeded, so a failed one (the
         prediction update's I + W U singular, the gain matrix's mu/c I + W P W^T not positive
         definite) leaves the law as it was before the call and raises LinAlgError."""
-        self._errors(q, dq, q_d, dq_d, ddq_d, self._s)
-        Y, Yp, Yg = self.regressor.all(q, dq, self._dq_r, self._ddq_r)
+        kernels.slotine_li_errors_shifted(q, dq, q_d, dq_d, ddq_d, self._lam, self._s, self._dq_r,
+                                          self._ddq_r, self.regressor.velocities)
+        Y, Yp, Yg = self.regressor.all(q, dq, self._dq_r, self._ddq_r, shifted=True)
         gm, f = self.gain_matrix, self.filter
         status, norm, rate = kernels.prediction_error_step(
             Y, Yp, Yg, applied_effort, self._s, self._minus_kd, self._a, self.sliding_variable,

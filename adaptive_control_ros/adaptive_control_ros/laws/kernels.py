@@ -7,7 +7,8 @@ that no step waits for the compiler.
 
 Slotine-Li laws (report eq. 2.3-2.5, 2.8, 2.25, 3.11, 3.12):
 - ``slotine_li_errors``: q~ = q - q_d, s = q~' + Lambda q~, q_r' = q_d' - Lambda q~,
-  q_r'' = q_d'' - Lambda q~';
+  q_r'' = q_d'' - Lambda q~'; ``slotine_li_errors_shifted``: with the regressor's shifted
+  velocities q' +- e_i/4 (indirect, composite);
 - ``slotine_li_effort``: tau = Y a^ - KD s;
 - ``direct_step``: the effort, then a^ <- a^ - T Gamma Y^T s, projected onto the bounds;
 - ``prediction_error_step`` (indirect, composite): W, y by the filter, the effort,
@@ -36,6 +37,14 @@ def slotine_li_errors(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r):
         s[i] = de + lam[i] * e
         dq_r[i] = dq_d[i] - lam[i] * e
         ddq_r[i] = ddq_d[i] - lam[i] * de
+
+
+@njit(cache=True)
+def slotine_li_errors_shifted(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r, velocities):
+    """``slotine_li_errors`` and the velocities q' +- e_i/4 of the regressor's shifted
+    evaluations (``model.velocity_shifts``), in one call."""
+    slotine_li_errors(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r)
+    model.velocity_shifts(dq, velocities)
 
 
 @njit(cache=True)

@@ -4,6 +4,7 @@ preallocated arrays; Pinocchio stays the source of the inertial columns.
 
 - ``slotine_li_columns``: Y_SL = Y(q, 0, q_r'') + Y(q, q' + q_r'/4, 0) - Y(q, q' - q_r'/4, 0)
   (c(v + w) - c(v - w) = 4 Gamma(v, w), w = q_r'/4) and the passive columns;
+- ``velocity_shifts``: the velocities q' +- e_i/4 of the shifted evaluations of ``all_columns``;
 - ``all_columns``: with G_i = Gamma(q', e_i) = Y(q, q' + e_i/4, 0) - Y(q, q' - e_i/4, 0),
   Y = Y(q, 0, q_r'') + sum_i q_r'_i G_i, the momentum regressor Yp = Y(q, 0, q') - Y(q, 0, 0)
   (M q' = Yp pi) and Yg = Y(q, 0, 0) - C^T q' with (C^T q')_i = q' . G_i, then the passive
@@ -76,6 +77,18 @@ def law_columns(standard, rows, S_ptr, S_index, S_value, out):
                 for k in range(S_ptr[j], S_ptr[j + 1]):
                     value += standard[r, i, S_index[k]] * S_value[k]
                 out[r, i, j] = value
+
+
+@njit(cache=True)
+def velocity_shifts(dq, shifted):
+    """shifted = (q' + e_i/4 for i < n, then q' - e_i/4): the velocities of ``all_columns``'s
+    2n shifted evaluations."""
+    n = dq.shape[0]
+    for i in range(n):
+        for j in range(n):
+            shifted[i, j] = shifted[n + i, j] = dq[j]
+        shifted[i, i] = dq[i] + 0.25
+        shifted[n + i, i] = dq[i] - 0.25
 
 
 @njit(cache=True)

@@ -250,11 +250,11 @@ class StandardRegressor:
         self.n = n
         self.stack = np.zeros((3, n, P))
         self._zero = np.zeros(n)
-        # rows q' + e_i/4 (i < n), then q' - e_i/4: Y(q, q' + e_i/4, 0) - Y(q, q' - e_i/4, 0)
-        # = Gamma(q', e_i); for Y_SL alone the two rows q' +- q_r'/4
-        self._shifts = np.vstack([0.25 * np.eye(n), -0.25 * np.eye(n)])
-        self._shifted = np.zeros((2 * n, n))
-        self._shifted_rows = tuple(self._shifted)
+        # rows q' + e_i/4 (i < n), then q' - e_i/4 (kernels.velocity_shifts):
+        # Y(q, q' + e_i/4, 0) - Y(q, q' - e_i/4, 0) = Gamma(q', e_i); for Y_SL alone the two
+        # rows q' +- q_r'/4
+        self.velocities = np.zeros((2 * n, n))
+        self._velocity_rows = tuple(self.velocities)
         self._pair = np.zeros((2, n))
         # the passive columns after the inertial ones, in the order of Columns.names
         c = columns
@@ -286,17 +286,19 @@ class StandardRegressor:
             self.stack, S_ptr, S_index, S_value, self.stack if out is None else out)
         return self.stack[0] if out is None else out[0]
 
-    def all(self, q, dq, dq_r, ddq_r, law_map=None, out=None) -> np.ndarray:
+    def all(self, q, dq, dq_r, ddq_r, law_map=None, out=None, shifted=False) -> np.ndarray:
         """``stack`` = (Y_SL, Yp, Yg) from 2n + 3 Pinocchio evaluations: with
         G_i = Gamma(q', e_i) = c(q' + e_i/4) - c(q' - e_i/4), C(q, q') q_r' = sum_i q_r'_i G_i,
         (C^T q')_i = q' . G_i and the momentum regressor Yp = Y(q, 0, q') - Y(q, 0, 0) (``out``
-        = stack S, given ``law_map``)."""
+        = stack S, given ``law_map``). ``shifted``: the caller's kernel has already written the
+        velocities q' +- e_i/4 of this q' into ``velocities`` (``kernels.velocity_shifts``)."""
         regressor, model, data, zero = self._regressor, self._model, self._data, self._zero
-        np.add(dq, self._shifts, out=self._shifted)
-        shifted = tuple([regressor(model, data, q, v, zero) for v in self._shifted_rows])
+        if not shifted:
+            kernels.velocity_shifts(dq, self.velocities)
+        Y_shifted = tuple([regressor(model, data, q, v, zero) for v in self._velocity_rows])
         S_ptr, S_index, S_value = law_map or self._no_map
         kernels.all_columns(
-            shifted, regressor(model, data, q, zero, zero), regressor(model, data, q, zero, ddq_r),
+            Y_shifted, regressor(model, data, q, zero, zero), regressor(model, data, q, zero, ddq_r),
             regressor(model, data, q, zero, dq), q, dq, dq_r, ddq_r, self.coulomb_band,
             self._kinds, self._joints, self._rest, self._tendon_coef, self._tendon_rest,
             self.stack, S_ptr, S_index, S_value, self.stack if out is None else out)
@@ -346,10 +348,16 @@ class Regressor:
         """Y(q, q', q_r', q_r'') (n x p), report eq. 2.7."""
         return self.standard.slotine_li(q, dq, dq_r, ddq_r, self._law_map, self._stack)
 
-    def all(self, q, dq, dq_r, ddq_r) -> np.ndarray:
+    def all(self, q, dq, dq_r, ddq_r, shifted=False) -> np.ndarray:
         """(Y, Yp, Yg) stacked (3 x n x p): Slotine-Li, momentum ``Yp a = M q'`` and
-        ``Yg a = tau - d/dt(M q')``."""
-        return self.standard.all(q, dq, dq_r, ddq_r, self._law_map, self._stack)
+        ``Yg a = tau - d/dt(M q')``; ``shifted``: ``velocities`` already holds q' +- e_i/4 (a
+        law's step kernel writes them with its errors)."""
+        return self.standard.all(q, dq, dq_r, ddq_r, self._law_map, self._stack, shifted)
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """The 2n x n velocities q' +- e_i/4 of ``all``'s shifted evaluations."""
+        return self.standard.velocities
 
     def model_parameters(self) -> np.ndarray:
         """The parameters ``a`` of the MJCF file (tests and docs; never the controller's estimate)."""
