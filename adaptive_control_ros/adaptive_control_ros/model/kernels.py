@@ -20,6 +20,7 @@ preallocated arrays; Pinocchio stays the source of the inertial columns.
 """
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 ARMATURE, VISCOUS, COULOMB, JOINT_SPRING = 0, 1, 2, 3
@@ -125,14 +126,19 @@ def all_columns(Y_shifted, Y_gravity, Y_acceleration, Y_velocity, q, dq, dq_r, d
     Y(q, 0, q_r'') and Y(q, 0, q'); out = standard S."""
     Y, Yp, Yg = standard[0], standard[1], standard[2]
     n, ni = Y_gravity.shape
+    G = np.empty((n, n, ni))  # G[k] = Gamma(q', e_k) (each matrix of the tuple read once)
+    for k in range(n):
+        plus, minus = Y_shifted[k], Y_shifted[n + k]
+        for i in range(n):
+            for c in range(ni):
+                G[k, i, c] = plus[i, c] - minus[i, c]
     for i in range(n):
         for c in range(ni):
             coriolis, transposed = 0.0, 0.0  # C(q, q') q_r' and C^T q'
             for k in range(n):
-                G_k = Y_shifted[k][i, c] - Y_shifted[n + k][i, c]
-                coriolis += dq_r[k] * G_k
+                coriolis += dq_r[k] * G[k, i, c]
             for j in range(n):
-                transposed += dq[j] * (Y_shifted[i][j, c] - Y_shifted[n + i][j, c])
+                transposed += dq[j] * G[i, j, c]
             Y[i, c] = Y_acceleration[i, c] + coriolis
             Yp[i, c] = Y_velocity[i, c] - Y_gravity[i, c]
             Yg[i, c] = Y_gravity[i, c] - transposed
