@@ -16,7 +16,7 @@ BGF, lambda is taken from ||P|| at the start of the period and clipped at 0; wit
 and x exp(lambda0 T (1 - x)) <= 1 for x = ||P||/k0 <= 1 when lambda0 T <= 1).
 
 Each step is one compiled kernel (``kernels``: the gain matrix update with ||P|| by Householder
-tridiagonalisation and Sturm bisection, equal to LAPACK dsyev's largest eigenvalue to a few
+tridiagonalisation, Laguerre's bracket and Sturm bisection, equal to LAPACK dsyev's largest eigenvalue to a few
 1e-16 relative; the update of a^ by its n x n solve); the laws' step kernels call the same ones.
 """
 from __future__ import annotations
