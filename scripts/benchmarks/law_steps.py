@@ -100,14 +100,14 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
         t = [clock()]
         law._errors(q, dq, q_d, dq_d, ddq_d, law._s)
         t.append(clock())
-        Y, Yp, Yg = law.regressor.all(q, dq, law._dq_r, law._ddq_r)
+        regressors = law.regressor.all(q, dq, law._dq_r, law._ddq_r)
         t.append(clock())
         for _ in range(pinocchio_calls):  # the same number of calls on this state
             regressor(model, data, q, dq, zero)
         t.append(clock())
         gm, f = law.gain_matrix, law.filter
         status, norm, rate = kernels.prediction_error_step(
-            Y, Yp, Yg, effort, law._s, law._minus_kd, law._a, law.sliding_variable,
+            regressors, effort, law._s, law._minus_kd, law._a, law.sliding_variable,
             law.parameter_estimate, law.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
             f.X_prev, f.y, f.W, law.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
             gm.k0, gm.norm, law._hR, law._h, law.uses_tracking_error, law._lower, law._upper,

@@ -269,6 +269,7 @@ class IndirectLaw(_BoundedLaw):
         self.gain_matrix = None
         super().__init__(model, gains, dt)
         self.prediction_error = np.zeros(self.n)
+        self._velocities = self.regressor.velocities  # q' +- e_i/4, written by the errors kernel
 
     @classmethod
     def validate_gains(cls, gains, model, dt) -> str | None:
@@ -324,11 +325,11 @@ class IndirectLaw(_BoundedLaw):
         prediction update's I + W U singular, the gain matrix's mu/c I + W P W^T not positive
         definite) leaves the law as it was before the call and raises LinAlgError."""
         kernels.slotine_li_errors_shifted(q, dq, q_d, dq_d, ddq_d, self._lam, self._s, self._dq_r,
-                                          self._ddq_r, self.regressor.velocities)
-        Y, Yp, Yg = self.regressor.all(q, dq, self._dq_r, self._ddq_r, shifted=True)
+                                          self._ddq_r, self._velocities)
+        regressors = self.regressor.all(q, dq, self._dq_r, self._ddq_r, shifted=True)
         gm, f = self.gain_matrix, self.filter
         status, norm, rate = kernels.prediction_error_step(
-            Y, Yp, Yg, applied_effort, self._s, self._minus_kd, self._a, self.sliding_variable,
+            regressors, applied_effort, self._s, self._minus_kd, self._a, self.sliding_variable,
             self.parameter_estimate, self.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
             f.X_prev, f.y, f.W, self.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
             gm.k0, gm.norm, self._hR, self._h, self.uses_tracking_error, self._lower,

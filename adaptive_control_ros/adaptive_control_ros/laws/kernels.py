@@ -85,16 +85,17 @@ def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounde
 
 
 @njit(cache=True)
-def prediction_error_step(Y, Yp, Yg, applied, s, minus_kd, a, sliding_variable, estimate, tau,
+def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable, estimate, tau,
                           lambda_f, mu_f, b_f, c_f, started, Z, X_prev, y, W, e, P, kind, dt,
                           forgetting, k0, norm, hR, h, tracking, lower, upper, bounded):
-    """One step of the indirect (``tracking`` False) or composite law after the regressor, from
-    s of this sample: W, y (the filter's state Z, X_prev, y, W), tau = Y a^ - KD s,
+    """One step of the indirect (``tracking`` False) or composite law after the regressor
+    (``regressors`` = (Y, Yp, Yg) stacked, 3 x n x p), from s of this sample: W, y (the filter's state Z, X_prev, y, W), tau = Y a^ - KD s,
     e = W a^ - y, a^ <- a^ - k1 T P Y^T s (composite), the prediction update of a^, P and ||P||,
     the projection of a^. Transactional: the new state (a^, P, the filter, tau, s, the recorded
     estimate, e) is written only when every solve succeeded. Returns (status, ||P||, lambda)
     with status OK or the stage that failed."""
     n, p = W.shape
+    Y, Yp, Yg = regressors[0], regressors[1], regressors[2]
     Z1, X1, y1, W1 = Z.copy(), X_prev.copy(), y.copy(), W.copy()
     model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z1, X1, y1, W1)
     tau1, estimate1, e1 = np.empty(n), np.empty(p), np.empty(n)
