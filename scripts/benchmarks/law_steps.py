@@ -12,6 +12,7 @@ composite step on arm3 (regressor, filters, gain matrix, estimate update) on rec
 from __future__ import annotations
 
 import argparse
+import inspect
 import time
 
 import numpy as np
@@ -95,19 +96,22 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     p = law.regressor.p
     A, v, u = np.empty((p, p)), np.empty(p), np.empty(p)
     regressor, model, data, zero = pin.computeJointTorqueRegressor, standard._model, standard._data, standard._zero
+    # the step kernel takes the regressor stack (Y, Yp, Yg) as one array; as three before
+    takes_stack = "regressors" in inspect.signature(kernels.prediction_error_step.py_func).parameters
     law.reset()
     for q, dq, q_d, dq_d, ddq_d, effort in timed.inputs:
         t = [clock()]
         law._errors(q, dq, q_d, dq_d, ddq_d, law._s)
         t.append(clock())
         regressors = law.regressor.all(q, dq, law._dq_r, law._ddq_r)
+        stacked = (regressors,) if takes_stack else tuple(regressors)
         t.append(clock())
         for _ in range(pinocchio_calls):  # the same number of calls on this state
             regressor(model, data, q, dq, zero)
         t.append(clock())
         gm, f = law.gain_matrix, law.filter
         status, norm, rate = kernels.prediction_error_step(
-            regressors, effort, law._s, law._minus_kd, law._a, law.sliding_variable,
+            *stacked, effort, law._s, law._minus_kd, law._a, law.sliding_variable,
             law.parameter_estimate, law.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
             f.X_prev, f.y, f.W, law.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
             gm.k0, gm.norm, law._hR, law._h, law.uses_tracking_error, law._lower, law._upper,
