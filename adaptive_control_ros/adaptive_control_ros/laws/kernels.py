@@ -7,7 +7,8 @@ that no step waits for the compiler.
 
 Slotine-Li laws (report eq. 2.3-2.5, 2.8, 2.25, 3.11, 3.12):
 - ``slotine_li_errors``: q~ = q - q_d, s = q~' + Lambda q~, q_r' = q_d' - Lambda q~,
-  q_r'' = q_d'' - Lambda q~';
+  q_r'' = q_d'' - Lambda q~'; ``slotine_li_errors_shifted``: with the regressor's shifted
+  velocities q' +- e_i/4 (indirect, composite);
 - ``slotine_li_effort``: tau = Y a^ - KD s;
 - ``direct_step``: the effort, then a^ <- a^ - T Gamma Y^T s, projected onto the bounds;
 - ``prediction_error_step`` (indirect, composite): W, y by the filter, the effort,
@@ -36,6 +37,14 @@ def slotine_li_errors(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r):
         s[i] = de + lam[i] * e
         dq_r[i] = dq_d[i] - lam[i] * e
         ddq_r[i] = ddq_d[i] - lam[i] * de
+
+
+@njit(cache=True)
+def slotine_li_errors_shifted(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r, velocities):
+    """``slotine_li_errors`` and the velocities q' +- e_i/4 of the regressor's shifted
+    evaluations (``model.velocity_shifts``), in one call."""
+    slotine_li_errors(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r)
+    model.velocity_shifts(dq, velocities)
 
 
 @njit(cache=True)
@@ -76,16 +85,17 @@ def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounde
 
 
 @njit(cache=True)
-def prediction_error_step(Y, Yp, Yg, applied, s, minus_kd, a, sliding_variable, estimate, tau,
+def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable, estimate, tau,
                           lambda_f, mu_f, b_f, c_f, started, Z, X_prev, y, W, e, P, kind, dt,
                           forgetting, k0, norm, hR, h, tracking, lower, upper, bounded):
-    """One step of the indirect (``tracking`` False) or composite law after the regressor, from
-    s of this sample: W, y (the filter's state Z, X_prev, y, W), tau = Y a^ - KD s,
+    """One step of the indirect (``tracking`` False) or composite law after the regressor
+    (``regressors`` = (Y, Yp, Yg) stacked, 3 x n x p), from s of this sample: W, y (the filter's state Z, X_prev, y, W), tau = Y a^ - KD s,
     e = W a^ - y, a^ <- a^ - k1 T P Y^T s (composite), the prediction update of a^, P and ||P||,
     the projection of a^. Transactional: the new state (a^, P, the filter, tau, s, the recorded
     estimate, e) is written only when every solve succeeded. Returns (status, ||P||, lambda)
     with status OK or the stage that failed."""
     n, p = W.shape
+    Y, Yp, Yg = regressors[0], regressors[1], regressors[2]
     Z1, X1, y1, W1 = Z.copy(), X_prev.copy(), y.copy(), W.copy()
     model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z1, X1, y1, W1)
     tau1, estimate1, e1 = np.empty(n), np.empty(p), np.empty(n)

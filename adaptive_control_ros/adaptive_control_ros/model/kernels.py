@@ -4,6 +4,7 @@ preallocated arrays; Pinocchio stays the source of the inertial columns.
 
 - ``slotine_li_columns``: Y_SL = Y(q, 0, q_r'') + Y(q, q' + q_r'/4, 0) - Y(q, q' - q_r'/4, 0)
   (c(v + w) - c(v - w) = 4 Gamma(v, w), w = q_r'/4) and the passive columns;
+- ``velocity_shifts``: the velocities q' +- e_i/4 of the shifted evaluations of ``all_columns``;
 - ``all_columns``: with G_i = Gamma(q', e_i) = Y(q, q' + e_i/4, 0) - Y(q, q' - e_i/4, 0),
   Y = Y(q, 0, q_r'') + sum_i q_r'_i G_i, the momentum regressor Yp = Y(q, 0, q') - Y(q, 0, 0)
   (M q' = Yp pi) and Yg = Y(q, 0, 0) - C^T q' with (C^T q')_i = q' . G_i, then the passive
@@ -19,6 +20,7 @@ preallocated arrays; Pinocchio stays the source of the inertial columns.
 """
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 ARMATURE, VISCOUS, COULOMB, JOINT_SPRING = 0, 1, 2, 3
@@ -79,6 +81,18 @@ def law_columns(standard, rows, S_ptr, S_index, S_value, out):
 
 
 @njit(cache=True)
+def velocity_shifts(dq, shifted):
+    """shifted = (q' + e_i/4 for i < n, then q' - e_i/4): the velocities of ``all_columns``'s
+    2n shifted evaluations."""
+    n = dq.shape[0]
+    for i in range(n):
+        for j in range(n):
+            shifted[i, j] = shifted[n + i, j] = dq[j]
+        shifted[i, i] = dq[i] + 0.25
+        shifted[n + i, i] = dq[i] - 0.25
+
+
+@njit(cache=True)
 def quarter_shifts(dq, dq_r, pair):
     """pair = (q' + q_r'/4, q' - q_r'/4)."""
     for i in range(dq.shape[0]):
@@ -112,14 +126,19 @@ def all_columns(Y_shifted, Y_gravity, Y_acceleration, Y_velocity, q, dq, dq_r, d
     Y(q, 0, q_r'') and Y(q, 0, q'); out = standard S."""
     Y, Yp, Yg = standard[0], standard[1], standard[2]
     n, ni = Y_gravity.shape
+    G = np.empty((n, n, ni))  # G[k] = Gamma(q', e_k) (each matrix of the tuple read once)
+    for k in range(n):
+        plus, minus = Y_shifted[k], Y_shifted[n + k]
+        for i in range(n):
+            for c in range(ni):
+                G[k, i, c] = plus[i, c] - minus[i, c]
     for i in range(n):
         for c in range(ni):
             coriolis, transposed = 0.0, 0.0  # C(q, q') q_r' and C^T q'
             for k in range(n):
-                G_k = Y_shifted[k][i, c] - Y_shifted[n + k][i, c]
-                coriolis += dq_r[k] * G_k
+                coriolis += dq_r[k] * G[k, i, c]
             for j in range(n):
-                transposed += dq[j] * (Y_shifted[i][j, c] - Y_shifted[n + i][j, c])
+                transposed += dq[j] * G[i, j, c]
             Y[i, c] = Y_acceleration[i, c] + coriolis
             Yp[i, c] = Y_velocity[i, c] - Y_gravity[i, c]
             Yg[i, c] = Y_gravity[i, c] - transposed
