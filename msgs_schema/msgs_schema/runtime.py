@@ -29,6 +29,25 @@ writer that exits takes its unacknowledged samples with it (a recorder 94 /clock
 lost them when the plant exited at stop_after)."""
 
 
+SHUTDOWN_GRACE_S = 5.0
+"""How long a RuntimeError out of a spin call waits for the context to go down before it is
+taken as a real error: the signal handler's shutdown can lag the failed call (the controller
+once exited 1 on SIGINT with the context still up when the error was caught)."""
+
+
+def _shutting_down() -> bool:
+    """True when the default context is down, or goes down within ``SHUTDOWN_GRACE_S``."""
+    deadline = time.monotonic() + SHUTDOWN_GRACE_S
+    try:
+        while rclpy.ok():
+            if time.monotonic() > deadline:
+                return False
+            time.sleep(0.01)
+    except KeyboardInterrupt:  # the signal's Python handler, after rclpy's
+        return True
+    return True
+
+
 def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) -> int:
     return run_nodes([factory], args)
 
@@ -67,8 +86,8 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
         pass
     except RuntimeError:
         # SIGINT shuts the context down while the EventsExecutor is inside a spin call, which
-        # then fails to convert its arguments (seen once in the flood fault test): a shutdown
-        if rclpy.ok():
+        # then fails to convert its arguments (seen in the flood fault test): a shutdown
+        if not _shutting_down():
             raise
     finally:
         # destroy the nodes while their executor lives: destroy_node wakes the executor, and
