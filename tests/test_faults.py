@@ -397,6 +397,10 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
                           and probe.status[-1]["steps"][0] == probe.status[-2]["steps"][0]
                           == probe.loop_stamp // PERIOD_NS)
         assert probe.spin_until(halted, 60), graph.logs()
+        # and the observer's estimate of the last state (a node stopped by SIGINT takes what it
+        # has not delivered with it: proof 13 lost the last two)
+        assert probe.spin_until(lambda: any(stamp_ns(m) == probe.loop_stamp
+                                            for m in probe.estimates[-20:]), 60), graph.logs()
         codes.update({name: graph.stop(name) for name in ("plant", "observer", "recorder")})
         from adaptive_control_ros.recording.bag_reader import read_bag
 
