@@ -83,8 +83,9 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         + ("; where two are given, `before -> after` are the same benchmarks on the sources of "
            f"`{b['source']}` (before) and the working tree (after), run one after the other."
            if b else ".") + "\n")
-    add("Run: `bash scripts/bench.sh` (about 6 minutes; `--quick` for a 3-minute smoke run, "
-        "`--out DIR` for the results directory, default results/bench). For a before/after "
+    wall_min = sum(load["wall_s"] for load in r["load"].values()) / 60
+    add(f"Run: `bash scripts/bench.sh` ({wall_min:.0f} minutes of benchmarks in this run; "
+        "`--quick` for a shorter smoke run, `--out DIR` for the results directory, default results/bench). For a before/after "
         "comparison: `git archive <commit> msgs_schema plant_sim_ros trajectory_ros "
         "adaptive_control_ros | tar -x -C /tmp/before`, then `bash scripts/bench.sh --source "
         "/tmp/before --out results/bench-before --no-doc` and `bash scripts/bench.sh --before "
