@@ -180,7 +180,6 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
 
 
 def test_discovered_topic_burst_and_sigterm(node, tmp_path):
-    from rclpy.duration import Duration
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.serialization import serialize_message
     from std_msgs.msg import Float64MultiArray
@@ -196,9 +195,11 @@ def test_discovered_topic_burst_and_sigterm(node, tmp_path):
         sent = [serialize_message(Float64MultiArray(data=[float(k)] * 5)) for k in range(1000)]
         for data in sent:  # as fast as rclpy publishes: the recorder's depth-1000 queue holds them
             pub.publish(data)
-        assert pub.wait_for_all_acked(Duration(seconds=10))
+        # every sample in the recorder's reader before the SIGTERM (a loaded machine took more
+        # than 10 s to acknowledge the 1000 once)
+        acknowledged([pub])
         rec.proc.terminate()
-        assert rec.proc.wait(15) == 0
+        assert rec.proc.wait(MATCH_TIMEOUT) == 0, log.read_text()
     recorded = mcap_messages(bag_dir)
     assert [data for _, data in recorded["/burst"]] == sent
     meta = yaml.safe_load((bag_dir / "metadata.yaml").read_text())["rosbag2_bagfile_information"]

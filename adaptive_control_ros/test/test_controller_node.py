@@ -111,7 +111,7 @@ class Harness(Node):
                                                   "acceleration": ddq}))
 
     def set_parameters(self, **values):
-        assert self.client.wait_for_service(timeout_sec=20.0)
+        assert self.client.wait_for_service(timeout_sec=60.0)
         request = SetParameters.Request(parameters=[
             Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
         future = self.client.call_async(request)

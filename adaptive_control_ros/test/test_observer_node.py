@@ -143,11 +143,11 @@ def test_bad_parameters_are_refused_with_the_reason(ros, tmp_path):
     log = tmp_path / "observer.log"
     with NodeProcess("adaptive_control_ros", "observer_node", ["--ros-args", "--params-file", str(CONFIG)], log=log):
         client = AsyncParameterClient(ros, "observer")
-        assert client.wait_for_services(20.0), log.read_text()
+        assert client.wait_for_services(60.0), log.read_text()
 
         def set_(name, value):
             future = client.set_parameters([Parameter(name, value=value)])
-            assert spin_until(ros, future.done, 10.0)
+            assert spin_until(ros, future.done, 60.0)
             return future.result().results[0]
 
         for name, value, reason in [
@@ -159,7 +159,7 @@ def test_bad_parameters_are_refused_with_the_reason(ros, tmp_path):
             result = set_(name, value)
             assert not result.successful and reason in result.reason, result.reason
         future = client.get_parameters(["filter_pole_real"])
-        assert spin_until(ros, future.done, 10.0)
+        assert spin_until(ros, future.done, 60.0)
         assert list(future.result().values[0].double_array_value) == [-37.27, -37.27]
         assert set_("gain_method", "riccati").successful
         assert set_("process_variance", [300, 300]).successful  # integers taken as doubles

@@ -100,3 +100,63 @@ def test_param_sh_sets_through_the_client(tuned_node):
                          capture_output=True, text=True, timeout=60)
     assert out.returncode == 0, out.stdout + out.stderr
     assert node.get_parameter("kd").value == 25.5
+
+
+class AnswerLost:
+    """The tuned node's parameter client with the answers of the first ``lost`` sets dropped
+    (the node takes the set, its reply never arrives: "failed to send response (timeout)"), or
+    with the first ``unsent`` sets never sent at all."""
+
+    def __init__(self, real, lost=0, unsent=0):
+        self.real, self.lost, self.unsent, self.sets, self.kept = real, lost, unsent, 0, []
+
+    def set_parameters(self, parameters):
+        from rclpy.task import Future
+
+        self.sets += 1
+        if self.sets <= self.unsent:
+            return Future()
+        future = self.real.set_parameters(parameters)
+        if self.sets <= self.unsent + self.lost:
+            self.kept.append(future)  # sent and taken; the caller never sees the reply
+            return Future()
+        return future
+
+    def get_parameters(self, names):
+        return self.real.get_parameters(names)
+
+
+@pytest.mark.parametrize("lost, unsent, sets", [(1, 0, 1), (0, 1, 2)])
+def test_a_set_whose_answer_is_lost_is_not_taken_twice(tuned_node, lost, unsent, sets):
+    """A set the node took but whose answer was lost is confirmed by get_parameters, not sent
+    again (the node would announce a second change); a set that never arrived is sent again."""
+    import rclpy
+    from rcl_interfaces.msg import ParameterEvent
+    from rclpy.parameter import get_parameter_value
+    from rclpy.parameter_client import AsyncParameterClient
+
+    from adaptive_control_ros.recording.param_client import _set
+    from msgs_schema.testing import spin_until
+
+    node, params = tuned_node
+    setter = rclpy.create_node("setter")
+    try:
+        events = []
+        sub = setter.create_subscription(
+            ParameterEvent, "/parameter_events",
+            lambda e: events.extend(p.value.double_value for p in e.changed_parameters
+                                    if e.node == "/tuned" and p.name == "kd"), 100)
+        # the writers of /tuned and of this node itself (both volatile: match before the set)
+        assert spin_until(setter, lambda: sub.get_publisher_count() >= 2, 60.0)
+        real = AsyncParameterClient(setter, "tuned")
+        assert real.wait_for_services(60.0)
+        value = 321.0 + lost
+        wrapped = AnswerLost(real, lost=lost, unsent=unsent)
+        ok, reason = _set(setter, wrapped, "kd", get_parameter_value(str(value)), 60.0,
+                          attempt_s=0.2)
+        assert ok, reason
+        assert params["kd"] == value and wrapped.sets == sets
+        assert spin_until(setter, lambda: value in events, 60.0), events
+        assert events.count(value) == 1, events
+    finally:
+        setter.destroy_node()

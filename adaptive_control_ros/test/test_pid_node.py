@@ -56,14 +56,14 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
                      ["--ros-args", "--params-file", str(TRAJECTORY)], log=logs["trajectory"]), \
          NodeProcess("plant_sim_ros", "plant_node", plant_args, log=logs["plant"]) as plant:
         client = AsyncParameterClient(ros, "controller")
-        assert client.wait_for_services(30.0), logs["controller"].read_text()
+        assert client.wait_for_services(60.0), logs["controller"].read_text()
 
         def now():
             return states[-1]["stamp"][0] if states else -1.0
 
         def set_(name, value):
             future = client.set_parameters([Parameter(name, value=value)])
-            assert spin_until(ros, future.done, 10.0)
+            assert spin_until(ros, future.done, 60.0)
             return future.result().results[0]
 
         assert spin_until(ros, lambda: now() >= 1.0, 60.0), \
@@ -77,7 +77,7 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
             result = set_(name, value)
             assert not result.successful and reason in result.reason, (name, result.reason)
         future = client.get_parameters(["k1"])
-        assert spin_until(ros, future.done, 10.0)
+        assert spin_until(ros, future.done, 60.0)
         assert future.result().values[0].double_value == 0.0        # the old value kept
 
         # the plant holds the state of SWITCH until k1 is set (pause_at): the first step with
@@ -88,7 +88,7 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
 
         def resumed():  # refused until the plant has reached the pause
             future = resume.call_async(Trigger.Request())
-            return spin_until(ros, future.done, 10.0) and future.result().success
+            return spin_until(ros, future.done, 60.0) and future.result().success
 
         assert spin_until(ros, resumed, 60.0), logs["plant"].read_text()
         assert spin_until(ros, lambda: plant.proc.poll() is not None and now() >= END - 1e-9, 60.0)

@@ -32,7 +32,7 @@ def test_reset_gains_service_restores_the_initial_gain(tmp_path):
         with NodeProcess("adaptive_control_ros", "controller_node",
                          ["--ros-args", "--params-file", str(CONFIG)], log=tmp_path / "c.log"):
             client = node.create_client(Trigger, "/controller/reset_gains")
-            assert client.wait_for_service(timeout_sec=30), (tmp_path / "c.log").read_text()
+            assert client.wait_for_service(timeout_sec=60), (tmp_path / "c.log").read_text()
             assert spin_until(node, lambda: joints.get_subscription_count() > 0
                               and refs.get_subscription_count() > 0, 30)
 
@@ -51,7 +51,7 @@ def test_reset_gains_service_restores_the_initial_gain(tmp_path):
             tuned = states[-1]["gain"]
             assert np.all(tuned > 0.1 + 1.0)  # K^' = Gamma s^2 = 3000 * 4 per second
             future = client.call_async(Trigger.Request())
-            rclpy.spin_until_future_complete(node, future, timeout_sec=10)
+            rclpy.spin_until_future_complete(node, future, timeout_sec=60)
             assert future.result().success
             step(20)
             # reset to K^(0) = 0.1, then one tuning step Gamma s^2 T with s = Kp e + KI int(e)

@@ -184,12 +184,12 @@ def test_bad_parameters_refused_with_reason_old_value_kept(ros):
     node = Node("param_tester")
     with NodeProcess("plant_sim_ros", "plant_node", ["--ros-args", "-p", "model:=tr_robot"]):
         client = node.create_client(SetParameters, "/plant/set_parameters")
-        assert client.wait_for_service(timeout_sec=20)
+        assert client.wait_for_service(timeout_sec=60)
 
         def set_params(*params):
             req = SetParameters.Request(parameters=[p.to_parameter_msg() for p in params])
             future = client.call_async(req)
-            rclpy.spin_until_future_complete(node, future, timeout_sec=10)
+            rclpy.spin_until_future_complete(node, future, timeout_sec=60)
             return [r for r in future.result().results]
 
         (r,) = set_params(Parameter("command_timeout", Parameter.Type.DOUBLE, -1.0))

@@ -83,9 +83,9 @@ class LockstepPlant:
 
     def set(self, **values):
         client = AsyncParameterClient(self.node, "trajectory")
-        assert client.wait_for_services(10.0)
+        assert client.wait_for_services(60.0)
         future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
-        rclpy.spin_until_future_complete(self.node, future, timeout_sec=10.0)
+        rclpy.spin_until_future_complete(self.node, future, timeout_sec=60.0)
         return future.result().results
 
 

@@ -61,12 +61,39 @@ def _call_again(node, request, timeout: float, what: str, attempt_s: float = 2.0
                 raise NoAnswer(f"no reply to {what} within {timeout} s") from None
 
 
-def _set(node, client, name: str, value, timeout: float):
-    """SetParameters of one value: (successful, reason). Sent again until answered as
-    ``_call_again`` does: setting the same value twice leaves the node as setting it once."""
-    result = _call_again(node, lambda: client.set_parameters([ParameterMsg(name=name, value=value)]),
-                         timeout, "set_parameters").results[0]
-    return result.successful, result.reason
+def _set(node, client, name: str, value, timeout: float, attempt_s: float = 2.0):
+    """SetParameters of one value: (successful, reason). Its answer can be dropped as in
+    ``_call_again``, but a set is not sent again blindly: a node announces every set it takes on
+    /parameter_events, so a second set of the same value would show as a second change in the
+    bag and the live view. After each attempt without an answer, get_parameters (harmless to
+    repeat) tells whether the node already holds the value; only if it does not is the set sent
+    again, and a late answer to an earlier attempt is taken as well."""
+    deadline = time.monotonic() + timeout
+    attempts = []
+    while True:
+        attempts.append(client.set_parameters([ParameterMsg(name=name, value=value)]))
+        end = min(deadline, time.monotonic() + attempt_s)
+        while not any(f.done() for f in attempts) and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        answered = next((f for f in attempts if f.done()), None)
+        if answered is not None:
+            result = answered.result().results[0]
+            return result.successful, result.reason
+        if time.monotonic() >= deadline:
+            raise NoAnswer(f"no reply to set_parameters within {timeout} s")
+        held = _call_again(node, lambda: client.get_parameters([name]),
+                           max(0.1, deadline - time.monotonic()), "get_parameters").values[0]
+        if _same_value(held, value):
+            return True, ""  # taken; its answer was lost
+
+
+def _same_value(held, requested) -> bool:
+    """The node holds the requested value (an integer requested for a double parameter counts,
+    as the node accepts it)."""
+    types = (held.type, requested.type)
+    return (types[0] == types[1] or types == (ParameterType.PARAMETER_DOUBLE,
+                                              ParameterType.PARAMETER_INTEGER)) and \
+        parameter_value_to_python(held) == parameter_value_to_python(requested)
 
 
 def _resume(node, resume, status: dict, timeout: float, attempt_s: float = 2.0) -> str:
