@@ -29,7 +29,7 @@ import numpy as np
 import yaml
 
 from msgs_schema.values import kind_of, per_joint
-from plant_sim_ros.plant import NO_EFFORT_LIMIT
+from plant_sim_ros.models import NO_EFFORT_LIMIT
 
 from .laws.adaptive import ADAPTIVE_LAWS
 from .laws.kernels import warm_up

@@ -5,6 +5,9 @@ from pathlib import Path
 
 MODEL_DIR = Path(__file__).resolve().parent / "models"
 MODEL_NAMES = ("arm3", "tr_robot", "xy_table", "xy_table_flexible")
+NO_EFFORT_LIMIT = 1e9
+"""The effort limit of an actuator without ctrlrange (none in practice): plant_node's default and
+the controller's anti-windup bound."""
 
 
 def model_path(name_or_path: str | Path) -> Path:

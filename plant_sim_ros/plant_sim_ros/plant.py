@@ -30,7 +30,7 @@ import numpy as np
 from msgs_schema.values import per_joint
 
 from . import step_kernels
-from .models import model_path
+from .models import NO_EFFORT_LIMIT, model_path
 
 
 STRUCTURE = ("model", "mode", "control_period", "physics_dt", "seed", "stop_after",
@@ -41,8 +41,6 @@ RUNTIME = ("initial_position", "initial_velocity", "effort_limit", "command_time
            "position_noise_std", "encoder_resolution", "pause_at", "publish_velocity",
            "spring_stiffness")
 """plant_node's parameters: fixed for the node's life, and settable while it runs."""
-NO_EFFORT_LIMIT = 1e9
-"""plant_node's effort limit of an actuator without ctrlrange (none in practice)."""
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,6 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 
 from msgs_schema.values import per_joint
-from scipy.linalg import solve_discrete_are
 
 
 def _check_period(period: float) -> None:
@@ -54,6 +53,7 @@ def riccati_gain(
     ``measurement_variance`` r_i in position units squared (rad^2 or m^2),
     ``process_variance`` q_i of the acceleration held over a period ((rad/s^2)^2).
     """
+    from scipy.linalg import solve_discrete_are  # here: the pole-placement observer does without
     _check_period(period)
     r = np.atleast_1d(np.asarray(measurement_variance, dtype=float))
     q = per_joint("process_variance", process_variance, r.size)

@@ -20,7 +20,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import minimize
 
 LIMIT_FRACTION = 0.9
 """Gains are accepted up to this fraction of the sampled-data stability boundary."""
@@ -32,6 +31,7 @@ def smallest_inertia(model, samples: int = 256, seed: int = 0, scale: tuple | No
     """Smallest eigenvalue of M(q) (of S M(q) S with S = diag(scale), when given) over the joint
     ranges (hinges without range: [-pi, pi]): the minimum over random configurations, refined
     by Nelder-Mead from the best four."""
+    from scipy.optimize import minimize  # here: scipy.optimize alone costs a process ~0.5 s to import
     lo = np.maximum(model.model.lowerPositionLimit, -np.pi)
     hi = np.minimum(model.model.upperPositionLimit, np.pi)
     rng = np.random.default_rng(seed)
