@@ -18,8 +18,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
+
+from .. import disk_memo
+from ..model import robot_model
 
 LIMIT_FRACTION = 0.9
 """Gains are accepted up to this fraction of the sampled-data stability boundary."""
@@ -30,8 +34,17 @@ LIMIT_ACTIONS = ("refuse", "clamp")
 def smallest_inertia(model, samples: int = 256, seed: int = 0, scale: tuple | None = None) -> float:
     """Smallest eigenvalue of M(q) (of S M(q) S with S = diag(scale), when given) over the joint
     ranges (hinges without range: [-pi, pi]): the minimum over random configurations, refined
-    by Nelder-Mead from the best four."""
-    from scipy.optimize import minimize  # here: scipy.optimize alone costs a process ~0.5 s to import
+    by Nelder-Mead from the best four. From ``disk_memo`` when an earlier process searched the
+    same model (Pinocchio's serialisation of it) with the same arguments."""
+    found = disk_memo.memo(
+        "smallest_inertia", (model.model.saveToString(), repr((samples, seed, scale))),
+        (Path(__file__), Path(robot_model.__file__)),
+        lambda: {"inertia": np.float64(_search(model, samples, seed, scale))})
+    return float(found["inertia"])
+
+
+def _search(model, samples: int, seed: int, scale: tuple | None) -> float:
+    from scipy.optimize import minimize  # here: a process that finds it in disk_memo never loads it
     lo = np.maximum(model.model.lowerPositionLimit, -np.pi)
     hi = np.minimum(model.model.upperPositionLimit, np.pi)
     rng = np.random.default_rng(seed)

@@ -173,7 +173,7 @@ def base_reduction(Y: np.ndarray, names, tol: float = 1e-9):
     link's parameters are regrouped onto an earlier link's, e.g. ``mx_q2 + 0.5 m_q3``.
     ``B`` solves ``Y = Y[:, independent] B``: the base parameters are ``beta = B pi``.
     Returns (independent, B, names of the base parameters)."""
-    import scipy.linalg  # here: only the regressor's structure (built once per model) needs it
+    import scipy.linalg  # here: what imports the regressor need not load scipy
     norms = np.linalg.norm(Y, axis=0)
     present = np.flatnonzero(norms > tol * norms.max())
     Yn = Y[:, present] / norms[present]
