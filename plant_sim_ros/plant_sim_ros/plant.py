@@ -29,7 +29,6 @@ import numpy as np
 
 from msgs_schema.values import per_joint
 
-from . import step_kernels
 from .models import NO_EFFORT_LIMIT, model_path
 
 
@@ -69,8 +68,21 @@ class SimulationDiverged(RuntimeError):
     plant instead restores the state before the step, so that time stays monotonic."""
 
 
+def _hold_effort_kernel():
+    """``step_kernels.hold_effort``, compiled or loaded from numba's on-disk cache now (numba is
+    imported here: a plant built only to be read, ``stepped=False``, never loads it)."""
+    from . import step_kernels
+    step_kernels.warm_up()
+    return step_kernels.hold_effort
+
+
+def _never_stepped(*_) -> int:
+    raise RuntimeError("this MujocoPlant was built with stepped=False: it is read, never stepped")
+
+
 class MujocoPlant:
-    """One robot, stepped by control periods with a held effort."""
+    """One robot, stepped by control periods with a held effort (``stepped=False``: one only
+    read, e.g. for its model's defaults, never stepped: it skips loading the compiled step)."""
 
     def __init__(
         self,
@@ -87,6 +99,7 @@ class MujocoPlant:
         encoder_resolution: Optional[Sequence[float]] = None,
         disturbance: Optional[Sequence[float]] = None,
         seed: int = 0,
+        stepped: bool = True,
     ):
         self.path = model_path(model)
         self.model = mujoco.MjModel.from_xml_path(str(self.path))
@@ -144,7 +157,7 @@ class MujocoPlant:
         self._hold_arrays = (self._effort_bounds, self.effort, self._gear, self.actuated,
                              self.applied_effort, d.ctrl, d.qpos, d.qvel, d.act, self._saved)
         self._model_data = (m, d)
-        step_kernels.warm_up()
+        self._hold_effort = _hold_effort_kernel() if stepped else _never_stepped
         self.reset()
 
     def _per_joint(self, values, default, name) -> np.ndarray:
@@ -312,7 +325,7 @@ class MujocoPlant:
         integration diverges."""
         if type(effort) is not np.ndarray or effort.dtype is not _FLOAT or effort.ndim != 1:
             effort = self._effort_array(effort)
-        clipped = step_kernels.hold_effort(effort, *self._hold_arrays)
+        clipped = self._hold_effort(effort, *self._hold_arrays)
         if clipped < 0:
             raise ValueError(f"effort must be {self.n_actuators} finite values, got {effort}")
         if clipped:

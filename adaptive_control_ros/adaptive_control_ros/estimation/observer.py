@@ -152,7 +152,7 @@ def model_defaults(model: str) -> tuple[list[str], np.ndarray, np.ndarray]:
     observer_node: the diagonal of M(q0) and the frictionloss of each actuated joint."""
     from plant_sim_ros.plant import MujocoPlant
 
-    plant = MujocoPlant(model)
+    plant = MujocoPlant(model, stepped=False)
     return (list(plant.actuated_names), np.diag(plant.mass_matrix())[plant.actuated],
             plant.model.dof_frictionloss[plant.actuated])
 
