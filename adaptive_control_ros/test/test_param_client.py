@@ -107,18 +107,22 @@ class AnswerLost:
     (the node takes the set, its reply never arrives: "failed to send response (timeout)"), or
     with the first ``unsent`` sets never sent at all."""
 
-    def __init__(self, real, lost=0, unsent=0):
-        self.real, self.lost, self.unsent, self.sets, self.kept = real, lost, unsent, 0, []
+    def __init__(self, real, node, lost=0, unsent=0):
+        self.real, self.node, self.lost, self.unsent, self.sets = real, node, lost, unsent, 0
 
     def set_parameters(self, parameters):
         from rclpy.task import Future
+
+        from msgs_schema.testing import spin_until
 
         self.sets += 1
         if self.sets <= self.unsent:
             return Future()
         future = self.real.set_parameters(parameters)
         if self.sets <= self.unsent + self.lost:
-            self.kept.append(future)  # sent and taken; the caller never sees the reply
+            # taken: the node has answered (the caller never sees it) before the caller's
+            # attempt can expire, however slow the machine
+            assert spin_until(self.node, future.done, 60.0), "the node did not take the set"
             return Future()
         return future
 
@@ -151,7 +155,7 @@ def test_a_set_whose_answer_is_lost_is_not_taken_twice(tuned_node, lost, unsent,
         real = AsyncParameterClient(setter, "tuned")
         assert real.wait_for_services(60.0)
         value = 321.0 + lost
-        wrapped = AnswerLost(real, lost=lost, unsent=unsent)
+        wrapped = AnswerLost(real, setter, lost=lost, unsent=unsent)
         ok, reason = _set(setter, wrapped, "kd", get_parameter_value(str(value)), 60.0,
                           attempt_s=0.2)
         assert ok, reason
