@@ -2,8 +2,9 @@
 ||P|| against LAPACK dsyev (random, clustered and equal eigenvalues), the Slotine-Li errors and
 effort, the PID family's steps against their equations, ``warm_up`` leaving a law as it was and
 compiling every kernel of its step, and a new process loading the kernels from the on-disk cache
-instead of compiling them (no ROS)."""
+instead of compiling them, and a control step that allocates nothing in its kernels (no ROS)."""
 import json
+import os
 import subprocess
 import sys
 
@@ -12,14 +13,13 @@ import pytest
 from scipy.linalg import lapack
 
 from adaptive_control_ros.build import build_law
-from adaptive_control_ros.estimation.kernels import largest_eigenvalue
+from adaptive_control_ros.estimation.kernels import eigen_work_size, largest_eigenvalue
 from adaptive_control_ros.laws import kernels
 from adaptive_control_ros.model import kernels as model_kernels
 
 
 def _eig(P):
-    p = P.shape[0]
-    return largest_eigenvalue(P, np.empty((p, p)), np.empty(p), np.empty(p))
+    return largest_eigenvalue(P, np.empty(eigen_work_size(P.shape[0])))
 
 
 @pytest.mark.parametrize("p", [1, 2, 3, 16])
@@ -133,3 +133,49 @@ def test_a_new_process_loads_the_kernels_from_the_disk_cache():
     assert out.returncode == 0, out.stderr
     for hits, misses in json.loads(out.stdout.strip().splitlines()[-1]):
         assert hits >= 1 and misses == 0
+
+
+
+@pytest.mark.processes
+@pytest.mark.parametrize("values", [{"controller": "composite", "model": "arm3"},
+                                    {"controller": "indirect", "model": "tr_robot", "estimator": "sls"},
+                                    {"controller": "direct", "model": "arm3", "gamma": [10.0]},
+                                    {"controller": "autotuning_pid", "model": "arm3"}])
+def test_a_control_step_allocates_nothing_in_its_kernels(values):
+    """numba's runtime counts the arrays it allocates (NUMBA_NRT_STATS, read when numba
+    starts, hence a process of its own), and each array handed to a compiled call from Python
+    counts once too. Over 200 closed-loop steps, the count grows by exactly the arrays the law
+    hands to its kernels: the kernels allocate nothing (their work arrays are the law's own,
+    preallocated)."""
+    script = (
+        "import json, sys\n"
+        "import numpy as np\n"
+        "from numba.core.registry import CPUDispatcher\n"
+        "from numba.core.runtime import rtsys\n"
+        "from adaptive_control_ros.build import build_law\n"
+        "from adaptive_control_ros.laws import kernels\n"
+        "from adaptive_control_ros.model import kernels as model\n"
+        "handed = [0]\n"
+        "def counted(kernel):\n"
+        "    def call(*args):\n"
+        "        for a in args:\n"
+        "            handed[0] += sum(isinstance(x, np.ndarray) for x in (a if isinstance(a, tuple) else (a,)))\n"
+        "        return kernel(*args)\n"
+        "    return call\n"
+        "for module in (kernels, model):\n"
+        "    for name, f in list(vars(module).items()):\n"
+        "        if isinstance(f, CPUDispatcher):\n"
+        "            setattr(module, name, counted(f))\n"
+        "law = build_law(json.loads(sys.argv[1]))\n"
+        "states = np.random.default_rng(0).uniform(-1, 1, (200, 6, law.n))\n"
+        "before, handed[0] = rtsys.get_allocation_stats().alloc, 0\n"
+        "for s in states:\n"
+        "    law.compute(*s[:5], s[5] if law.has_estimator else None)\n"
+        "print(json.dumps([rtsys.get_allocation_stats().alloc - before, handed[0]]))\n")
+    env = dict(os.environ, NUMBA_NRT_STATS="1")
+    out = subprocess.run([sys.executable, "-c", script, json.dumps(values)], capture_output=True,
+                         text=True, timeout=300, env=env)
+    assert out.returncode == 0, out.stderr
+    allocated, handed = json.loads(out.stdout.strip().splitlines()[-1])
+    assert handed >= 200, "no kernel was called"
+    assert allocated == handed, f"the kernels allocated {allocated - handed} arrays in 200 steps"

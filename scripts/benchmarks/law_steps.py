@@ -94,7 +94,10 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
         f"of which {pinocchio_calls} Pinocchio calls", "step kernel (filter, effort, e, a^, P, ||P||)",
         "of which ||P|| (kernel)")}
     p = law.regressor.p
-    A, v, u = np.empty((p, p)), np.empty(p), np.empty(p)
+    if hasattr(estimation, "eigen_work_size"):  # one work array
+        eigen_work = (np.empty(estimation.eigen_work_size(p)),)
+    else:  # a source tree of 2026-12-17: A, v, u
+        eigen_work = (np.empty((p, p)), np.empty(p), np.empty(p))
     regressor, model, data, zero = pin.computeJointTorqueRegressor, standard._model, standard._data, standard._zero
     # the step kernel takes the regressor stack (Y, Yp, Yg) as one array; as three before
     takes_stack = "regressors" in inspect.signature(kernels.prediction_error_step.py_func).parameters
@@ -110,15 +113,18 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
             regressor(model, data, q, dq, zero)
         t.append(clock())
         gm, f = law.gain_matrix, law.filter
-        status, norm, rate = kernels.prediction_error_step(
-            *stacked, effort, law._s, law._minus_kd, law._a, law.sliding_variable,
-            law.parameter_estimate, law.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
-            f.X_prev, f.y, f.W, law.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
-            gm.k0, gm.norm, law._hR, law._h, law.uses_tracking_error, law._lower, law._upper,
-            law._bounded)
-        f.started, gm.norm, gm.rate = True, norm, rate
+        if hasattr(law, "advance"):
+            law.advance(regressors, effort)
+        else:  # a source tree of 2026-12-17: the kernel called by the bench
+            status, norm, rate = kernels.prediction_error_step(
+                *stacked, effort, law._s, law._minus_kd, law._a, law.sliding_variable,
+                law.parameter_estimate, law.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
+                f.X_prev, f.y, f.W, law.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
+                gm.k0, gm.norm, law._hR, law._h, law.uses_tracking_error, law._lower, law._upper,
+                law._bounded)
+            f.started, gm.norm, gm.rate = True, norm, rate
         t.append(clock())
-        estimation.largest_eigenvalue(gm.P, A, v, u)  # inside the step already: timed again alone
+        estimation.largest_eigenvalue(gm.P, *eigen_work)  # inside the step already: timed again alone
         t.append(clock())
         for (name, samples), a, b in zip(parts.items(), t[:-1], t[1:]):
             samples.append(b - a)
@@ -205,9 +211,11 @@ def call_costs() -> dict:
              "pinocchio_regressor_us": median(
                  lambda: pin.computeJointTorqueRegressor(robot.model, data, q, v, v))}
     try:
-        from adaptive_control_ros.estimation.kernels import largest_eigenvalue
-        A, x, y = np.empty((16, 16)), np.empty(16), np.empty(16)
-        costs["largest_eigenvalue_kernel_16_us"] = median(lambda: largest_eigenvalue(P, A, x, y))
+        from adaptive_control_ros.estimation import kernels as estimation
+        work = ((np.empty(estimation.eigen_work_size(16)),) if hasattr(estimation, "eigen_work_size")
+                else (np.empty((16, 16)), np.empty(16), np.empty(16)))  # 2026-12-17: A, v, u
+        costs["largest_eigenvalue_kernel_16_us"] = median(
+            lambda: estimation.largest_eigenvalue(P, *work))
     except ImportError:  # a source tree before the kernels: Eigen's solver
         import eigenpy
         solver = eigenpy.SelfAdjointEigenSolver(16)

@@ -33,8 +33,7 @@ ESTIMATORS = ("gradient", "sls", "efls", "bgf")
 def spectral_norm(P: np.ndarray) -> float:
     """||P||: the largest eigenvalue of a symmetric P (``kernels.largest_eigenvalue``)."""
     P = np.ascontiguousarray(P, dtype=float)
-    p = P.shape[0]
-    return float(kernels.largest_eigenvalue(P, np.empty((p, p)), np.empty(p), np.empty(p)))
+    return float(kernels.largest_eigenvalue(P, np.empty(kernels.eigen_work_size(P.shape[0]))))
 
 
 class GainMatrix:
@@ -49,6 +48,7 @@ class GainMatrix:
         self.P = self.P0.copy()
         self.norm = spectral_norm(self.P)
         self.rate = 0.0
+        self._work = np.empty(0)  # the update's work array, sized by the first W
 
     @property
     def kind(self) -> str:
@@ -68,8 +68,11 @@ class GainMatrix:
     def step(self, W: np.ndarray, PWt: np.ndarray) -> None:
         """P at the next sample from P, W at this one and ``PWt = P W^T``; P is kept when
         ``mu/c I + W P W^T`` is not positive definite (LinAlgError)."""
+        size = kernels.gain_matrix_work_size(*W.shape)
+        if self._work.size != size:
+            self._work = np.empty(size)
         ok, norm, rate = kernels.gain_matrix_update(self.code, self.P, W, PWt, self.dt,
-                                                    self.forgetting, self.k0, self.norm)
+                                                    self.forgetting, self.k0, self.norm, self._work)
         if not ok:
             raise np.linalg.LinAlgError("mu/c I + W P W^T not positive definite")
         self.norm, self.rate = norm, rate

@@ -6,7 +6,7 @@ and the compiler makes them fast (a Python step on numpy costs about 0.6 us per 
 size; here the arithmetic of a whole step is a few thousand flops). Compiled code is cached on
 disk next to this file (``__pycache__``): a fresh clone compiles once, later processes load it.
 
-- ``largest_eigenvalue(P, A, v, u)``: ||P|| of a symmetric P, by Householder reduction to a
+- ``largest_eigenvalue(P, work)``: ||P|| of a symmetric P, by Householder reduction to a
   tridiagonal T (Golub & Van Loan, Algorithm 8.3.1, on the lower triangle), then bisection on
   the Sturm count of T (the number of eigenvalues below x is the number of negative pivots of
   T - x I; eight points of the bracket at a time) down to the last bit, from the bracket of
@@ -34,6 +34,32 @@ from numba import njit
 EPSILON = np.finfo(np.float64).eps
 GRADIENT, SLS, EFLS, BGF = 0, 1, 2, 3
 """Estimator codes (``estimators.ESTIMATORS`` order)."""
+SECTIONS = 8
+LAGUERRE_STEPS = 16
+
+
+def eigen_work_size(p: int) -> int:
+    """Length of ``largest_eigenvalue``'s work array for a p x p matrix."""
+    return p * p + 2 * p + 3 * SECTIONS
+
+
+def gain_matrix_work_size(n: int, p: int) -> int:
+    """Length of ``gain_matrix_update``'s work array for an n x p regressor W."""
+    return n * n + n * p + eigen_work_size(p)
+
+
+@njit(cache=True)
+def take_vector(work, start, size):
+    """The vector work[start:start + size] and the index after it (work arrays carved out of
+    one preallocated buffer: no allocation in a step)."""
+    return work[start:start + size], start + size
+
+
+@njit(cache=True)
+def take_matrix(work, start, rows, cols):
+    """The rows x cols matrix laid out in work[start:] and the index after it."""
+    stop = start + rows * cols
+    return work[start:stop].reshape((rows, cols)), stop
 
 
 @njit(cache=True)
@@ -97,11 +123,18 @@ def lu_solve(A, b):
 
 
 @njit(cache=True)
-def largest_eigenvalue(P, A, v, u):
-    """||P||, the largest eigenvalue of the symmetric P (p x p); A (p x p), v, u (p) are work
-    arrays (A ends as the tridiagonal T in its diagonal and subdiagonal; only the lower triangle
-    of A is used)."""
+def largest_eigenvalue(P, work):
+    """||P||, the largest eigenvalue of the symmetric P (p x p); ``work`` holds
+    ``eigen_work_size(p)`` values: A (p x p, ends as the tridiagonal T in its diagonal and
+    subdiagonal; only its lower triangle is used), v, u (p) and the multisection's points,
+    pivots and counts."""
     p = P.shape[0]
+    A, start = take_matrix(work, 0, p, p)
+    v, start = take_vector(work, start, p)
+    u, start = take_vector(work, start, p)
+    x, start = take_vector(work, start, SECTIONS)
+    pivot, start = take_vector(work, start, SECTIONS)
+    below, start = take_vector(work, start, SECTIONS)  # counts, as floats
     A[:] = P
     # Householder: A <- H A H with H = I - 2 v v^T / v^T v zeroing column k below the subdiagonal
     for k in range(p - 2):
@@ -149,8 +182,6 @@ def largest_eigenvalue(P, A, v, u):
     for i in range(p):
         v[i] = A[i, i]
         u[i] = A[i, i - 1] * A[i, i - 1] if i > 0 else 0.0
-    x, pivot = np.empty(SECTIONS), np.empty(SECTIONS)
-    below = np.empty(SECTIONS, dtype=np.int64)
     lower, upper = _laguerre_bracket(v, u, hi)
     margin = 4.0 * EPSILON * max(abs(lower), abs(upper))
     x[0], x[1] = lower - margin, upper + margin
@@ -173,10 +204,6 @@ def largest_eigenvalue(P, A, v, u):
         if new_lo == lo and new_hi == hi:
             return hi
         lo, hi = new_lo, new_hi
-
-
-SECTIONS = 8
-LAGUERRE_STEPS = 16
 
 
 @njit(cache=True)
@@ -217,14 +244,15 @@ def _eigenvalues_below(d, e2, x, pivot, below):
     the points x: below[k], the negative pivots of T - x_k I, is the number of eigenvalues
     below x_k."""
     pivot[:] = 1.0
-    below[:] = 0
+    below[:] = 0.0
     for i in range(d.shape[0]):
         for k in range(x.shape[0]):
             q = d[i] - x[k] - e2[i] / pivot[k]
             if q == 0.0:
                 q = -EPSILON * (abs(x[k]) + EPSILON)
             pivot[k] = q
-            below[k] += q < 0.0
+            if q < 0.0:
+                below[k] += 1.0
 
 
 @njit(cache=True)
@@ -298,9 +326,10 @@ def forgetting_rate(kind, forgetting, k0, norm):
 
 
 @njit(cache=True)
-def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm):
+def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm, work):
     """P at the next sample (``estimation.kernels.gain_matrix_step`` with mu = exp(-lambda T),
-    c = (1 - mu) / lambda, or c = T for lambda = 0). Returns (ok, ||P||, lambda)."""
+    c = (1 - mu) / lambda, or c = T for lambda = 0) and ||P||; ``work`` holds
+    ``gain_matrix_work_size(n, p)`` values. Returns (ok, ||P||, lambda)."""
     if kind == GRADIENT:
         return True, norm, 0.0
     lam = forgetting_rate(kind, forgetting, k0, norm)
@@ -310,6 +339,8 @@ def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm):
     else:
         mu, c = 1.0, dt
     n, p = W.shape
-    if not gain_matrix_step(P, W, PWt, mu, c, np.empty((n, n)), np.empty((n, p))):
+    S, start = take_matrix(work, 0, n, n)
+    K, start = take_matrix(work, start, n, p)
+    if not gain_matrix_step(P, W, PWt, mu, c, S, K):
         return False, norm, lam
-    return True, largest_eigenvalue(P, np.empty((p, p)), np.empty(p), np.empty(p)), lam
+    return True, largest_eigenvalue(P, work[start:]), lam

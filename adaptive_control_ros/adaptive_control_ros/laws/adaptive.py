@@ -242,6 +242,10 @@ class DirectLaw(_BoundedLaw):
         _matrix("gamma", gains.gamma, _n_parameters(gains, model))
         return None
 
+    def __init__(self, model, gains, dt):
+        super().__init__(model, gains, dt)
+        self._Ys = np.zeros(self.regressor.p)  # the step's Y^T s
+
     def _apply_gains(self, gains, old) -> None:
         super()._apply_gains(gains, old)
         self._gamma_dt = _matrix("gamma", gains.gamma, self.regressor.p) * self.dt
@@ -252,7 +256,7 @@ class DirectLaw(_BoundedLaw):
         kernels.direct_step(self.regressor.slotine_li(q, dq, self._dq_r, self._ddq_r),
                             self.sliding_variable, self._minus_kd, self._gamma_dt, self._a,
                             self.parameter_estimate, self.effort, self._lower, self._upper,
-                            self._bounded)
+                            self._bounded, self._Ys)
         return self.effort
 
 
@@ -270,6 +274,7 @@ class IndirectLaw(_BoundedLaw):
         super().__init__(model, gains, dt)
         self.prediction_error = np.zeros(self.n)
         self._velocities = self.regressor.velocities  # q' +- e_i/4, written by the errors kernel
+        self._work = np.zeros(kernels.prediction_error_work_size(self.n, self.regressor.p))
 
     @classmethod
     def validate_gains(cls, gains, model, dt) -> str | None:
@@ -320,20 +325,25 @@ class IndirectLaw(_BoundedLaw):
         self.gain_matrix_norm = self.gain_matrix.norm
 
     def compute(self, q, dq, q_d, dq_d, ddq_d, applied_effort):
-        """One step (``kernels.prediction_error_step`` after the regressor); transactional: the
-        kernel writes the new state only once every solve succeeded, so a failed one (the
-        prediction update's I + W U singular, the gain matrix's mu/c I + W P W^T not positive
-        definite) leaves the law as it was before the call and raises LinAlgError."""
+        """One step: the errors, the regressors (Y, Yp, Yg) and ``advance``."""
         kernels.slotine_li_errors_shifted(q, dq, q_d, dq_d, ddq_d, self._lam, self._s, self._dq_r,
                                           self._ddq_r, self._velocities)
-        regressors = self.regressor.all(q, dq, self._dq_r, self._ddq_r, shifted=True)
+        return self.advance(self.regressor.all(q, dq, self._dq_r, self._ddq_r, shifted=True),
+                            applied_effort)
+
+    def advance(self, regressors, applied_effort):
+        """The step after the regressors (``kernels.prediction_error_step``, on the law's work
+        array); transactional: the kernel writes the new state only once every solve
+        succeeded, so a failed one (the prediction update's I + W U singular, the gain
+        matrix's mu/c I + W P W^T not positive definite) leaves the law as it was before the
+        call and raises LinAlgError."""
         gm, f = self.gain_matrix, self.filter
         status, norm, rate = kernels.prediction_error_step(
             regressors, applied_effort, self._s, self._minus_kd, self._a, self.sliding_variable,
             self.parameter_estimate, self.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
             f.X_prev, f.y, f.W, self.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
             gm.k0, gm.norm, self._hR, self._h, self.uses_tracking_error, self._lower,
-            self._upper, self._bounded)
+            self._upper, self._bounded, self._work)
         if status == kernels.PREDICTION_UPDATE_FAILED:
             raise np.linalg.LinAlgError("I + W U singular: a^ not updated")
         if status == kernels.GAIN_MATRIX_FAILED:

@@ -68,11 +68,12 @@ def project(a, lower, upper, bounded):
 
 
 @njit(cache=True)
-def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounded):
-    """tau = Y a^ - KD s, then a^ <- a^ - (Gamma T) Y^T s (forward Euler of report eq. 2.4)."""
+def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounded, Ys):
+    """tau = Y a^ - KD s, then a^ <- a^ - (Gamma T) Y^T s (forward Euler of report eq. 2.4);
+    Ys (p) is a work array."""
     slotine_li_effort(Y, a, minus_kd, s, estimate, tau)
     n, p = Y.shape
-    Ys = np.zeros(p)
+    Ys[:] = 0.0
     for j in range(p):
         for i in range(n):
             Ys[j] += s[i] * Y[i, j]
@@ -84,35 +85,54 @@ def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounde
     project(a, lower, upper, bounded)
 
 
+def prediction_error_work_size(n: int, p: int) -> int:
+    """Length of ``prediction_error_step``'s work array for n joints and p parameters."""
+    return 5 * n * p + p * p + 4 * n + 3 * p + n * n + estimation.gain_matrix_work_size(n, p)
+
+
 @njit(cache=True)
 def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable, estimate, tau,
                           lambda_f, mu_f, b_f, c_f, started, Z, X_prev, y, W, e, P, kind, dt,
-                          forgetting, k0, norm, hR, h, tracking, lower, upper, bounded):
+                          forgetting, k0, norm, hR, h, tracking, lower, upper, bounded, work):
     """One step of the indirect (``tracking`` False) or composite law after the regressor
-    (``regressors`` = (Y, Yp, Yg) stacked, 3 x n x p), from s of this sample: W, y (the filter's state Z, X_prev, y, W), tau = Y a^ - KD s,
-    e = W a^ - y, a^ <- a^ - k1 T P Y^T s (composite), the prediction update of a^, P and ||P||,
-    the projection of a^. Transactional: the new state (a^, P, the filter, tau, s, the recorded
-    estimate, e) is written only when every solve succeeded. Returns (status, ||P||, lambda)
-    with status OK or the stage that failed."""
+    (``regressors`` = (Y, Yp, Yg) stacked, 3 x n x p), from s of this sample: W, y (the
+    filter's state Z, X_prev, y, W), tau = Y a^ - KD s, e = W a^ - y, a^ <- a^ - k1 T P Y^T s
+    (composite), the prediction update of a^, P and ||P||, the projection of a^. The new state
+    is computed in ``work`` (``prediction_error_work_size(n, p)`` values) and written back only
+    when every solve succeeded (transactional: a^, P, the filter, tau, s, the recorded
+    estimate, e). Returns (status, ||P||, lambda) with status OK or the stage that failed."""
     n, p = W.shape
     Y, Yp, Yg = regressors[0], regressors[1], regressors[2]
-    Z1, X1, y1, W1 = Z.copy(), X_prev.copy(), y.copy(), W.copy()
+    Z1, start = estimation.take_matrix(work, 0, n, p)
+    X1, start = estimation.take_matrix(work, start, n, p)
+    W1, start = estimation.take_matrix(work, start, n, p)
+    PWt, start = estimation.take_matrix(work, start, p, n)
+    U, start = estimation.take_matrix(work, start, p, n)
+    P1, start = estimation.take_matrix(work, start, p, p)
+    S, start = estimation.take_matrix(work, start, n, n)
+    y1, start = estimation.take_vector(work, start, n)
+    tau1, start = estimation.take_vector(work, start, n)
+    e1, start = estimation.take_vector(work, start, n)
+    Wb, start = estimation.take_vector(work, start, n)
+    estimate1, start = estimation.take_vector(work, start, p)
+    a1, start = estimation.take_vector(work, start, p)
+    Ys, start = estimation.take_vector(work, start, p)
+    Z1[:], X1[:], y1[:], W1[:] = Z, X_prev, y, W
     model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z1, X1, y1, W1)
-    tau1, estimate1, e1 = np.empty(n), np.empty(p), np.empty(n)
     slotine_li_effort(Y, a, minus_kd, s, estimate1, tau1)
     for i in range(n):  # e = W a^ - y
         wa = 0.0
         for j in range(p):
             wa += W1[i, j] * a[j]
         e1[i] = wa - y1[i]
-    a1, P1 = a.copy(), P.copy()
-    PWt = np.zeros((p, n))
+    a1[:], P1[:] = a, P
+    PWt[:] = 0.0
     for i in range(p):  # P W^T
         for j in range(n):
             for k in range(p):
                 PWt[i, j] += P[i, k] * W1[j, k]
     if tracking:  # a^ <- a^ - k1 T P Y^T s
-        Ys = np.zeros(p)
+        Ys[:] = 0.0
         for j in range(p):
             for i in range(n):
                 Ys[j] += s[i] * Y[i, j]
@@ -121,10 +141,10 @@ def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable,
             for k in range(p):
                 drift += P[i, k] * Ys[k]
             a1[i] -= h * drift
-    if not estimation.prediction_update(a1, PWt, hR, W1, y1, np.empty((p, n)), np.empty((n, n)),
-                                        np.empty(n)):
+    if not estimation.prediction_update(a1, PWt, hR, W1, y1, U, S, Wb):
         return PREDICTION_UPDATE_FAILED, norm, 0.0
-    ok, norm1, lam = estimation.gain_matrix_update(kind, P1, W1, PWt, dt, forgetting, k0, norm)
+    ok, norm1, lam = estimation.gain_matrix_update(kind, P1, W1, PWt, dt, forgetting, k0, norm,
+                                                   work[start:])
     if not ok:
         return GAIN_MATRIX_FAILED, norm, 0.0
     project(a1, lower, upper, bounded)

@@ -20,7 +20,6 @@ preallocated arrays; Pinocchio stays the source of the inertial columns.
 """
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 ARMATURE, VISCOUS, COULOMB, JOINT_SPRING = 0, 1, 2, 3
@@ -120,13 +119,13 @@ def slotine_li_columns(Y_acceleration, Y_plus, Y_minus, q, dq, ddq_r, coulomb_ba
 @njit(cache=True)
 def all_columns(Y_shifted, Y_gravity, Y_acceleration, Y_velocity, q, dq, dq_r, ddq_r,
                 coulomb_band, kinds, joints, rest, tendon_coef, tendon_rest, standard, S_ptr,
-                S_index, S_value, out):
+                S_index, S_value, out, G):
     """standard = (Y_SL, Yp, Yg) in the standard parameters from Pinocchio's regressors
     Y_shifted = (Y(q, q' + e_i/4, 0) for i < n, then Y(q, q' - e_i/4, 0)), Y(q, 0, 0),
-    Y(q, 0, q_r'') and Y(q, 0, q'); out = standard S."""
+    Y(q, 0, q_r'') and Y(q, 0, q'); out = standard S. G (n x n x inertial columns) is a work
+    array: G[k] = Gamma(q', e_k) (each matrix of the tuple read once)."""
     Y, Yp, Yg = standard[0], standard[1], standard[2]
     n, ni = Y_gravity.shape
-    G = np.empty((n, n, ni))  # G[k] = Gamma(q', e_k) (each matrix of the tuple read once)
     for k in range(n):
         plus, minus = Y_shifted[k], Y_shifted[n + k]
         for i in range(n):

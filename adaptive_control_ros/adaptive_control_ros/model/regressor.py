@@ -256,6 +256,7 @@ class StandardRegressor:
         self.velocities = np.zeros((2 * n, n))
         self._velocity_rows = tuple(self.velocities)
         self._pair = np.zeros((2, n))
+        self._christoffel = np.zeros((n, n, columns.n_inertial))  # Gamma(q', e_k), all's work
         # the passive columns after the inertial ones, in the order of Columns.names
         c = columns
         groups = ((kernels.ARMATURE, c.armature), (kernels.VISCOUS, c.viscous),
@@ -301,7 +302,8 @@ class StandardRegressor:
             Y_shifted, regressor(model, data, q, zero, zero), regressor(model, data, q, zero, ddq_r),
             regressor(model, data, q, zero, dq), q, dq, dq_r, ddq_r, self.coulomb_band,
             self._kinds, self._joints, self._rest, self._tendon_coef, self._tendon_rest,
-            self.stack, S_ptr, S_index, S_value, self.stack if out is None else out)
+            self.stack, S_ptr, S_index, S_value, self.stack if out is None else out,
+            self._christoffel)
         return self.stack if out is None else out
 
     def parameters(self) -> np.ndarray:
