@@ -5,7 +5,9 @@ FileNotFoundError or an rclpy ParameterException) exits with code 2 and the reas
 otherwise it spins on rclpy's EventsExecutor (measured here: a 4-process ring cycles in about
 0.7 ms against 1 ms with the default executor) until SIGINT, external shutdown or the node's own
 ``finished`` flag, and exits 0. The EventsExecutor dispatches nothing unless every spin call has
-a finite timeout, so it is always spun with one.
+a finite timeout, so it is always spun with one. A node with ``deadline_tickers``
+(``deadlines.DeadlineTicker``: the realtime plant with ``realtime_wait: spin``) makes the loop
+poll without sleeping: ``spin_once`` with timeout 0, then each ticker on the steady clock.
 """
 from __future__ import annotations
 
@@ -71,8 +73,18 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
     for node in nodes:
         executor.add_node(node)
     finished = lambda: any(getattr(node, "finished", False) for node in nodes)  # noqa: E731
+    tickers = [ticker for node in nodes for ticker in getattr(node, "deadline_tickers", ())]
     try:
-        while rclpy.ok() and not finished():
+        if tickers:  # a node that ticks on polled deadlines: the loop never sleeps
+            start = time.monotonic()
+            for ticker in tickers:
+                ticker.start(start)
+            while rclpy.ok() and not finished():
+                executor.spin_once(timeout_sec=0.0)
+                now = time.monotonic()
+                for ticker in tickers:
+                    ticker.poll(now)
+        while rclpy.ok() and not finished():  # (no tickers)
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
         if finished():
             deadline = time.monotonic() + LINGER_S

@@ -13,7 +13,8 @@ is frozen while it waits, so a missing controller moves nothing.
 unpublished, reports ``paused`` on ``/plant/status`` and waits for ``~/resume``; whatever is
 changed meanwhile (``scripts/param.sh set --at T``) acts from that stamp on, on any machine.
 ``mode: realtime``: a wall-clock timer steps every control period with the latest command held
-(zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with no
+(``realtime_wait: spin``: the process polls instead of sleeping, ``deadlines.DeadlineTicker``;
+zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with no
 command for ``command_timeout`` s the watchdog applies zero or the last effort
 (``timeout_action``) and warns once per outage. With ``wait_for_subscribers`` the first tick
 waits for the start gate as in lockstep (so that a recorder or controller started late misses
@@ -39,6 +40,7 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 from msgs_schema import qos, topics
+from msgs_schema.deadlines import DeadlineTicker
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Encoder, SchemaError, decode_effort_command
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.runtime import run_node
@@ -63,6 +65,11 @@ def _structure_specs() -> list[ParameterSpec]:
                       read_only=True, check=model_error),
         ParameterSpec("mode", "string", "lockstep", "lockstep (one period per command) or realtime",
                       read_only=True, choices=("lockstep", "realtime")),
+        ParameterSpec("realtime_wait", "string", "timer", "realtime: how the plant waits for "
+                      "its next tick: timer (an rclpy wall timer; the thread sleeps) or spin "
+                      "(the process polls its executor and the steady clock without sleeping: "
+                      "ticks within microseconds of their deadlines, one core busy)",
+                      read_only=True, choices=("timer", "spin")),
         ParameterSpec("control_period", "double", 0.001, "control period T (s)",
                       low=1e-5, high=1.0, read_only=True),
         ParameterSpec("physics_dt", "double", 0.001, "MuJoCo time step (s); divides control_period",
@@ -190,6 +197,8 @@ class PlantNode(Node):
         self._state_msg.name = list(self.plant.joint_names)
         if self.lockstep:
             self.create_timer(LOCKSTEP_POLL_S, self._on_resend_timer)
+        elif s["realtime_wait"] == "spin":  # polled by runtime.run_nodes
+            self.deadline_tickers = (DeadlineTicker(s["control_period"], self._on_realtime_tick),)
         else:
             self.create_timer(s["control_period"], self._on_realtime_tick)
         self.create_timer(1.0, self._publish_status)

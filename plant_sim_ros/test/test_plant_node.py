@@ -121,12 +121,15 @@ WATCHDOG_TIMEOUT = 0.5
 test was still commanding at 100 Hz)."""
 
 
-def test_realtime_watchdog_holds_the_safe_effort(ros, tmp_path):
+@pytest.mark.parametrize("wait", ["timer", "spin"])
+def test_realtime_watchdog_holds_the_safe_effort(ros, tmp_path, wait):
     """Realtime plant, commands stop: once their age passes command_timeout the plant applies
     the safe effort (zero, or the last one held) and keeps it, and reports the outage. Asserted
-    on what the plant publishes: the effort field of its states and its /plant/status."""
+    on what the plant publishes: the effort field of its states and its /plant/status. Both
+    ways of waiting for a tick (``realtime_wait``): an rclpy timer, and the polling loop, which
+    must take the commands and serve the status timer while it never sleeps."""
     for action in ("zero", "hold"):
-        node = Commander(0, lambda m, k: [], f"rt_{action}")
+        node = Commander(0, lambda m, k: [], f"rt_{action}_{wait}")
         node.received = []  # (wall time of receipt, effort[0], stamp in s) per state
         node.create_subscription(JointState, topics.JOINT_STATES, lambda m: node.received.append(
             (time.time(), m.effort[0], m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)),
@@ -134,9 +137,9 @@ def test_realtime_watchdog_holds_the_safe_effort(ros, tmp_path):
         # T = 5 ms: a test node spinning one callback per call fell behind a 1 kHz stream of
         # states under load and never caught up with the status's stamp (60 s for 50 ms)
         args = ["--ros-args", "-p", "model:=tr_robot", "-p", "mode:=realtime",
-                "-p", "control_period:=0.005",
+                "-p", "control_period:=0.005", "-p", f"realtime_wait:={wait}",
                 "-p", f"command_timeout:={WATCHDOG_TIMEOUT}", "-p", f"timeout_action:={action}"]
-        log = tmp_path / f"plant_{action}.log"
+        log = tmp_path / f"plant_{action}_{wait}.log"
         with NodeProcess("plant_sim_ros", "plant_node", args, log=log) as plant:
             assert spin_until(node, lambda: node.pub.get_subscription_count() > 0
                               and node.status, 60), "plant not matched or no /plant/status"

@@ -1,10 +1,11 @@
-"""Realtime mode: the plant steps on its wall-clock timer (mode realtime) with the trajectory and
-controller nodes of the TR-robot composite case in the loop; a subscriber in this process takes
+"""Realtime mode: the plant steps on the wall clock (mode realtime; ``--wait``: its rclpy timer,
+or polling, realtime_wait spin) with the trajectory and controller nodes of the TR-robot composite case in the loop; a subscriber in this process takes
 /joint_states and keeps each message's arrival stamp (the middleware's received_timestamp) and
 the plant's send stamp (source_timestamp), from 0.5 s after the first effort command arrived
 (the loop closed) to the plant's stop. Reported per rate: the achieved rate, the period
 between arrivals (median, p99, max) and its jitter |period - T| (p99), the periods longer than
-1.5 T (missed ticks), and the commands the controller computed per state.
+1.5 T (missed ticks), and the commands the controller computed per state. ``--sleep-floor S``
+first measures the machine's wake-up lateness for a thread that sleeps (``sleep_lateness``).
 
 Run inside scripts/ns.sh (scripts/bench.sh does).
 """
@@ -24,9 +25,10 @@ STARTUP_S = 3.0
 command take up to a few seconds; only the periods after the loop closed are measured."""
 
 
-def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = False) -> dict:
+def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = False,
+            wait: str = "timer") -> dict:
     """One realtime run at ``rate_hz``; ``composed``: trajectory, controller and the plant's
-    tick in one container process."""
+    tick in one container process; ``wait``: the plant's realtime_wait (timer or spin)."""
     import rclpy
     from rclpy.experimental import EventsExecutor
     from sensor_msgs.msg import JointState
@@ -64,6 +66,7 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
             ("plant", "plant_sim_ros", "plant_node",
              ["--params-file", str(config("plant", "tr_robot")),
               "-p", "mode:=realtime", "-p", f"control_period:={period}",
+              "-p", f"realtime_wait:={wait}",
               "-p", f"stop_after:={duration + STARTUP_S}",
               # trajectory, controller and this probe matched before the first tick: the
               # controller's first states all get references
@@ -99,7 +102,7 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
     controller_log = (graph.logdir / ("loop.log" if composed else "controller.log")).read_text()
     start = commands[0] * 1e-9 + 0.5
     return _periods(np.array(arrivals) * 1e-9, np.array(sources) * 1e-9, period, start) | {
-        "rate_hz": rate_hz, "duration_sim_s": duration, "composed": composed,
+        "rate_hz": rate_hz, "duration_sim_s": duration, "composed": composed, "wait": wait,
         "controller_errors": controller_log.count("no command"),
     }
 
@@ -124,6 +127,29 @@ def _periods(arrival: np.ndarray, source: np.ndarray, period: float, start: floa
     }
 
 
+def sleep_lateness(rate_hz: float, seconds: float) -> dict:
+    """The machine's floor for a thread that sleeps: this process alone sleeps to each absolute
+    deadline k T of the steady clock (``time.sleep`` of what is left) for ``seconds`` and keeps
+    how late it woke (us; missed deadlines skipped, as the plant's timer does)."""
+    period = 1.0 / rate_hz
+    late = []
+    deadline = time.monotonic() + period
+    end = deadline + seconds
+    while deadline < end:
+        left = deadline - time.monotonic()
+        if left > 0.0:
+            time.sleep(left)
+        now = time.monotonic()
+        late.append(now - deadline)
+        deadline += period * (1 + int((now - deadline) // period))
+    late_us = np.array(late) * 1e6
+    return {"rate_hz": rate_hz, "seconds": seconds, "wakeups": int(late_us.size),
+            "lateness_p50_us": float(np.median(late_us)),
+            "lateness_p99_us": float(np.percentile(late_us, 99)),
+            "lateness_max_us": float(late_us.max()),
+            "share_over_500_us": float(np.mean(late_us > 500.0))}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--rates", type=float, nargs="+", default=[500.0, 1000.0])
@@ -131,17 +157,26 @@ def main() -> None:
     parser.add_argument("--workdir", type=Path, default=None)
     parser.add_argument("--composed", action="store_true",
                         help="trajectory, controller and plant in one container process")
+    parser.add_argument("--wait", choices=("timer", "spin"), default="timer",
+                        help="the plant's realtime_wait: an rclpy timer, or polling (one core)")
+    parser.add_argument("--sleep-floor", type=float, default=0.0, metavar="SECONDS",
+                        help="first measure how late this process wakes from sleeping to "
+                             "500 Hz deadlines, alone, for SECONDS")
     args = parser.parse_args()
     require_namespace()
     workdir = args.workdir or Path(tempfile.mkdtemp(prefix="realtime_"))
-    results = []
+    results, floor = [], None
+    if args.sleep_floor > 0.0:
+        floor = sleep_lateness(500.0, args.sleep_floor)
+        log(f"sleeping to 500 Hz deadlines: p99 lateness {floor['lateness_p99_us']:.0f} us")
     for rate in args.rates:
-        log(f"realtime {rate:g} Hz, {args.duration} s{' composed' if args.composed else ''}")
-        r = measure(rate, args.duration, workdir / f"{rate:g}Hz", args.composed)
+        log(f"realtime {rate:g} Hz, {args.duration} s{' composed' if args.composed else ''}, "
+            f"realtime_wait {args.wait}")
+        r = measure(rate, args.duration, workdir / f"{rate:g}Hz", args.composed, args.wait)
         log(f"  {r['achieved_rate_hz']:.1f} Hz, jitter p99 {r['jitter_p99_us']:.0f} us, "
             f"missed {r['missed_ticks']}")
         results.append(r)
-    emit({"runs": results})
+    emit({"runs": results} | ({"sleep_floor": floor} if floor else {}))
 
 
 if __name__ == "__main__":

@@ -14,7 +14,9 @@ TARGETS = {
     "composed_ratio": 1.8,  # issue 13: composed over separate processes, same run
     "composed_observer": 700.0,  # issue 13: composed with the observer, cycles per wall second
     "composite_arm3": 25.0,  # us, median step
-    "in_process": 200.0,  # x real time on the TR-robot
+    "in_process": 200.0,  # x real time on the TR-robot (issue 8)
+    "in_process_tr": 25.0,  # issue 14: x real time on the TR-robot
+    "every_law": 25.0,  # issue 14: us, the largest median of every law on every robot
     "jitter_500": 300.0,  # us, p99 period jitter at 500 Hz
     "live_view_slowdown": 0.10,  # issue 16: live_view slows the lockstep loop by less
     "study_speedup": 1.8,  # trials/min with 2 workers over 1 (issue 15)
@@ -56,6 +58,12 @@ def _realtime(results: dict, rate: float) -> Optional[dict]:
         if row["rate_hz"] == rate:
             return row
     return None
+
+
+def _realtime_composed_runs(results: dict) -> list[dict]:
+    """The composed realtime runs, the timer's then the polling plant's (realtime_wait spin)."""
+    return [row for key in ("realtime_composed", "realtime_composed_spin")
+            for row in (results.get(key) or {}).get("runs", [])]
 
 
 def _get(d, *keys):
@@ -150,9 +158,20 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add(f"| controller step, composite on arm3, median | <= {TARGETS['composite_arm3']:.0f} us | "
         f"{_ba(comp['median_us'], _get(_step(b, 'arm3', 'composite'), 'median_us'), 1, ' us')} | "
         f"{_met(comp['median_us'] <= TARGETS['composite_arm3'])} |")
-    add(f"| in-process runner, TR-robot composite | >= {TARGETS['in_process']:.0f}x real time | "
+    steps = r["law_steps"]["steps"]
+    worst = max(steps, key=lambda row: row["median_us"])
+    indirect = _step(r, "arm3", "indirect")
+    add(f"| controller step, indirect on arm3, median (issue 14) | <= {TARGETS['every_law']:.0f} us | "
+        f"{_ba(indirect['median_us'], _get(_step(b, 'arm3', 'indirect'), 'median_us'), 1, ' us')} | "
+        f"{_met(indirect['median_us'] <= TARGETS['every_law'])} |")
+    add(f"| controller step, every law on every robot: the largest median (issue 14) | <= "
+        f"{TARGETS['every_law']:.0f} us | {worst['median_us']:.1f} us ({worst['law']} on "
+        f"{worst['robot']}; {sum(row['median_us'] <= TARGETS['every_law'] for row in steps)} of "
+        f"{len(steps)} within) | {_met(worst['median_us'] <= TARGETS['every_law'])} |")
+    add(f"| in-process runner, TR-robot composite | >= {TARGETS['in_process']:.0f}x real time "
+        f"(issue 8); >= {TARGETS['in_process_tr']:.0f}x (issue 14) | "
         f"{_ba(rtf, _get(b, 'in_process', 'rtf', 'real_time_factor'), 2, 'x')} | "
-        f"{_met(rtf >= TARGETS['in_process'])} |")
+        f"{_met(rtf >= TARGETS['in_process'])}; {_met(rtf >= TARGETS['in_process_tr'])} |")
     arm3 = _get(r, "in_process", "rtf_arm3", "real_time_factor")
     if arm3 is not None:
         add(f"| in-process runner, arm3 composite (issue 14) | >= 15x real time | "
@@ -173,10 +192,12 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         add(f"| realtime mode 1 kHz: p99 period jitter | - | "
             f"{_ba(rt1000['jitter_p99_us'], _get(_realtime(b, 1000.0), 'jitter_p99_us'), 0, ' us')} "
             f"(achieved {rt1000['achieved_rate_hz']:.1f} Hz) | - |")
-    for row in (r.get("realtime_composed") or {}).get("runs", []):
-        add(f"| realtime composed (trajectory, controller, plant tick in one process) "
+    for row in _realtime_composed_runs(r):
+        add(f"| realtime composed (trajectory, controller, plant tick in one process; "
+            f"realtime_wait {row.get('wait', 'timer')}) "
             f"{row['rate_hz']:g} Hz over {row['duration_sim_s']:g} s: achieved rate, p99 period "
-            f"jitter (issue 13) | >= {0.99 * row['rate_hz']:g} Hz, < "
+            f"jitter of the arrivals at a subscriber in another process (issue 13) | "
+            f">= {0.99 * row['rate_hz']:g} Hz, < "
             f"{'1 ms' if row['rate_hz'] >= 1000 else '0.5 ms'} | {row['achieved_rate_hz']:.1f} Hz, "
             f"{row['jitter_p99_us']:.0f} us | "
             f"{_met(row['achieved_rate_hz'] >= 0.99 * row['rate_hz'] and row['jitter_p99_us'] < (1000 if row['rate_hz'] >= 1000 else 500))} |")
@@ -333,20 +354,32 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
 
     # -- realtime -----------------------------------------------------------------------------
     add("## 5. Realtime mode\n")
-    add("`realtime.py`: plant_node in mode realtime (its wall-clock timer steps the plant; the "
-        "first tick once trajectory, controller and the probe are matched), with "
-        "trajectory_node and controller_node (TR-robot composite, latest_state_only: a "
-        "controller slower than the plant skips stale states) in the loop; a subscriber "
-        "keeps the middleware's arrival stamp of every /joint_states (the first 0.5 s left "
-        "out). Jitter = |period - T|.\n")
-    add("| rate | achieved (Hz) | period median / p99 / max (us) | jitter median / p99 (us) | "
-        "send-side jitter p99 (us) | periods > 1.5 T |")
-    add("|---|---:|---|---|---:|---:|")
-    for row in r["realtime"]["runs"]:
+    add("`realtime.py`: plant_node in mode realtime (the first tick once trajectory, "
+        "controller and the probe are matched), with trajectory_node and controller_node "
+        "(TR-robot composite, latest_state_only: a controller slower than the plant skips "
+        "stale states) in the loop, as separate processes or composed in one container "
+        "process; the plant waits for its ticks with its rclpy timer (realtime_wait timer) or "
+        "polls its executor and the steady clock without sleeping (realtime_wait spin). A "
+        "subscriber in another process (the benchmark's) keeps the middleware's arrival stamp "
+        "of every /joint_states (the first 0.5 s after the loop closed left out) and the "
+        "plant's send stamp. Jitter = |period - T|.\n")
+    add("| nodes | realtime_wait | rate | over (s) | achieved (Hz) | period median / p99 / max "
+        "(us) | jitter median / p99 (us) | send-side jitter p99 (us) | periods > 1.5 T |")
+    add("|---|---|---|---:|---:|---|---|---:|---:|")
+    for row in r["realtime"]["runs"] + _realtime_composed_runs(r):
         p = row["period_us"]
-        add(f"| {row['rate_hz']:g} Hz | {row['achieved_rate_hz']:.1f} | {p['median']:.0f} / "
-            f"{p['p99']:.0f} / {p['max']:.0f} | {row['jitter_p50_us']:.0f} / "
+        add(f"| {'composed' if row.get('composed') else 'processes'} | {row.get('wait', 'timer')} "
+            f"| {row['rate_hz']:g} Hz | {row['duration_sim_s']:g} | {row['achieved_rate_hz']:.1f} "
+            f"| {p['median']:.0f} / {p['p99']:.0f} / {p['max']:.0f} | {row['jitter_p50_us']:.0f} / "
             f"{row['jitter_p99_us']:.0f} | {row['send_jitter_p99_us']:.0f} | {row['missed_ticks']} |")
+    floor = r["realtime"].get("sleep_floor")
+    if floor:
+        add(f"\nThe machine's floor for a thread that sleeps (`realtime.py --sleep-floor`): the "
+            f"benchmark's process alone, sleeping to absolute {floor['rate_hz']:g} Hz deadlines "
+            f"of the steady clock for {floor['seconds']:g} s, woke late by "
+            f"{floor['lateness_p50_us']:.0f} us (median), {floor['lateness_p99_us']:.0f} us "
+            f"(p99), {floor['lateness_max_us'] / 1e3:.1f} ms at most; "
+            f"{100 * floor['share_over_500_us']:.1f} % of the wake-ups more than 0.5 ms late.")
     add("")
     L.extend(analysis(r, b))
     doc.write_text("\n".join(L) + "\n")
@@ -426,16 +459,6 @@ def composed_analysis(r: dict) -> list[str]:
         "loop nodes as rclcpp components in a C++ container, or the plant and the controller's "
         "law behind one node (no message between them), are the steps that change the order "
         "of magnitude.\n")
-    add("Realtime mode gains nothing from composition, by construction: the plant's timer does "
-        "not wait for the command, so as separate processes the plant's tick and the controller's "
-        "step run in parallel on the two cores, one period apart, while composed the tick and "
-        "the answers of trajectory and controller must all fit in one period of one thread (the "
-        "GIL: one executor thread runs them in turn; a timer on the EventsExecutor skips the "
-        "periods it missed). Measured one after the other (6 s, load average 12): 497.6 Hz at "
-        "500 Hz (p99 jitter 1.8 ms) and 781.5 Hz at 1 kHz as processes, 347.6 Hz and 530.0 Hz "
-        "composed; on a quiet machine 734 Hz (p99 0.83 ms) and 486 Hz (p99 0.88 ms) composed. "
-        "1 kHz composed needs a tick with both answers under 1 ms of one core; as processes, "
-        "each node's share under 1 ms of its own.\n")
     return L
 
 
@@ -587,25 +610,57 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         f"{nproc}x {rtf:.1f} = {nproc * rtf:.1f}x on this {nproc}-core machine.\n")
 
     add("### Realtime mode\n")
-    rt = {row["rate_hz"]: row for row in r["realtime"]["runs"]}
-    if 500.0 in rt:
-        a = rt[500.0]
-        add(f"At 500 Hz the p99 jitter of the arrivals is {a['jitter_p99_us']:.0f} us (target "
-            f"< 300 us), the plant's own send stamps {a['send_jitter_p99_us']:.0f} us: the "
-            "plant's rclpy timer on the EventsExecutor fires late when the core it needs is busy "
-            "with the other nodes or with other work on the machine; the subscriber adds the DDS "
-            "latency. A tick thread of the plant's own on absolute deadlines of the steady clock "
-            "(sleep to 0.1 ms before the deadline, then spin; missed deadlines skipped) was "
-            "tried instead of the timer: the plant alone (no controller) reached 420-590 Hz "
-            "at 1 kHz either way, p99 send jitter 10-13 ms against 21-25 ms for the timer but a "
-            "higher median, and in the loop at 500 Hz 110-139 Hz against 229 Hz: a paced "
-            "thread cannot give a tick the CPU a loaded 2-vCPU VM does not give the process "
-            "(without SCHED_FIFO, which the unprivileged namespace refuses), so the timer stays. "
-            + (f"At 1 kHz the loop does not keep up: {rt[1000.0]['achieved_rate_hz']:.0f} Hz "
-                           f"achieved, {rt[1000.0]['missed_ticks']} periods longer than 1.5 T."
-                           if 1000.0 in rt and rt[1000.0]['achieved_rate_hz'] < 990 else "")
-            + "\n")
+    add(realtime_analysis(r))
     return L
+
+
+def realtime_analysis(r: dict) -> str:
+    """The realtime runs of this run: what sets the jitter, what polling changes."""
+    by_rate = lambda key: {row["rate_hz"]: row for row in (r.get(key) or {}).get("runs", [])}  # noqa: E731
+    timer, spin = by_rate("realtime_composed"), by_rate("realtime_composed_spin")
+    floor = r["realtime"].get("sleep_floor")
+    text = ("Two things set the jitter: when the plant's tick runs (its send stamps) and when "
+            "the subscriber's process wakes to take the state (the arrival stamps). ")
+    if 500.0 in timer and 500.0 in spin:
+        t5, s5 = timer[500.0], spin[500.0]
+        text += (f"At 500 Hz composed, the send-side p99 jitter is {t5['send_jitter_p99_us']:.0f} "
+                 f"us with the plant's rclpy timer and {s5['send_jitter_p99_us']:.0f} us polling "
+                 "(realtime_wait spin): a thread that sleeps wakes late on this VM, one that "
+                 "polls sees its deadline within microseconds. ")
+        text += (f"The arrivals at the subscriber in the other process: p99 "
+                 f"{t5['jitter_p99_us']:.0f} us (timer) and {s5['jitter_p99_us']:.0f} us (spin), "
+                 f"so the target of < 0.5 ms for the arrivals is "
+                 f"{'met' if s5['jitter_p99_us'] < 500 else 'not met'} in this run. ")
+        if floor:
+            text += (f"A thread that sleeps on its own timer, alone, woke with p99 lateness "
+                     f"{floor['lateness_p99_us']:.0f} us in this run"
+                     + (" (more than the target by itself: on such a machine no sleeping "
+                        "thread, the subscriber's included, meets it)"
+                        if floor['lateness_p99_us'] >= 500 else
+                        f"; the arrivals' p99 of {s5['jitter_p99_us']:.0f} us against the "
+                        f"sends' {s5['send_jitter_p99_us']:.0f} us comes with the delivery to the "
+                        "other process (Fast DDS's receive thread there woken from another "
+                        "core), which the plant's polling cannot shorten")
+                     + ". ")
+        text += ("A subscriber that polls as well was tried (the benchmark's probe spinning its "
+                 "executor with timeout 0, 2026-12-23): p99 687-752 us against 434-595 us, "
+                 "worse: two polling processes leave no core for Fast DDS's threads. ")
+    if 1000.0 in timer and 1000.0 in spin:
+        t1, s1 = timer[1000.0], spin[1000.0]
+        text += (f"At 1 kHz composed the tick waits for whichever callback runs at its deadline "
+                 "(the plant's tick and the answers of trajectory and controller take turns on "
+                 "the one executor thread), polling or not: send-side p99 "
+                 f"{t1['send_jitter_p99_us']:.0f} us (timer), {s1['send_jitter_p99_us']:.0f} "
+                 f"us (spin); {t1['achieved_rate_hz']:.1f} and {s1['achieved_rate_hz']:.1f} Hz "
+                 "achieved. ")
+    text += ("Polling keeps the container's core busy, so realtime_wait stays timer by default "
+             "(and as separate processes, where a polling plant takes a core from the "
+             "controller); spin is for a composed realtime loop whose tick must be on time. "
+             "What would come next is below the project: the guest's idle vCPUs are halted "
+             "and woken by the hypervisor (on 2026-12-20's machine a sleeping thread's p99 "
+             "lateness was 1.17 ms, 1.25 ms with SCHED_FIFO); a kernel with a polling idle "
+             "(cpuidle haltpoll, idle=poll) or dedicated cores would take that away.\n")
+    return text
 
 
 def main() -> None:

@@ -155,10 +155,13 @@ def main() -> None:
         results["startup"] = runner.run("startup", "startup.py", "--runs", "2" if q else "4")
     if "realtime" in only:
         results["realtime"] = runner.run("realtime", "realtime.py", "--duration",
-                                         "3" if q else "8", "--workdir", str(out / "realtime"))
-        results["realtime_composed"] = runner.run(
-            "realtime_composed", "realtime.py", "--composed", "--duration", "3" if q else "30",
-            "--workdir", str(out / "realtime_composed"))
+                                         "3" if q else "8", "--sleep-floor", "2" if q else "10",
+                                         "--workdir", str(out / "realtime"))
+        for wait in ("timer", "spin"):  # issue 13: realtime composed, both ways of waiting
+            name = "realtime_composed" + ("_spin" if wait == "spin" else "")
+            results[name] = runner.run(
+                name, "realtime.py", "--composed", "--wait", wait, "--duration",
+                "3" if q else "30", "--workdir", str(out / name))
     if "live_view" in only:
         results["live_view"] = runner.run("live_view", "live_view_overhead.py", "--duration",
                                           "3" if q else "5", "--pairs", "2" if q else "4",

@@ -1,0 +1,47 @@
+"""Periodic deadlines on the steady clock, for a process that polls instead of sleeping.
+
+A realtime plant with ``realtime_wait: spin`` ticks from ``DeadlineTicker.poll`` called in a
+loop that never sleeps (``runtime.run_nodes``), instead of from an rclpy wall timer: a thread
+that sleeps wakes late on a VM (the hypervisor resumes an idle vCPU late: measured here, a bare
+Python process sleeping to absolute 2 ms deadlines woke with p99 lateness 1.2 ms, with
+SCHED_FIFO too), a polling one sees its deadline within microseconds, at the cost of one core.
+
+Deadlines stay on the grid t0 + k T: a poll past several deadlines ticks once and skips the
+rest (as rclpy's timers do), counting them in ``missed``.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable
+
+
+class DeadlineTicker:
+    """Calls ``tick()`` once per ``period`` seconds of the steady clock when polled.
+
+    ``poll(now)`` with ``now`` the steady clock (``time.monotonic()``): at or past the next
+    deadline it ticks once, moves the deadline to the first grid point after ``now`` and counts
+    the grid points it passed over in ``missed``; before it, nothing. The first deadline is one
+    period after construction (or after ``start``)."""
+
+    def __init__(self, period: float, tick: Callable[[], None], now: float | None = None):
+        if not period > 0.0:
+            raise ValueError(f"period must be > 0, got {period}")
+        self.period, self.tick = period, tick
+        self.ticks = self.missed = 0
+        self.start(time.monotonic() if now is None else now)
+
+    def start(self, now: float) -> None:
+        """The grid t = now + k period, k >= 1."""
+        self.deadline = now + self.period
+
+    def poll(self, now: float) -> bool:
+        """Tick if ``now`` is at or past the deadline; True if it ticked."""
+        if now < self.deadline:
+            return False
+        late = int(math.floor((now - self.deadline) / self.period))  # grid points passed over
+        self.missed += late
+        self.deadline += (late + 1) * self.period
+        self.ticks += 1
+        self.tick()
+        return True
