@@ -184,8 +184,10 @@ def composite_breakdown_numpy(robot: str = "arm3", duration: float = 2.0) -> dic
 
 def call_costs() -> dict:
     """Median wall time of one numpy call on 3 values, one Pinocchio regressor evaluation
-    (arm3), a 3 x 16 by 16 x 16 product, and the largest eigenvalue of a 16 x 16 gain matrix
-    (LAPACK dsyev and Eigen, the law's): the units a Python step is made of."""
+    (arm3), a 3 x 16 by 16 x 16 product, the largest eigenvalue of a 16 x 16 gain matrix
+    (LAPACK dsyev and the law's kernel, or Eigen's solver in older trees) and the call of a
+    compiled function that does nothing, with no arguments and with 31: the units a step is
+    made of."""
     import pinocchio as pin
     from adaptive_control_ros.estimation.estimators import spectral_norm
     from adaptive_control_ros.model.robot_model import RobotModel
@@ -210,6 +212,12 @@ def call_costs() -> dict:
              "dsyev_16_us": median(lambda: lapack.dsyev(P, compute_v=0)),
              "pinocchio_regressor_us": median(
                  lambda: pin.computeJointTorqueRegressor(robot.model, data, q, v, v))}
+    from numba import njit
+    nothing = njit(lambda *args: 0)
+    args31 = tuple([P] * 24 + [1.0] * 7)  # the arity of the indirect/composite step kernel
+    nothing(), nothing(*args31)  # compiled for these types before timing
+    costs["numba_call_0_args_us"] = median(lambda: nothing())
+    costs["numba_call_31_args_us"] = median(lambda: nothing(*args31))
     try:
         from adaptive_control_ros.estimation import kernels as estimation
         work = ((np.empty(estimation.eigen_work_size(16)),) if hasattr(estimation, "eigen_work_size")

@@ -548,9 +548,13 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             f"{parts['step kernel (filter, effort, e, a^, P, ||P||)']:.0f} us of which ||P|| "
             f"{parts['of which ||P|| (kernel)']:.0f} us (Householder tridiagonalisation and a "
             "Sturm multisection, equal to dsyev to a few 1e-16; numba's eigvalsh and Eigen's "
-            "solver took 16-19 us on 16 x 16). Pinocchio's calls are the floor of what remains; "
-            "the rest is the dispatch of three compiled calls (about 0.6 us each plus 0.15 us "
-            "per array argument).\n")
+            "solver took 16-19 us on 16 x 16). Pinocchio's calls are the floor of what remains "
+            "(the 2n evaluations at q' +- e_i/4 give C^T q', which no fewer calls of its API "
+            "give); the rest is arithmetic and the dispatch of three compiled calls"
+            + (f" (numba unboxes every argument: a call of 31 arrays and scalars costs "
+               f"{costs['numba_call_31_args_us']:.1f} us before its first flop, one of none "
+               f"{costs['numba_call_0_args_us']:.2f} us)" if "numba_call_31_args_us" in costs else "")
+            + ".\n")
     elif costs and bd:
         parts = bd["parts_median_us"]
         add(f"The composite step on arm3 takes {comp['median_us']:.0f} us (target 25 us). Its "
@@ -564,12 +568,6 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             "3 values): a composite step makes about 80 of them. The arithmetic itself is a few "
             "thousand flops. 25 us is out of reach for a step written in Python on numpy; it "
             "needs the step compiled (the law in C++ on Eigen and Pinocchio, one call per step).\n")
-    add("What was changed for speed (results unchanged, see section 4): the two filters of the "
-        "prediction model are one matrix product per step (12 numpy calls -> 7); the passive "
-        "regressor columns are written through flat indices; Pinocchio is called without a "
-        "Python wrapper; the n x n systems of the P and a^ updates use work buffers and a "
-        "diagonal view instead of a loop over joints; the stacked regressor is mapped to the "
-        "law's parameters by one 2-D product.")
     bcomp = _step(b, "arm3", "composite")
     bbd = next((x for x in (_get(b, "law_steps", "composite_breakdown") or []) if x["robot"] == "arm3"), None)
     if bcomp and bbd and bd and "filters W, y" in bd["parts_median_us"]:
@@ -593,7 +591,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             "BGF's forgetting rate follows ||P|| at every step, so an error of 1e-6 changes the "
             "trajectories by far more than 1e-9; a certified variant needs a second Cholesky "
             "and costs as many numpy calls as the exact solve takes, so ||P|| stays exact "
-            "(Eigen's self-adjoint eigenvalue solver, equal to dsyev to 4e-15).\n")
+            "(the kernel above, equal to dsyev to a few 1e-16).\n")
 
     add("### In-process runner\n")
     ip = r["in_process"]
@@ -639,8 +637,10 @@ def realtime_analysis(r: dict) -> str:
                         if floor['lateness_p99_us'] >= 500 else
                         f"; the arrivals' p99 of {s5['jitter_p99_us']:.0f} us against the "
                         f"sends' {s5['send_jitter_p99_us']:.0f} us comes with the delivery to the "
-                        "other process (Fast DDS's receive thread there woken from another "
-                        "core), which the plant's polling cannot shorten")
+                        "other process (Fast DDS's receive thread there must be woken), which "
+                        "the plant's polling cannot shorten; pinning the container and the "
+                        "subscriber to a core each (taskset) changed nothing (p99 520 against "
+                        "555-563 us, tried 2026-12-23)")
                      + ". ")
         text += ("A subscriber that polls as well was tried (the benchmark's probe spinning its "
                  "executor with timeout 0, 2026-12-23): p99 687-752 us against 434-595 us, "
