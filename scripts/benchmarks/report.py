@@ -568,14 +568,6 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             "3 values): a composite step makes about 80 of them. The arithmetic itself is a few "
             "thousand flops. 25 us is out of reach for a step written in Python on numpy; it "
             "needs the step compiled (the law in C++ on Eigen and Pinocchio, one call per step).\n")
-    bcomp = _step(b, "arm3", "composite")
-    bbd = next((x for x in (_get(b, "law_steps", "composite_breakdown") or []) if x["robot"] == "arm3"), None)
-    if bcomp and bbd and bd and "filters W, y" in bd["parts_median_us"]:
-        f_a, f_b = bd["parts_median_us"]["filters W, y"], bbd["parts_median_us"]["filters W, y"]
-        add(f"Measured effect: the composite step on arm3 {bcomp['median_us']:.0f} -> "
-            f"{comp['median_us']:.0f} us ({100 * (comp['median_us'] / bcomp['median_us'] - 1):+.0f}%), "
-            f"its filters {f_b:.1f} -> {f_a:.1f} us; the other laws' changes are within the "
-            "run-to-run noise of this machine (a few us).")
     add("")
     na = r["law_steps"].get("norm_alternatives")
     if na:
