@@ -7,7 +7,8 @@ otherwise it spins on rclpy's EventsExecutor (measured here: a 4-process ring cy
 ``finished`` flag, and exits 0. The EventsExecutor dispatches nothing unless every spin call has
 a finite timeout, so it is always spun with one. A node with ``deadline_tickers``
 (``deadlines.DeadlineTicker``: the realtime plant with ``realtime_wait: spin``) makes the loop
-poll without sleeping: ``spin_once`` with timeout 0, then each ticker on the steady clock.
+poll instead (``_spin_ticking``): ``spin_once`` with timeout 0 and the steady clock, the last
+``POLL_CALL_S`` before a deadline on the clock alone.
 """
 from __future__ import annotations
 
@@ -50,6 +51,33 @@ def _shutting_down() -> bool:
     return True
 
 
+POLL_CALL_S = 150e-6
+"""A ``spin_once`` with timeout 0 takes about 75 us here when nothing is pending (measured
+2026-12-23; it dispatches at most one event): closer than this to a deadline the loop waits for
+it on the steady clock alone, so that a tick is not late by a call."""
+
+
+def _spin_ticking(executor, tickers: Sequence, running: Callable[[], bool]) -> None:
+    """Spin ``executor`` while ``running()``, ticking each ``deadlines.DeadlineTicker`` at its
+    deadline: poll the executor (``spin_once`` with timeout 0) until ``POLL_CALL_S`` before the
+    next deadline, then wait for it on the steady clock and poll the tickers."""
+    start = time.monotonic()
+    for ticker in tickers:
+        ticker.start(start)
+    while running():
+        deadline = tickers[0].deadline
+        for ticker in tickers:
+            deadline = min(deadline, ticker.deadline)
+        if deadline - time.monotonic() > POLL_CALL_S:
+            executor.spin_once(timeout_sec=0.0)
+        else:
+            while time.monotonic() < deadline:
+                pass
+        now = time.monotonic()
+        for ticker in tickers:
+            ticker.poll(now)
+
+
 def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) -> int:
     return run_nodes([factory], args)
 
@@ -75,16 +103,10 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
     finished = lambda: any(getattr(node, "finished", False) for node in nodes)  # noqa: E731
     tickers = [ticker for node in nodes for ticker in getattr(node, "deadline_tickers", ())]
     try:
-        if tickers:  # a node that ticks on polled deadlines: the loop never sleeps
-            start = time.monotonic()
-            for ticker in tickers:
-                ticker.start(start)
-            while rclpy.ok() and not finished():
-                executor.spin_once(timeout_sec=0.0)
-                now = time.monotonic()
-                for ticker in tickers:
-                    ticker.poll(now)
-        while rclpy.ok() and not finished():  # (no tickers)
+        running = lambda: rclpy.ok() and not finished()  # noqa: E731
+        if tickers:
+            _spin_ticking(executor, tickers, running)
+        while running():  # (no tickers)
             executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
         if finished():
             deadline = time.monotonic() + LINGER_S

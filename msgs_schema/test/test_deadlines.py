@@ -34,3 +34,4 @@ def test_start_moves_the_grid():
 def test_a_period_not_positive_is_refused(period):
     with pytest.raises(ValueError, match="period must be > 0"):
         DeadlineTicker(period, lambda: None)
+

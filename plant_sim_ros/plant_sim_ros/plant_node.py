@@ -13,7 +13,8 @@ is frozen while it waits, so a missing controller moves nothing.
 unpublished, reports ``paused`` on ``/plant/status`` and waits for ``~/resume``; whatever is
 changed meanwhile (``scripts/param.sh set --at T``) acts from that stamp on, on any machine.
 ``mode: realtime``: a wall-clock timer steps every control period with the latest command held
-(``realtime_wait: spin``: the process polls instead of sleeping, ``deadlines.DeadlineTicker``;
+(``realtime_wait: spin``: the process polls its executor and the steady clock instead,
+``deadlines.DeadlineTicker``;
 zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with no
 command for ``command_timeout`` s the watchdog applies zero or the last effort
 (``timeout_action``) and warns once per outage. With ``wait_for_subscribers`` the first tick
@@ -67,8 +68,8 @@ def _structure_specs() -> list[ParameterSpec]:
                       read_only=True, choices=("lockstep", "realtime")),
         ParameterSpec("realtime_wait", "string", "timer", "realtime: how the plant waits for "
                       "its next tick: timer (an rclpy wall timer; the thread sleeps) or spin "
-                      "(the process polls its executor and the steady clock without sleeping: "
-                      "ticks within microseconds of their deadlines, one core busy)",
+                      "(the process polls its executor and the steady clock: ticks closer to "
+                      "their deadlines, for more CPU)",
                       read_only=True, choices=("timer", "spin")),
         ParameterSpec("control_period", "double", 0.001, "control period T (s)",
                       low=1e-5, high=1.0, read_only=True),

@@ -127,7 +127,7 @@ def test_realtime_watchdog_holds_the_safe_effort(ros, tmp_path, wait):
     the safe effort (zero, or the last one held) and keeps it, and reports the outage. Asserted
     on what the plant publishes: the effort field of its states and its /plant/status. Both
     ways of waiting for a tick (``realtime_wait``): an rclpy timer, and the polling loop, which
-    must take the commands and serve the status timer while it never sleeps."""
+    must take the commands and serve the status timer between its polls."""
     for action in ("zero", "hold"):
         node = Commander(0, lambda m, k: [], f"rt_{action}_{wait}")
         node.received = []  # (wall time of receipt, effort[0], stamp in s) per state

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchlib import Graph, config, emit, log, require_namespace, with_message_info
+from benchlib import Graph, config, cpu_seconds, emit, log, require_namespace, with_message_info
 
 STARTUP_S = 3.0
 """Sim (= wall) seconds the plant runs beyond --duration: discovery and the controller's first
@@ -85,8 +85,13 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
                 time.sleep(3.0)  # the controller and the trajectory up before the plant runs
                 plant = graph.start(*nodes[2])
             deadline = time.monotonic() + 60.0 + 3 * (duration + STARTUP_S)
+            cpu = []  # (wall, CPU seconds) of the plant's process once the loop is closed
             while plant.poll() is None and time.monotonic() < deadline:
                 executor.spin_once(timeout_sec=0.05)
+                if commands:
+                    used = cpu_seconds(plant.pid)
+                    if used is not None:
+                        cpu.append((time.monotonic(), used))
             end = time.monotonic() + 0.5
             while time.monotonic() < end:
                 executor.spin_once(timeout_sec=0.05)
@@ -103,6 +108,8 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
     start = commands[0] * 1e-9 + 0.5
     return _periods(np.array(arrivals) * 1e-9, np.array(sources) * 1e-9, period, start) | {
         "rate_hz": rate_hz, "duration_sim_s": duration, "composed": composed, "wait": wait,
+        "plant_process_cores": ((cpu[-1][1] - cpu[0][1]) / (cpu[-1][0] - cpu[0][0])
+                                if len(cpu) > 1 and cpu[-1][0] > cpu[0][0] else None),
         "controller_errors": controller_log.count("no command"),
     }
 
@@ -158,7 +165,7 @@ def main() -> None:
     parser.add_argument("--composed", action="store_true",
                         help="trajectory, controller and plant in one container process")
     parser.add_argument("--wait", choices=("timer", "spin"), default="timer",
-                        help="the plant's realtime_wait: an rclpy timer, or polling (one core)")
+                        help="the plant's realtime_wait: an rclpy timer, or polling")
     parser.add_argument("--sleep-floor", type=float, default=0.0, metavar="SECONDS",
                         help="first measure how late this process wakes from sleeping to "
                              "500 Hz deadlines, alone, for SECONDS")
@@ -174,7 +181,8 @@ def main() -> None:
             f"realtime_wait {args.wait}")
         r = measure(rate, args.duration, workdir / f"{rate:g}Hz", args.composed, args.wait)
         log(f"  {r['achieved_rate_hz']:.1f} Hz, jitter p99 {r['jitter_p99_us']:.0f} us, "
-            f"missed {r['missed_ticks']}")
+            f"send-side {r['send_jitter_p99_us']:.0f} us, missed {r['missed_ticks']}, plant's "
+            f"process {r['plant_process_cores'] or 0.0:.2f} cores")
         results.append(r)
     emit({"runs": results} | ({"sleep_floor": floor} if floor else {}))
 

@@ -359,19 +359,22 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         "(TR-robot composite, latest_state_only: a controller slower than the plant skips "
         "stale states) in the loop, as separate processes or composed in one container "
         "process; the plant waits for its ticks with its rclpy timer (realtime_wait timer) or "
-        "polls its executor and the steady clock without sleeping (realtime_wait spin). A "
-        "subscriber in another process (the benchmark's) keeps the middleware's arrival stamp "
-        "of every /joint_states (the first 0.5 s after the loop closed left out) and the "
-        "plant's send stamp. Jitter = |period - T|.\n")
+        "polls its executor and the steady clock (realtime_wait spin). A subscriber in another "
+        "process (the benchmark's) keeps the middleware's arrival stamp of every /joint_states "
+        "(the first 0.5 s after the loop closed left out) and the plant's send stamp. Jitter = "
+        "|period - T|; the CPU of the plant's process (the container, composed) while the loop "
+        "is closed.\n")
     add("| nodes | realtime_wait | rate | over (s) | achieved (Hz) | period median / p99 / max "
-        "(us) | jitter median / p99 (us) | send-side jitter p99 (us) | periods > 1.5 T |")
-    add("|---|---|---|---:|---:|---|---|---:|---:|")
+        "(us) | jitter median / p99 (us) | send-side jitter p99 (us) | periods > 1.5 T | "
+        "plant's process (cores) |")
+    add("|---|---|---|---:|---:|---|---|---:|---:|---:|")
     for row in r["realtime"]["runs"] + _realtime_composed_runs(r):
         p = row["period_us"]
         add(f"| {'composed' if row.get('composed') else 'processes'} | {row.get('wait', 'timer')} "
             f"| {row['rate_hz']:g} Hz | {row['duration_sim_s']:g} | {row['achieved_rate_hz']:.1f} "
             f"| {p['median']:.0f} / {p['p99']:.0f} / {p['max']:.0f} | {row['jitter_p50_us']:.0f} / "
-            f"{row['jitter_p99_us']:.0f} | {row['send_jitter_p99_us']:.0f} | {row['missed_ticks']} |")
+            f"{row['jitter_p99_us']:.0f} | {row['send_jitter_p99_us']:.0f} | {row['missed_ticks']} "
+            f"| {_f(row.get('plant_process_cores'), 2)} |")
     floor = r["realtime"].get("sleep_floor")
     if floor:
         add(f"\nThe machine's floor for a thread that sleeps (`realtime.py --sleep-floor`): the "
@@ -615,8 +618,12 @@ def realtime_analysis(r: dict) -> str:
         t5, s5 = timer[500.0], spin[500.0]
         text += (f"At 500 Hz composed, the send-side p99 jitter is {t5['send_jitter_p99_us']:.0f} "
                  f"us with the plant's rclpy timer and {s5['send_jitter_p99_us']:.0f} us polling "
-                 "(realtime_wait spin): a thread that sleeps wakes late on this VM, one that "
-                 "polls sees its deadline within microseconds. ")
+                 "(realtime_wait spin), for "
+                 f"{_f(s5.get('plant_process_cores'), 2)} of a core against "
+                 f"{_f(t5.get('plant_process_cores'), 2)}: a thread that sleeps wakes late on "
+                 "this VM; the polling loop checks the clock between executor calls (each "
+                 "returns in about 75 us when nothing is pending) and waits out the last 150 us "
+                 "before a deadline on the clock alone. ")
         text += (f"The arrivals at the subscriber in the other process: p99 "
                  f"{t5['jitter_p99_us']:.0f} us (timer) and {s5['jitter_p99_us']:.0f} us (spin), "
                  f"so the target of < 0.5 ms for the arrivals is "
@@ -636,7 +643,9 @@ def realtime_analysis(r: dict) -> str:
                      + ". ")
         text += ("A subscriber that polls as well was tried (the benchmark's probe spinning its "
                  "executor with timeout 0, 2026-12-23): p99 687-752 us against 434-595 us, "
-                 "worse: two polling processes leave no core for Fast DDS's threads. ")
+                 "worse. So was polling only in a window of 0.5 ms before each tick and "
+                 "sleeping before it (send-side p99 167-1173 us against 45-68 us, for no less "
+                 "CPU). ")
     if 1000.0 in timer and 1000.0 in spin:
         t1, s1 = timer[1000.0], spin[1000.0]
         text += (f"At 1 kHz composed the tick waits for whichever callback runs at its deadline "
@@ -645,9 +654,9 @@ def realtime_analysis(r: dict) -> str:
                  f"{t1['send_jitter_p99_us']:.0f} us (timer), {s1['send_jitter_p99_us']:.0f} "
                  f"us (spin); {t1['achieved_rate_hz']:.1f} and {s1['achieved_rate_hz']:.1f} Hz "
                  "achieved. ")
-    text += ("Polling keeps the container's core busy, so realtime_wait stays timer by default "
-             "(and as separate processes, where a polling plant takes a core from the "
-             "controller); spin is for a composed realtime loop whose tick must be on time. "
+    text += ("Polling costs CPU, so realtime_wait stays timer by default (as separate "
+             "processes a polling plant takes CPU from the controller's core); spin is for a "
+             "composed realtime loop whose tick must be on time. "
              "What would come next is below the project: the guest's idle vCPUs are halted "
              "and woken by the hypervisor (on 2026-12-20's machine a sleeping thread's p99 "
              "lateness was 1.17 ms, 1.25 ms with SCHED_FIFO); a kernel with a polling idle "
