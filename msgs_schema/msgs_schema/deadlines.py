@@ -1,10 +1,10 @@
 """Periodic deadlines on the steady clock, for a process that polls instead of sleeping.
 
 A realtime plant with ``realtime_wait: spin`` ticks from ``DeadlineTicker.poll`` called in a
-loop that never sleeps (``runtime.run_nodes``), instead of from an rclpy wall timer: a thread
-that sleeps wakes late on a VM (the hypervisor resumes an idle vCPU late: measured here, a bare
-Python process sleeping to absolute 2 ms deadlines woke with p99 lateness 1.2 ms, with
-SCHED_FIFO too); a polling loop sees its deadline within a poll (rclpy's EventsExecutor returns
+polling loop (``runtime.run_nodes``), instead of from an rclpy wall timer: a thread that sleeps
+can wake late on a VM (on 2026-12-20's machine a bare Python process sleeping to absolute 2 ms
+deadlines woke with p99 lateness 1.2 ms, with SCHED_FIFO too; 0.1 ms on 2026-12-23's, where the
+plant's timer in a busy process still fired with p99 122-454 us of jitter); a polling loop sees its deadline within a poll (rclpy's EventsExecutor returns
 from ``spin_once`` with timeout 0 in about 75 us when nothing is pending; the last stretch before
 a deadline is waited on the clock alone), for some CPU: 0.55-0.61 of a core against 0.36-0.46
 for the timer, composed at 500 Hz (2026-12-23).
