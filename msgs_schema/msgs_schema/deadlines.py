@@ -4,9 +4,10 @@ A realtime plant with ``realtime_wait: spin`` ticks from ``DeadlineTicker.poll``
 polling loop (``runtime.run_nodes``), instead of from an rclpy wall timer: a thread that sleeps
 can wake late on a VM (on 2026-12-20's machine a bare Python process sleeping to absolute 2 ms
 deadlines woke with p99 lateness 1.2 ms, with SCHED_FIFO too; 0.1 ms on 2026-12-23's, where the
-plant's timer in a busy process still fired with p99 122-454 us of jitter); a polling loop sees its deadline within a poll (rclpy's EventsExecutor returns
-from ``spin_once`` with timeout 0 in about 75 us when nothing is pending; the last stretch before
-a deadline is waited on the clock alone), for some CPU: 0.55-0.61 of a core against 0.36-0.46
+plant's timer in a busy process still fired with p99 122-454 us of jitter); a polling loop
+sees its deadline within a poll (rclpy's EventsExecutor returns from ``spin_once`` with timeout 0
+in about 75 us when nothing is pending; the last stretch before a deadline is waited on the clock
+alone), for some CPU: 0.55-0.61 of a core against 0.36-0.46
 for the timer, composed at 500 Hz (2026-12-23).
 
 Deadlines stay on the grid t0 + k T: a poll past several deadlines ticks once and skips the

@@ -13,9 +13,9 @@ is frozen while it waits, so a missing controller moves nothing.
 unpublished, reports ``paused`` on ``/plant/status`` and waits for ``~/resume``; whatever is
 changed meanwhile (``scripts/param.sh set --at T``) acts from that stamp on, on any machine.
 ``mode: realtime``: a wall-clock timer steps every control period with the latest command held
-(``realtime_wait: spin``: the process polls its executor and the steady clock instead,
-``deadlines.DeadlineTicker``;
-zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with no
+(zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with
+``realtime_wait: spin`` the process polls its executor and the steady clock instead of the
+timer (``msgs_schema.deadlines.DeadlineTicker``, ``runtime.run_nodes``). With no
 command for ``command_timeout`` s the watchdog applies zero or the last effort
 (``timeout_action``) and warns once per outage. With ``wait_for_subscribers`` the first tick
 waits for the start gate as in lockstep (so that a recorder or controller started late misses

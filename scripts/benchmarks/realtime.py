@@ -1,8 +1,9 @@
 """Realtime mode: the plant steps on the wall clock (mode realtime; ``--wait``: its rclpy timer,
-or polling, realtime_wait spin) with the trajectory and controller nodes of the TR-robot composite case in the loop; a subscriber in this process takes
-/joint_states and keeps each message's arrival stamp (the middleware's received_timestamp) and
-the plant's send stamp (source_timestamp), from 0.5 s after the first effort command arrived
-(the loop closed) to the plant's stop. Reported per rate: the achieved rate, the period
+or polling, realtime_wait spin) with the trajectory and controller nodes of the TR-robot
+composite case in the loop; a subscriber in this process takes /joint_states and keeps each
+message's arrival stamp (the middleware's received_timestamp) and the plant's send stamp
+(source_timestamp), from 0.5 s after the first effort command arrived (the loop closed) to the
+plant's stop. Reported per rate: the achieved rate, the period
 between arrivals (median, p99, max) and its jitter |period - T| (p99), the periods longer than
 1.5 T (missed ticks), and the commands the controller computed per state. ``--sleep-floor S``
 first measures the machine's wake-up lateness for a thread that sleeps (``sleep_lateness``).

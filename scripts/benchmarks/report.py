@@ -53,8 +53,10 @@ def _ring(results: dict, processes: int, executor: str) -> Optional[dict]:
     return None
 
 
-def _realtime(results: dict, rate: float) -> Optional[dict]:
-    for row in (results or {}).get("realtime", {}).get("runs", []):
+def _realtime(results: dict, rate: float, key: str = "realtime") -> Optional[dict]:
+    """The run at ``rate`` of the realtime benchmark ``key`` (realtime, realtime_composed,
+    realtime_composed_spin)."""
+    for row in ((results or {}).get(key) or {}).get("runs", []):
         if row["rate_hz"] == rate:
             return row
     return None
@@ -609,13 +611,11 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
 
 def realtime_analysis(r: dict) -> str:
     """The realtime runs of this run: what sets the jitter, what polling changes."""
-    by_rate = lambda key: {row["rate_hz"]: row for row in (r.get(key) or {}).get("runs", [])}  # noqa: E731
-    timer, spin = by_rate("realtime_composed"), by_rate("realtime_composed_spin")
     floor = r["realtime"].get("sleep_floor")
     text = ("Two things set the jitter: when the plant's tick runs (its send stamps) and when "
             "the subscriber's process wakes to take the state (the arrival stamps). ")
-    if 500.0 in timer and 500.0 in spin:
-        t5, s5 = timer[500.0], spin[500.0]
+    t5, s5 = _realtime(r, 500.0, "realtime_composed"), _realtime(r, 500.0, "realtime_composed_spin")
+    if t5 and s5:
         text += (f"At 500 Hz composed, the send-side p99 jitter is {t5['send_jitter_p99_us']:.0f} "
                  f"us with the plant's rclpy timer and {s5['send_jitter_p99_us']:.0f} us polling "
                  "(realtime_wait spin), for "
@@ -646,8 +646,8 @@ def realtime_analysis(r: dict) -> str:
                  "worse. So was polling only in a window of 0.5 ms before each tick and "
                  "sleeping before it (send-side p99 167-1173 us against 45-68 us, for no less "
                  "CPU). ")
-    if 1000.0 in timer and 1000.0 in spin:
-        t1, s1 = timer[1000.0], spin[1000.0]
+    t1, s1 = _realtime(r, 1000.0, "realtime_composed"), _realtime(r, 1000.0, "realtime_composed_spin")
+    if t1 and s1:
         text += (f"At 1 kHz composed the tick waits for whichever callback runs at its deadline "
                  "(the plant's tick and the answers of trajectory and controller take turns on "
                  "the one executor thread), polling or not: send-side p99 "
