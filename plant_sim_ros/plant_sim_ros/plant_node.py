@@ -89,6 +89,10 @@ def _structure_specs() -> list[ParameterSpec]:
                       "start ticking) only once /joint_states has this many subscriptions and "
                       "/effort_controller/commands a publisher (so a recorder misses nothing)",
                       low=0, high=100, read_only=True),
+        ParameterSpec("wait_for_node", "string", "", "with wait_for_subscribers: also wait "
+                      "until this node (its full name, e.g. /bag_recorder) has a /joint_states "
+                      "subscription, so that other subscribers (a user's echo or hz tool) cannot "
+                      "open the gate before it ('' for none)", read_only=True),
         ParameterSpec("mass_schedule_body", "string", "",
                       "body whose mass varies as mean + amplitude sin(omega t) ('' for none; "
                       "report: payload)", read_only=True),
@@ -217,6 +221,7 @@ class PlantNode(Node):
         self.finished = False
         self._started = False
         self._matched_wall = None
+        self._waiting_logged = False
         self._maybe_start()
 
     def _maybe_start(self) -> None:
@@ -227,6 +232,13 @@ class PlantNode(Node):
         if needed > 0:
             matched = (self.state_pub.get_subscription_count() >= needed
                        and self.count_publishers(topics.EFFORT_COMMANDS) > 0)
+            if matched and not self._node_subscribed():
+                matched = False
+                if not self._waiting_logged:  # the count is there, the named node is not
+                    self._waiting_logged = True
+                    self.get_logger().info(
+                        f"start gate: {needed} subscriptions on {topics.JOINT_STATES}; waiting "
+                        f"for {self.structure['wait_for_node']}'s")
             if not matched:
                 self._matched_wall = None
                 return
@@ -239,6 +251,13 @@ class PlantNode(Node):
                 return
         self._started = True
         self._publish_state()
+
+    def _node_subscribed(self) -> bool:
+        """True without ``wait_for_node``, else whether that node subscribes /joint_states."""
+        name = self.structure["wait_for_node"]
+        return not name or any(
+            f"{info.node_namespace.rstrip('/')}/{info.node_name}" == name
+            for info in self.get_subscriptions_info_by_topic(topics.JOINT_STATES))
 
     # -- parameters --------------------------------------------------------------------------
     def _apply(self, changed: dict) -> None:

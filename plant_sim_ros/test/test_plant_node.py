@@ -238,6 +238,37 @@ def test_start_gate_and_stop_after(ros):
     node.destroy_node()
 
 
+def test_start_gate_waits_for_the_named_node(ros, tmp_path):
+    """wait_for_node: another subscriber (a user's echo tool, here a commander) reaching the
+    count does not open the gate; the plant logs that it waits, publishes nothing, and the named
+    node, subscribing later, gets every state from stamp 0 on."""
+    from rclpy.executors import SingleThreadedExecutor
+    early = Commander(10**6, pd_policy, "gate_early")
+    log = tmp_path / "plant.log"
+    args = ["--ros-args", "-p", "model:=tr_robot", "-p", "stop_after:=0.05",
+            "-p", "wait_for_subscribers:=1", "-p", "wait_for_node:=/gate_recorder"]
+    executor = SingleThreadedExecutor()
+    executor.add_node(early)
+    with NodeProcess("plant_sim_ros", "plant_node", args, log=log) as plant:
+        assert spin_until(early, lambda: log.exists()
+                          and "waiting for /gate_recorder's" in log.read_text(), 60,
+                          executor), log.read_text() if log.exists() else "no plant log"
+        assert early.states == []  # the gate held
+        recorder = Node("gate_recorder")
+        recorded = []
+        recorder.create_subscription(JointState, topics.JOINT_STATES, lambda m: recorded.append(
+            m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), qos.LOOP)
+        executor.add_node(recorder)
+        assert spin_until(early, lambda: plant.proc.poll() is not None
+                          and recorded and recorded[-1] == 50_000_000, 60, executor), log.read_text()
+    assert plant.proc.returncode == 0
+    assert sorted(set(recorded)) == [k * 1_000_000 for k in range(51)]  # nothing missed
+    assert min(s[0] for s in early.states) == 0
+    executor.shutdown()
+    recorder.destroy_node()
+    early.destroy_node()
+
+
 def test_pause_at_holds_the_state_until_resume(ros):
     """pause_at: the lockstep plant publishes nothing past the stamp before it (however long it
     waits), reports paused, refuses an earlier pause, and on ~/resume goes on to stop_after with

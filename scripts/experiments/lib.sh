@@ -108,12 +108,14 @@ run_case() {
     printf '%q ' "$ROS2RUN" adaptive_control_ros sim_status --duration "$duration" --label "$case_name"
     echo "&"
     # /joint_states subscribers: recorder, trajectory and the controller (or the observer,
-    # whose output the controller then reads)
+    # whose output the controller then reads); the recorder among them by name, so that a
+    # watching tool (topic.sh echo/hz) cannot open the gate before it
     # at stop_after the plant idles (stop_action idle): its last messages stay in the graph
     # until the recorder has taken them (a writer that exits takes its unread samples along:
     # a recorder 184 states behind under load lost them when the plant exited)
     local plant=(--ros-args "${PLANT[@]}" -p "stop_after:=$duration" -p "stop_action:=idle"
-                 -p "wait_for_subscribers:=3" "${pause[@]+"${pause[@]}"}")
+                 -p "wait_for_subscribers:=3" -p "wait_for_node:=/bag_recorder"
+                 "${pause[@]+"${pause[@]}"}")
     local plant_log=logs/plant.log
     if [ "$COMPOSED" = 0 ]; then
       printf '%q ' "$ROS2RUN" plant_sim_ros plant_node "${plant[@]}"
