@@ -15,5 +15,9 @@ if [ -f "$_root/install/local_setup.bash" ]; then
 fi
 # Discovery stays on this host unless the user says otherwise.
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+# Fast DDS announces each participant every 0.5 s instead of 3 s, so a node started beside a
+# running graph is matched within 0.5 s (the file says what was measured); a user's own profile
+# file wins.
+export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_root/msgs_schema/config/fastdds_discovery.xml}"
 export MPLBACKEND="${MPLBACKEND:-Agg}"
 unset _root
