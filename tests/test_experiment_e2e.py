@@ -70,6 +70,13 @@ def test_bag_holds_every_topic_and_one_message_per_step(experiment):
         assert {"/plant", "/trajectory", "/controller"} <= snapshots
         assert snapshots <= {"/plant", "/trajectory", "/controller", "/param_client",
                              "/sim_status"}, snapshots
+        # ... each whole before the first state: the recorder held /joint_states, and with it
+        # the plant's start gate, until it had them (expect_parameters), composed too
+        first_state = bag.decoded(topics.JOINT_STATES)[0][0]
+        for node in ("/plant", "/trajectory", "/controller"):
+            declared = [e for e in bag.parameter_events() if e.node == node and e.kind == "new"]
+            assert {e.name for e in declared if e.log_time < first_state} == {
+                e.name for e in declared}, (case, node)
         js = bag.joint_states()
         assert np.all(np.diff(js.t) >= 0)
         np.testing.assert_allclose(np.unique(js.t), np.arange(STEPS + 1) * 1e-3, atol=1e-12)

@@ -220,3 +220,73 @@ def test_refuses_to_overwrite_an_existing_bag(node, tmp_path):
     assert f"output {existing} exists already: not overwriting a bag" in out.stderr + out.stdout
     assert sorted(p.name for p in existing.iterdir()) == ["metadata.yaml"]
     assert (existing / "metadata.yaml").read_text() == "keep me\n"
+
+
+def test_joint_states_held_until_the_expected_nodes_parameters_are_recorded(node, tmp_path):
+    """With expect_parameters the recorder subscribes /joint_states only once every named
+    node's parameters are in the bag: a plant gated on the recorder's subscription
+    (wait_for_node:=/bag_recorder) starts after them, and the bag holds the settings first."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.serialization import serialize_message
+    from msgs_schema.qos import LOOP
+    from adaptive_control_ros.recording.bag_reader import read_bag
+
+    bag_dir = tmp_path / "held"
+    log = tmp_path / "recorder.log"
+    state_pub = node.create_publisher(type(messages(0)[topics.JOINT_STATES]), topics.JOINT_STATES, LOOP)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    late = None
+    try:
+        with recorder(bag_dir, log, "expect_parameters:=/late_node,bag_test_publisher") as rec:
+            # the recorder is up and has recorded the parameters of the node that exists ...
+            assert spin_until(node, lambda: "parameters of /bag_test_publisher recorded"
+                              in log.read_text(), MATCH_TIMEOUT, executor), log.read_text()
+            # ... and still holds /joint_states: /late_node is not there yet
+            assert "ready" not in log.read_text() and state_pub.get_subscription_count() == 0
+            late = rclpy.create_node("late_node")
+            late.declare_parameter("gain", 7.5)
+            executor.add_node(late)
+            assert spin_until(node, lambda: "ready: parameters of /late_node, /bag_test_publisher"
+                              " recorded; recording /joint_states" in log.read_text()
+                              and state_pub.get_subscription_count() > 0, MATCH_TIMEOUT,
+                              executor), log.read_text()
+            # both ends matched: the recorder's new reader counts this publisher
+            assert spin_until(node, lambda: "publishers matched on /joint_states"
+                              in log.read_text(), MATCH_TIMEOUT, executor), log.read_text()
+            sent = [serialize_message(messages(k)[topics.JOINT_STATES]) for k in range(20)]
+            for data in sent:
+                state_pub.publish(data)
+            acknowledged([state_pub])
+            assert rec.stop() == 0
+    finally:
+        if late is not None:
+            executor.remove_node(late)
+            late.destroy_node()
+        executor.remove_node(node)
+        node.destroy_publisher(state_pub)
+    recorded = mcap_messages(bag_dir)
+    assert [data for _, data in recorded[topics.JOINT_STATES]] == sent
+    bag = read_bag(bag_dir)
+    gain = [e for e in bag.parameter_events() if e.node == "/late_node" and e.name == "gain"]
+    assert gain and {e.value for e in gain} == {7.5}  # declared (if matched by then), snapshot
+    first_state_ns = min(t for t, _ in recorded[topics.JOINT_STATES])
+    snapshots = [t for t, data in recorded[topics.PARAMETER_EVENTS]]
+    assert len(snapshots) >= 2 and max(snapshots) < first_state_ns
+
+
+@pytest.mark.parametrize("params, reason", [
+    (["expect_parameters:=/plant", "topics:=['/joint_states']"],
+     "expect_parameters needs /parameter_events among the topics"),
+    (["expect_parameters:=/plant", "expect_publishers:=/reference,/joint_states"],
+     "expect_publishers: /joint_states is subscribed only after expect_parameters"),
+])
+def test_refuses_expectations_it_could_never_meet(params, reason, tmp_path):
+    args = ["--ros-args", "-p", f"output:={tmp_path / 'bag'}"]
+    for p in params:
+        args += ["-p", p]
+    out = subprocess.run([str(executable("adaptive_control_ros", "bag_recorder")), *args],
+                         capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and reason in out.stderr, out.stderr + out.stdout
+    assert not (tmp_path / "bag").exists()

@@ -56,6 +56,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from msgs_schema import qos, rclpy_compat, topics
 from msgs_schema.parameters import ParameterSet, ParameterSpec
+from msgs_schema.runtime import STARTUP_REFUSALS
 
 METADATA_VERSION = 8
 """rosbag2 metadata version 8 (QoS profiles as a YAML string): read by Iron, Jazzy and later."""
@@ -153,6 +154,14 @@ SPECS = (
         read_only=True,
     ),
     ParameterSpec(
+        "expect_parameters", "string", "",
+        "comma-separated nodes (e.g. /trajectory,/controller,/plant): /joint_states is subscribed "
+        "only once each one's parameters are recorded and every expect_publishers topic has a "
+        "matched publisher, then 'ready' is logged (a lockstep plant with "
+        "wait_for_node:=/bag_recorder starts its loop only then); '' subscribes at once",
+        read_only=True,
+    ),
+    ParameterSpec(
         "discovery_period", "double", 0.1,
         "seconds between graph look-ups for topics not yet subscribed",
         low=0.01, high=10.0, read_only=True,
@@ -185,6 +194,7 @@ class BagRecorder(Node):
     def __init__(self):
         super().__init__("bag_recorder")
         self.params = ParameterSet(self, SPECS)
+        self._read_expectations()
         output = Path(self.params["output"] or default_output())
         if output.exists():
             raise BagExistsError(
@@ -207,22 +217,45 @@ class BagRecorder(Node):
             msgtype = topics.TOPIC_TYPES.get(self.resolve_topic_name(name, only_expand=True))
             if msgtype is None:
                 self._pending.append(self.resolve_topic_name(name))
-            else:
+            elif self.resolve_topic_name(name) != self._held:
                 self._subscribe(self.resolve_topic_name(name), msgtype, self._qos)
         if self._pending:
             self._discovery = self.create_timer(self.params["discovery_period"], self._discover)
-        self._expected = [self.resolve_topic_name(t.strip())
-                          for t in self.params["expect_publishers"].split(",") if t.strip()]
+        self._publishers_matched = not self._expected
         if self._expected:
             self._expect_timer = self.create_timer(self.params["discovery_period"],
                                                    self._check_expected)
         self._snapshots: dict[str, _Snapshot] = {}
         if topics.PARAMETER_EVENTS in self._types:
             self.create_timer(self.params["discovery_period"], self._snapshot_new_nodes)
+        if self._awaited_nodes:
+            self._ready_timer = self.create_timer(self.params["discovery_period"],
+                                                  self._check_ready)
         self.get_logger().info(
             f"recording {sorted(self._types)} into {output}"
             + (f"; waiting for {self._pending}" if self._pending else "")
+            + (f"; {self._held} once the parameters of {', '.join(self._awaited_nodes)} are "
+               "recorded" if self._held else "")
         )
+
+
+    def _read_expectations(self) -> None:
+        """``expect_parameters`` and ``expect_publishers``, refused (ValueError) where they could
+        never be met, before anything is created."""
+        self._awaited_nodes = ["/" + n.strip().lstrip("/")
+                               for n in self.params["expect_parameters"].split(",") if n.strip()]
+        recorded = [self.resolve_topic_name(name) for name in self.params["topics"]]
+        if self._awaited_nodes and topics.PARAMETER_EVENTS not in recorded:
+            raise ValueError(f"expect_parameters needs {topics.PARAMETER_EVENTS} among the "
+                             "topics: the parameters are recorded there")
+        held = self.resolve_topic_name(topics.JOINT_STATES)
+        self._held = held if self._awaited_nodes and held in recorded else None
+        """/joint_states, while the recorder waits for expect_parameters (and expect_publishers)."""
+        self._expected = [self.resolve_topic_name(t.strip())
+                          for t in self.params["expect_publishers"].split(",") if t.strip()]
+        if self._held in self._expected:
+            raise ValueError(f"expect_publishers: {self._held} is subscribed only after "
+                             "expect_parameters, so its publisher cannot be expected before")
 
     def _subscribe(self, topic: str, msgtype: str, profile: QoSProfile) -> None:
         """Subscribe to ``topic`` (resolved, remappings applied) for raw CDR."""
@@ -284,7 +317,26 @@ class BagRecorder(Node):
         matched = {sub.topic_name for sub, _ in self._recording if sub.get_publisher_count() > 0}
         if all(t in matched for t in self._expected):
             self._expect_timer.cancel()
+            self._publishers_matched = True
             self.get_logger().info(f"publishers matched on {', '.join(self._expected)}")
+
+    def _check_ready(self) -> None:
+        """Once the expected publishers are matched and the parameters of every node of
+        ``expect_parameters`` recorded: subscribe the held /joint_states and log 'ready'."""
+        if not self._publishers_matched or not all(
+                name in self._snapshots and self._snapshots[name].done
+                for name in self._awaited_nodes):
+            return
+        self._ready_timer.cancel()
+        self.get_logger().info(
+            f"ready: parameters of {', '.join(self._awaited_nodes)} recorded"
+            + (f"; recording {self._held}" if self._held else ""))
+        if self._held is not None:
+            self._subscribe(self._held, topics.TOPIC_TYPES[topics.JOINT_STATES], self._qos)
+            # and 'publishers matched on /joint_states' once its reader counts a publisher
+            self._expected = [self._held]
+            self._expect_timer = self.create_timer(self.params["discovery_period"],
+                                                   self._check_expected)
 
     def _snapshot_new_nodes(self) -> None:
         """Every node that appears gets one /parameter_events message in the bag holding all its
@@ -296,9 +348,10 @@ class BagRecorder(Node):
         The snapshot is taken SNAPSHOT_DELAY_S after the node appears (its constructor declares
         the parameters after the node exists); a request unanswered for SNAPSHOT_RETRY_S is sent
         again (one sent while the reply path is still being matched is lost). A lockstep loop
-        flooding the subscriptions was seen to delay this timer by 10 s, so the experiments wait
-        for the snapshots of the other nodes before they start the plant, and the plant's is
-        taken during its start gate (scripts/experiments/lib.sh).
+        flooding the subscriptions was seen to delay this timer by 10 s, so the experiments name
+        every node of the loop, the plant included, in ``expect_parameters``: the recorder
+        subscribes /joint_states, and so lets the plant's start gate open, only after their
+        snapshots (scripts/experiments/lib.sh).
         """
         me = self.get_fully_qualified_name()
         for name, namespace in self.get_node_names_and_namespaces():
@@ -400,6 +453,10 @@ def main(args: Optional[list[str]] = None) -> int:
         rclpy.logging.get_logger("bag_recorder").error(str(exc))
         rclpy.shutdown()
         return 1
+    except STARTUP_REFUSALS as exc:
+        print(f"bag_recorder: refused to start: {exc}", file=sys.stderr)
+        rclpy.shutdown()
+        return 2
     executor = EventsExecutor()
     executor.add_node(recorder)
     try:
