@@ -1,6 +1,7 @@
 """Fault tests of issue 8 on the ROS graph (loopback-only namespace): malformed messages on every
 subscribed topic while a lockstep loop runs, refused parameters, a controller killed with
-SIGKILL (realtime and lockstep), a recorder stopped with SIGINT. docs/faults.md has the numbers.
+SIGKILL (realtime and lockstep), a recorder stopped with SIGINT, every loop node stopped with
+SIGINT mid-run. docs/faults.md has the numbers.
 
 The experiment is the one of test_inprocess_equals_ros.py (TR-robot, composite law, payload
 circle); its in-process run is the oracle: a lockstep run that malformed messages or a
@@ -758,6 +759,24 @@ def test_recorder_sigint_bag_holds_every_message_up_to_the_stop(ros, tmp_path):
           f"{ {t: len(v) for t, v in in_bag.items()} } messages, of "
           f"{ {t: len(v) for t, v in recorded.items()} } in the run")
     assert last >= stopped_at
+
+
+# -- nodes stopped mid-run -------------------------------------------------------------------
+def test_sigint_mid_run_every_node_exits_0_without_an_error(ros, tmp_path):
+    """SIGINT to each loop node while the lockstep loop runs (plant, then controller, then
+    trajectory): each exits 0 and logs no error. rclpy's own signal handler shut the context down
+    inside a callback, whose publish then failed and was logged FATAL with its traceback (1 run
+    of 5 of this test before runtime._stop_on_signals; msgs_schema/test/test_runtime.py catches
+    it every time)."""
+    probe = Probe("sigint_probe")
+    with probe, Graph(tmp_path) as graph:
+        start_loop(graph, probe, plant_extra=("-p", "wait_for_subscribers:=3"))
+        assert probe.spin_until(lambda: probe.loop_stamp >= 300 * PERIOD_NS, 90), graph.logs()
+        codes = {name: graph.stop(name) for name in ("plant", "controller", "trajectory")}
+    assert codes == {"controller": 0, "trajectory": 0, "plant": 0}, graph.logs()
+    for name in codes:
+        for error in ("FATAL", "ERROR", "Traceback", "Error occurred"):
+            assert error not in graph.log(name), graph.log(name)
 
 
 # -- huge values -----------------------------------------------------------------------------

@@ -3,8 +3,9 @@
 ``run_node(NodeClass)``: rclpy.init; a node that refuses its start-up parameters (ValueError,
 FileNotFoundError or an rclpy ParameterException) exits with code 2 and the reason on stderr;
 otherwise it spins on rclpy's EventsExecutor (measured here: a 4-process ring cycles in about
-0.7 ms against 1 ms with the default executor) until SIGINT, external shutdown or the node's own
-``finished`` flag, and exits 0. The EventsExecutor dispatches nothing unless every spin call has
+0.7 ms against 1 ms with the default executor) until SIGINT or SIGTERM (taken between two
+callbacks, ``_stop_on_signals``), external shutdown or the node's own ``finished`` flag, and
+exits 0. The EventsExecutor dispatches nothing unless every spin call has
 a finite timeout, so it is always spun with one. A node with ``deadline_tickers``
 (``deadlines.DeadlineTicker``: the realtime plant with ``realtime_wait: spin``) makes the loop
 poll instead (``_spin_ticking``): ``spin_once`` with timeout 0 and the steady clock, the last
@@ -12,6 +13,7 @@ poll instead (``_spin_ticking``): ``spin_once`` with timeout 0 and the steady cl
 """
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from typing import Callable, Optional, Sequence
@@ -21,6 +23,7 @@ from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.signals import SignalHandlerOptions
 
 STARTUP_REFUSALS = (ValueError, FileNotFoundError, ParameterException)
 SPIN_TIMEOUT_S = 0.1
@@ -32,23 +35,19 @@ writer that exits takes its unacknowledged samples with it (a recorder 94 /clock
 lost them when the plant exited at stop_after)."""
 
 
-SHUTDOWN_GRACE_S = 5.0
-"""How long a RuntimeError out of a spin call waits for the context to go down before it is
-taken as a real error: the signal handler's shutdown can lag the failed call (the controller
-once exited 1 on SIGINT with the context still up when the error was caught)."""
+def _stop_on_signals(stop: list) -> None:
+    """SIGINT and SIGTERM append to ``stop``: the spin loop ends between two callbacks and the
+    nodes are destroyed in order. rclpy's own handler shuts the context down whatever runs, so
+    a callback publishing at that moment failed ("publisher's context is invalid", logged
+    FATAL with its traceback, seen when a plant was stopped mid-run). A second signal raises
+    KeyboardInterrupt at once."""
+    def on_signal(signum, frame) -> None:
+        if stop:
+            raise KeyboardInterrupt
+        stop.append(signum)
 
-
-def _shutting_down() -> bool:
-    """True when the default context is down, or goes down within ``SHUTDOWN_GRACE_S``."""
-    deadline = time.monotonic() + SHUTDOWN_GRACE_S
-    try:
-        while rclpy.ok():
-            if time.monotonic() > deadline:
-                return False
-            time.sleep(0.01)
-    except KeyboardInterrupt:  # the signal's Python handler, after rclpy's
-        return True
-    return True
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, on_signal)
 
 
 POLL_CALL_S = 150e-6
@@ -85,7 +84,9 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
 def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str]] = None) -> int:
     """``run_node`` for several nodes in one process on one EventsExecutor (composition: see
     adaptive_control_ros.nodes.container); the process ends when one of them has finished."""
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop: list = []
+    _stop_on_signals(stop)
     nodes = []
     try:
         for factory in factories:
@@ -103,7 +104,7 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
     finished = lambda: any(getattr(node, "finished", False) for node in nodes)  # noqa: E731
     tickers = [ticker for node in nodes for ticker in getattr(node, "deadline_tickers", ())]
     try:
-        running = lambda: rclpy.ok() and not finished()  # noqa: E731
+        running = lambda: not stop and rclpy.ok() and not finished()  # noqa: E731
         if tickers:
             _spin_ticking(executor, tickers, running)
         while running():  # (no tickers)
@@ -118,11 +119,6 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
                 publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RuntimeError:
-        # SIGINT shuts the context down while the EventsExecutor is inside a spin call, which
-        # then fails to convert its arguments (seen in the flood fault test): a shutdown
-        if not _shutting_down():
-            raise
     finally:
         # destroy the nodes while their executor lives: destroy_node wakes the executor, and
         # waking a shut-down EventsExecutor was seen to spin forever
