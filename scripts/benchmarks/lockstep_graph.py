@@ -76,20 +76,17 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
             segments = []
             for _, package, exe, args in nodes:
                 segments += [f"{package}/{exe}", "--ros-args", *args, "--"]
-            started = time.monotonic()
             graph.start("loop", "adaptive_control_ros", "container", segments[:-1],
                         ros_args=False, env=loop_env)
         else:
             for label, package, exe, args in nodes[:-1]:
                 graph.start(label, package, exe, args, env=loop_env)
-            started = time.monotonic()
             graph.start(*nodes[-1], env=loop_env)
         profiler = None
         if profile_s > 0:
             profiler = _start_profilers(graph, workdir, profile_s)
         rc = graph.wait("loop" if composed else "plant", timeout=120.0 + 20 * duration,
                         idle=time.sleep if probe is None else probe.spin)
-        finished = time.monotonic()
         if probe is None:
             time.sleep(0.5)
         else:
@@ -107,7 +104,7 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
         stamps, arrivals, counts = js.t, js.log_time, dict(bag_data.counts)
     else:
         stamps, arrivals, counts = np.array(probe.stamps), np.array(probe.arrivals), {}
-    result = _rates(stamps, arrivals, graph, started, finished)
+    result = _rates(stamps, arrivals, graph)
     result["messages"] = counts
     result["exit_codes"] = codes
     if viewer is not None:
@@ -154,18 +151,21 @@ class Probe:
         rclpy.try_shutdown()
 
 
-def _rates(stamps: np.ndarray, log_time: np.ndarray, graph: Graph, started: float,
-           finished: float) -> dict:
+def _rates(stamps: np.ndarray, log_time: np.ndarray, graph: Graph) -> dict:
     stamps_ns = np.rint(stamps * 1e9).astype(np.int64)
     first = np.r_[True, np.diff(stamps_ns) != 0]  # drop re-announcements of a stamp
     arrival = log_time[first] * 1e-9
     cycles = int(first.sum()) - 1
     wall = float(arrival[-1] - arrival[0])
     periods = np.diff(arrival)
-    # CPU window: the run's steady part, in monotonic time (the recorder's stamps are wall
-    # clock): the middle of the interval between the plant's start and its exit
-    span = finished - started
-    share = graph.cpu_share(started + 0.35 * span, finished - 0.1 * span)
+    # CPU window: the run's steady part, the middle of the interval between the first and the
+    # last state's arrival, in monotonic time (the arrival stamps are wall clock). The plant's
+    # process start and exit bounded it until 2026-12-24: with 2 s runs the window then held
+    # part of the start gate's idle second (composed: 84 us of CPU per cycle where the
+    # container's main thread was 98 % busy)
+    wall_to_monotonic = time.monotonic() - time.time()
+    first_s, last_s = arrival[0] + wall_to_monotonic, arrival[-1] + wall_to_monotonic
+    share = graph.cpu_share(first_s + 0.2 * wall, last_s - 0.1 * wall)
     rate = cycles / wall
     return {
         "cycles": cycles, "wall_s": wall, "cycles_per_s": rate,
