@@ -238,7 +238,6 @@ class BagRecorder(Node):
                "recorded" if self._held else "")
         )
 
-
     def _read_expectations(self) -> None:
         """``expect_parameters`` and ``expect_publishers``, refused (ValueError) where they could
         never be met, before anything is created."""
