@@ -415,9 +415,9 @@ def composed_analysis(r: dict) -> list[str]:
         f"{sep['cycles_per_s']:.0f} as separate processes in this run "
         f"({comp['cycles_per_s'] / sep['cycles_per_s']:.2f}x; with the observer "
         f"{r['lockstep'][4]['cycles_per_s']:.0f}). The container uses {loop_cpu:.0f} us of CPU "
-        f"per cycle of {cycle:.0f} us: one thread (the Python nodes share the GIL on one "
-        "EventsExecutor) does every callback of the loop, so the cycle is that thread's CPU plus "
-        "its waits for a core; the recorder "
+        f"per cycle of {cycle:.0f} us (its Python thread and Fast DDS's threads together): one "
+        "thread (the Python nodes share the GIL on one EventsExecutor) does every callback of "
+        "the loop, so the cycle is that thread's CPU plus its waits for a core; the recorder "
         f"({comp['cpu_us_per_cycle'].get('bag_recorder', 0.0):.0f} us per cycle) works on the "
         "other core.\n")
     prof = (r.get("lockstep_profile_composed", {}).get("profile") or {}).get("loop")
