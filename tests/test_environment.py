@@ -19,8 +19,9 @@ def start_a_node(profile: Path) -> subprocess.CompletedProcess:
     """A process that creates an rclpy node with ``profile`` as Fast DDS's default profile file."""
     env = {**os.environ, "FASTRTPS_DEFAULT_PROFILES_FILE": str(profile)}
     code = "import rclpy; rclpy.init(); rclpy.create_node('profile_probe'); print('node up')"
+    # Fast DDS logs its XML parser's errors to stdout
     return subprocess.run([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE,
-                          stderr=subprocess.STDOUT, text=True, timeout=120)  # Fast DDS logs to stdout
+                          stderr=subprocess.STDOUT, text=True, timeout=120)
 
 
 def test_env_sh_names_the_profile_unless_the_user_has_one():

@@ -39,7 +39,8 @@ def test_package_xml_and_setup_py_agree(pkg):
     assert "package.xml" in data[f"share/{pkg}"]
     configs = sorted(str(p.relative_to(ROOT / pkg)) for p in (ROOT / pkg / "config").glob("*.yaml"))
     configs = sorted(configs + [str(p.relative_to(ROOT / pkg))  # Foxglove layouts, DDS profile
-                                for ext in ("json", "xml") for p in (ROOT / pkg / "config").glob(f"*.{ext}")])
+                                for ext in ("json", "xml")
+                                for p in (ROOT / pkg / "config").glob(f"*.{ext}")])
     assert sorted(data.get(f"share/{pkg}/config", [])) == configs
     cfg = configparser.ConfigParser()
     cfg.read(ROOT / pkg / "setup.cfg")

@@ -229,12 +229,13 @@ def test_joint_states_held_until_the_expected_nodes_parameters_are_recorded(node
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.serialization import serialize_message
+    from sensor_msgs.msg import JointState
     from msgs_schema.qos import LOOP
     from adaptive_control_ros.recording.bag_reader import read_bag
 
     bag_dir = tmp_path / "held"
     log = tmp_path / "recorder.log"
-    state_pub = node.create_publisher(type(messages(0)[topics.JOINT_STATES]), topics.JOINT_STATES, LOOP)
+    state_pub = node.create_publisher(JointState, topics.JOINT_STATES, LOOP)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     late = None
@@ -244,7 +245,7 @@ def test_joint_states_held_until_the_expected_nodes_parameters_are_recorded(node
             assert spin_until(node, lambda: "parameters of /bag_test_publisher recorded"
                               in log.read_text(), MATCH_TIMEOUT, executor), log.read_text()
             # ... and still holds /joint_states: /late_node is not there yet
-            assert "ready" not in log.read_text() and state_pub.get_subscription_count() == 0
+            assert "ready:" not in log.read_text() and state_pub.get_subscription_count() == 0
             late = rclpy.create_node("late_node")
             late.declare_parameter("gain", 7.5)
             executor.add_node(late)

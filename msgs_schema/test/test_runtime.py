@@ -41,8 +41,9 @@ def test_a_signal_inside_a_publishing_callback_ends_the_loop_cleanly(signum):
     proc = subprocess.Popen([sys.executable, "-c", BUSY_NODE], stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
+        # the child's first line: its first callback has begun (EOF, "", if it died first)
         lines = [proc.stdout.readline()]
-        assert lines[0].startswith("in callback 1"), lines
+        assert lines[0].startswith("in callback 1"), lines + [proc.stdout.read()]
         proc.send_signal(signum)  # while the callback publishes
         out, _ = proc.communicate(timeout=60)
     finally:
