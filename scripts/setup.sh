@@ -7,6 +7,24 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
+
+# Rebuild when what colcon installs changes (package manifests, entry points, data files);
+# code is symlinked, so editing a module needs no rebuild. The listings leave out __pycache__:
+# the kernels' numba cache appears there once they are compiled, and a listing with it changed
+# the hash of a fresh clone's second run (14 s of colcon build again).
+build_hash() {
+  (cat requirements.lock; for p in msgs_schema plant_sim_ros trajectory_ros adaptive_control_ros; do
+    cat "$p/package.xml" "$p/setup.py" "$p/setup.cfg"
+    ls -I __pycache__ "$p/config" "$p/$p" "$p/$p/models" 2>/dev/null || true
+  done) | sha256sum | cut -d' ' -f1
+}
+kernels_hash() {
+  (cat requirements.lock; grep -rl --include='*.py' '@njit' msgs_schema plant_sim_ros \
+    trajectory_ros adaptive_control_ros | sort | xargs cat) | sha256sum | cut -d' ' -f1
+}
+if [ "${1:-}" = "--hashes" ]; then  # what decides a rebuild, for the test: nothing is changed
+  echo "build $(build_hash)"; echo "kernels $(kernels_hash)"; exit 0
+fi
 python="${PYTHON:-python3.11}"
 command -v "$python" >/dev/null 2>&1 || python=python3
 
@@ -29,10 +47,7 @@ if ! command -v Xvfb >/dev/null 2>&1 && [ "$(id -u)" = 0 ] && command -v apt-get
     || echo "setup: apt-get could not install xvfb: the viewer test will be skipped" >&2
 fi
 
-# Rebuild when what colcon installs changes (package manifests, entry points, data files);
-# code is symlinked, so editing a module needs no rebuild.
-build_hash="$( (cat requirements.lock; for p in msgs_schema plant_sim_ros trajectory_ros adaptive_control_ros; do
-  cat "$p/package.xml" "$p/setup.py" "$p/setup.cfg"; ls "$p/config" "$p/$p" "$p/$p/models" 2>/dev/null || true; done) | sha256sum | cut -d' ' -f1)"
+build_hash="$(build_hash)"
 if [ "$(cat install/.build-hash 2>/dev/null)" != "$build_hash" ]; then
   echo "setup: colcon build"
   .venv/bin/colcon --log-base build/log build --symlink-install --base-paths . \
@@ -42,8 +57,7 @@ if [ "$(cat install/.build-hash 2>/dev/null)" != "$build_hash" ]; then
 fi
 # the compiled kernels (numba, cache=True) into numba's on-disk cache next to their sources, once
 # per change of those sources, so that no node, worker or test compiles on its first step
-kernels_hash="$( (cat requirements.lock; grep -rl --include='*.py' '@njit' msgs_schema plant_sim_ros \
-  trajectory_ros adaptive_control_ros | sort | xargs cat) | sha256sum | cut -d' ' -f1)"
+kernels_hash="$(kernels_hash)"
 if [ "$(cat install/.kernels-hash 2>/dev/null)" != "$kernels_hash" ]; then
   echo "setup: compiling the kernels (numba cache)"
   # shellcheck disable=SC1091
