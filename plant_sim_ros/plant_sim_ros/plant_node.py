@@ -291,7 +291,8 @@ class PlantNode(Node):
         self._last_command_wall = time.monotonic()
         if self.watchdog_active:
             self.watchdog_active = False
-            self.get_logger().info("commands are back: watchdog released")
+            self.get_logger().info("the late command came: lockstep goes on" if self.lockstep
+                                   else "commands are back: watchdog released")
         self._command[:] = effort
         if self.lockstep and not self.paused and self._step(effort):
             if self._pause_reached():
@@ -370,9 +371,10 @@ class PlantNode(Node):
                 and self._command_age() > self.params["command_timeout"]):
             self.watchdog_active = True
             self.watchdog_timeouts += 1
-            self.get_logger().warning(
-                f"no command for {self.params['command_timeout']} s: lockstep waits, sim time "
-                f"frozen at {self.plant.time:.6f} s")
+            # info: in lockstep a late command costs wall time only, nothing is lost
+            self.get_logger().info(
+                f"command late (none for {self.params['command_timeout']} s): lockstep waits "
+                f"at sim time {self.plant.time:.6f} s; no step is lost")
 
     def _on_realtime_tick(self) -> None:
         if not self._started:  # the start gate
