@@ -133,7 +133,7 @@ os.environ["MUJOCO_GL"] = "egl"
 import mujoco, numpy as np
 from adaptive_control_ros.recording.bag_reader import read_bag
 from adaptive_control_ros.watching import render
-from plant_sim_ros.models import model_path
+from msgs_schema.robot_descriptions import model_path
 bag, out = sys.argv[1], sys.argv[2]
 js = read_bag(bag).joint_states()
 first = np.argmin(js.t)  # the first stamp, as received first

@@ -29,7 +29,7 @@ import numpy as np
 import yaml
 
 from msgs_schema.values import kind_of, per_joint
-from plant_sim_ros.models import NO_EFFORT_LIMIT
+from msgs_schema.robot_descriptions import NO_EFFORT_LIMIT
 
 from .laws.adaptive import ADAPTIVE_LAWS
 from .laws.kernels import warm_up

@@ -15,7 +15,7 @@ from adaptive_control_ros.watching.live_scene import PathTrail, RobotScene, scen
 from adaptive_control_ros.watching.live_schemas import RELAYED, to_json_bytes
 from adaptive_control_ros.watching.live_servers import LiveServers, chosen_subprotocol
 from msgs_schema import topics
-from plant_sim_ros.models import MODEL_NAMES
+from plant_sim_ros.models import ROBOT_NAMES
 from msgs_schema.layouts import (CONTROLLER_STATE_FIELDS, Layout, SchemaError,
                                  controller_state_layout, reference_layout)
 
@@ -101,7 +101,7 @@ def test_tr_robot_scene_tip_is_the_payload_at_x_plus_l_cos_phi():
     np.testing.assert_array_equal(scene.tip(), before)
 
 
-@pytest.mark.parametrize("model", MODEL_NAMES)
+@pytest.mark.parametrize("model", ROBOT_NAMES)
 def test_every_robot_scene_follows_its_joints(model):
     scene = RobotScene(model)
     names = list(scene.qpos_address)

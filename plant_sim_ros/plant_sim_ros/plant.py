@@ -29,7 +29,8 @@ import numpy as np
 
 from msgs_schema.values import per_joint
 
-from .models import NO_EFFORT_LIMIT, model_path
+from msgs_schema.mujoco_model import mujoco_model
+from msgs_schema.robot_descriptions import NO_EFFORT_LIMIT, RobotDescription, describe
 
 
 STRUCTURE = ("model", "mode", "control_period", "physics_dt", "seed", "stop_after",
@@ -100,9 +101,11 @@ class MujocoPlant:
         disturbance: Optional[Sequence[float]] = None,
         seed: int = 0,
         stepped: bool = True,
+        contacts: bool = False,
     ):
-        self.path = model_path(model)
-        self.model = mujoco.MjModel.from_xml_path(str(self.path))
+        self.description = model if isinstance(model, RobotDescription) else describe(model)
+        self.path = self.description.path
+        self.model = mujoco_model(self.description, contacts=contacts)
         self.data = mujoco.MjData(self.model)
         m = self.model
         n_sub = control_period / physics_dt

@@ -47,7 +47,7 @@ from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.runtime import run_node
 from msgs_schema.validation import DROP_REPORT_S, DropCounter
 
-from .models import model_error
+from msgs_schema.robot_descriptions import model_error
 from .plant import MujocoPlant, SimulationDiverged
 from .viewer import open_viewer
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from plant_sim_ros.models import MODEL_NAMES, model_path
+from msgs_schema.robot_descriptions import ROBOT_NAMES, DescriptionError, model_path
 from plant_sim_ros.plant import MassSchedule, MujocoPlant, SimulationDiverged
 
 L = 0.75
@@ -10,10 +10,10 @@ A_TR = np.array([5.0, 2.5, 2.0 + 1.0 / 3.0])  # a1 = m1+m2+m3, a2 = m2+m3/2, a3 
 
 
 def test_model_path_by_name_and_file(tmp_path):
-    for name in MODEL_NAMES:
+    for name in ROBOT_NAMES:
         assert model_path(name).is_file()
     assert model_path(str(model_path("arm3"))) == model_path("arm3")
-    with pytest.raises(FileNotFoundError, match="neither one of"):
+    with pytest.raises(DescriptionError, match="neither one of"):
         model_path("no_such_robot")
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from plant_sim_ros.models import MODEL_NAMES, model_path
+from msgs_schema.robot_descriptions import MJCF_ROBOTS, model_path
 from plant_sim_ros.plant import MujocoPlant
 
 STEPS = 1500
@@ -24,7 +24,7 @@ def stripped_model_file(name, tmp_path):
     return path
 
 
-@pytest.mark.parametrize("name", MODEL_NAMES)
+@pytest.mark.parametrize("name", MJCF_ROBOTS)
 def test_every_model_has_contact_free_mass_free_visual_geoms(name):
     model = mujoco.MjModel.from_xml_path(str(model_path(name)))
     moving = [b for b in range(1, model.nbody) if model.body_dofnum[b] > 0]
@@ -36,7 +36,7 @@ def test_every_model_has_contact_free_mass_free_visual_geoms(name):
     assert all(g.density == 0 for g in spec.geoms)  # mass-free even without the <inertial>s
 
 
-@pytest.mark.parametrize("name", MODEL_NAMES)
+@pytest.mark.parametrize("name", MJCF_ROBOTS)
 def test_trajectory_equals_the_model_without_geoms(name, tmp_path):
     bare_path = stripped_model_file(name, tmp_path)
     bare = mujoco.MjModel.from_xml_path(str(bare_path))
@@ -56,7 +56,7 @@ def test_trajectory_equals_the_model_without_geoms(name, tmp_path):
     np.testing.assert_allclose(dressed.velocity, plain.velocity, rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", MODEL_NAMES)
+@pytest.mark.parametrize("name", MJCF_ROBOTS)
 def test_pinocchio_reads_the_inertias_of_the_model_without_geoms(name, tmp_path):
     dressed = pin.buildModelFromMJCF(str(model_path(name)))
     bare = pin.buildModelFromMJCF(str(stripped_model_file(name, tmp_path)))

@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from plant_sim_ros.models import model_path
+from msgs_schema.robot_descriptions import model_path
 from trajectory_ros.generators import Schedule, make_trajectory, quintic
 
 H = 1e-5  # finite-difference step (s)

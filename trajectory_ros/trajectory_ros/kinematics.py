@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from plant_sim_ros.models import model_path
+from msgs_schema.pinocchio_model import pinocchio_model
 
 _WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -25,8 +25,8 @@ def _norm(v: np.ndarray) -> float:
 
 
 def load_model(model: str | Path) -> pin.Model:
-    """Pinocchio model of an MJCF robot given by name or path."""
-    return pin.buildModelFromMJCF(str(model_path(model)))
+    """Pinocchio model of a robot given by name or an MJCF or URDF path (locked joints removed)."""
+    return pinocchio_model(model)
 
 
 def joint_names(model: str | Path) -> list[str]:

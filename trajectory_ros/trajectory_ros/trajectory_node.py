@@ -36,7 +36,7 @@ from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.lockstep import stamp_ns as lockstep_ns
 from msgs_schema.values import kind_of
-from plant_sim_ros.models import model_error
+from msgs_schema.robot_descriptions import model_error
 
 from .generators import TRAJECTORIES, Schedule, default_data, make_trajectory
 

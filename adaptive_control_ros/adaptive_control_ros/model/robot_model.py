@@ -1,8 +1,12 @@
-"""The controller's robot model: the MJCF file the plant simulates, read by Pinocchio.
+"""The controller's robot model: the MJCF or URDF file the plant simulates, read by Pinocchio.
 
 ``pinocchio.buildModelFromMJCF`` ignores ``<option gravity>``, so gravity is copied from the
-file (through MuJoCo, which parses it). ``RobotModel.check_against_mujoco`` compares the mass
-matrix and bias forces of both at random states; a model where they disagree is refused.
+file (through MuJoCo, which parses it); a URDF is read by ``buildModelFromUrdf`` (MuJoCo's
+default gravity, as the plant's). Locked joints (``RobotDescription.locked``: Panda's fingers)
+are removed by ``buildReducedModel`` at their locked positions, as the plant welds them.
+``RobotModel.check_against_mujoco`` compares the mass matrix and bias forces of Pinocchio's
+model and of the plant's MuJoCo model (``msgs_schema.mujoco_model``) at random states; a model
+where they disagree is refused.
 """
 from __future__ import annotations
 
@@ -12,7 +16,9 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from plant_sim_ros.models import model_path
+from msgs_schema.mujoco_model import mujoco_model
+from msgs_schema.pinocchio_model import pinocchio_model
+from msgs_schema.robot_descriptions import RobotDescription, describe
 
 
 class ModelMismatch(ValueError):
@@ -22,10 +28,11 @@ class ModelMismatch(ValueError):
 class RobotModel:
     """Pinocchio model and data of one MJCF robot, with its joint names in joint order."""
 
-    def __init__(self, model: str | Path, check: bool = True):
-        self.path = model_path(model)
-        self.mj_model = mujoco.MjModel.from_xml_path(str(self.path))
-        self.model = pin.buildModelFromMJCF(str(self.path))
+    def __init__(self, model: str | Path | RobotDescription, check: bool = True):
+        self.description = model if isinstance(model, RobotDescription) else describe(model)
+        self.path = self.description.path
+        self.mj_model = mujoco_model(self.description)
+        self.model = pinocchio_model(self.description)
         self.model.gravity.linear[:] = self.mj_model.opt.gravity
         self.data = self.model.createData()
         self.n = self.model.nv

@@ -50,7 +50,7 @@ from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.values import per_joint
-from plant_sim_ros.models import model_error
+from msgs_schema.robot_descriptions import model_error
 
 from ..build import LAWS, build_law, effort_limit_spec, gain_fields, make_gains
 from ..laws.stepping import LawStepper

@@ -33,7 +33,7 @@ from msgs_schema.lockstep import stamp_ns
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
-from plant_sim_ros.models import model_error
+from msgs_schema.robot_descriptions import model_error
 
 from ..estimation.observer import (
     REPORT_MEASUREMENT_VARIANCE, REPORT_POLE, REPORT_PROCESS_VARIANCE, JointObserver, model_defaults,

@@ -1,7 +1,7 @@
 """The robot as a Foxglove 3-D scene (no rclpy): the MJCF's geoms at the poses of a joint state.
 
-``RobotScene(model)`` loads the MJCF the plant runs (a name of ``plant_sim_ros.models`` or a
-path). ``pose(names, positions)`` writes the named joints' positions into ``qpos`` and runs
+``RobotScene(model)`` loads the model the plant runs (``msgs_schema.mujoco_model``: a name of
+``msgs_schema.robot_descriptions`` or an MJCF or URDF path). ``pose(names, positions)`` writes the named joints' positions into ``qpos`` and runs
 ``mj_kinematics``: every body's and geom's world pose follows (forward kinematics, no dynamics).
 ``primitives()`` lists what is drawn, in the world frame:
 
@@ -29,7 +29,8 @@ from typing import Sequence
 import mujoco
 import numpy as np
 
-from plant_sim_ros.models import model_path
+from msgs_schema.mujoco_model import mujoco_model
+from msgs_schema.robot_descriptions import model_path
 
 FRAME = "world"
 PLANE_HALF_WIDTH = 2.0
@@ -66,7 +67,7 @@ class RobotScene:
 
     def __init__(self, model: str):
         self.path = model_path(model)
-        self.model = mujoco.MjModel.from_xml_path(str(self.path))
+        self.model = mujoco_model(model)
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.qpos_address = {}

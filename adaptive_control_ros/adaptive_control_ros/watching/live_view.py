@@ -46,7 +46,7 @@ from msgs_schema.layouts import SchemaError
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.runtime import run_node
 from msgs_schema.validation import DROP_REPORT_S, DropCounter
-from plant_sim_ros.models import model_error
+from msgs_schema.robot_descriptions import model_error
 
 from .live_scene import PathTrail, RobotScene, scene_update
 from .live_schemas import RELAYED, to_json_bytes

@@ -30,7 +30,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from msgs_schema import topics  # noqa: E402
-from plant_sim_ros.models import model_path  # noqa: E402
+from msgs_schema.mujoco_model import mujoco_model  # noqa: E402
 
 from ..recording.bag_reader import Bag, read_bag, stamp_ns  # noqa: E402
 
@@ -79,7 +79,7 @@ def node_model(bag: Bag, node: str = "/plant") -> Optional[str]:
 
 def model_joints(model: str) -> tuple[str, ...]:
     """Joint names of an MJCF model in joint order (the order of q and of a reference)."""
-    m = mujoco.MjModel.from_xml_path(str(model_path(model)))
+    m = mujoco_model(model)
     return tuple(m.joint(i).name for i in range(m.njnt))
 
 
@@ -144,7 +144,7 @@ class RunRenderer:
     def __init__(self, recording: Recording, width: int = 640, height: int = 480,
                  paths: bool = True):
         self.recording = recording
-        self.model = mujoco.MjModel.from_xml_path(str(model_path(recording.model)))
+        self.model = mujoco_model(recording.model)
         m = self.model
         joints = [m.joint(i).name for i in range(m.njnt)]
         missing = [j for j in joints if j not in recording.joint_names]
