@@ -25,6 +25,7 @@ from numba import njit
 
 from ..estimation import kernels as estimation
 from ..model import kernels as model
+from .stepping import LawSnapshot
 
 OK, GAIN_MATRIX_FAILED, PREDICTION_UPDATE_FAILED = 0, 1, 2
 
@@ -48,15 +49,30 @@ def slotine_li_errors_shifted(q, dq, q_d, dq_d, ddq_d, lam, s, dq_r, ddq_r, velo
 
 
 @njit(cache=True)
+def row_dot(M, i, x):
+    """(M x)_i, summed over the columns in order."""
+    total = 0.0
+    for j in range(M.shape[1]):
+        total += M[i, j] * x[j]
+    return total
+
+
+@njit(cache=True)
+def transpose_times(Y, s, out):
+    """out = Y^T s (p values from an n x p Y and n values s)."""
+    n, p = Y.shape
+    out[:] = 0.0
+    for j in range(p):
+        for i in range(n):
+            out[j] += s[i] * Y[i, j]
+
+
+@njit(cache=True)
 def slotine_li_effort(Y, a, minus_kd, s, estimate, tau):
     """tau = Y a^ - KD s, with a^ recorded as this sample's estimate."""
-    n, p = Y.shape
     estimate[:] = a
-    for i in range(n):
-        ya = 0.0
-        for j in range(p):
-            ya += Y[i, j] * a[j]
-        tau[i] = minus_kd[i] * s[i] + ya
+    for i in range(Y.shape[0]):
+        tau[i] = minus_kd[i] * s[i] + row_dot(Y, i, a)
 
 
 @njit(cache=True)
@@ -72,16 +88,9 @@ def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounde
     """tau = Y a^ - KD s, then a^ <- a^ - (Gamma T) Y^T s (forward Euler of report eq. 2.4);
     Ys (p) is a work array."""
     slotine_li_effort(Y, a, minus_kd, s, estimate, tau)
-    n, p = Y.shape
-    Ys[:] = 0.0
-    for j in range(p):
-        for i in range(n):
-            Ys[j] += s[i] * Y[i, j]
-    for j in range(p):
-        step = 0.0
-        for k in range(p):
-            step += gamma_dt[j, k] * Ys[k]
-        a[j] -= step
+    transpose_times(Y, s, Ys)
+    for j in range(a.shape[0]):
+        a[j] -= row_dot(gamma_dt, j, Ys)
     project(a, lower, upper, bounded)
 
 
@@ -121,10 +130,7 @@ def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable,
     model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z1, X1, y1, W1)
     slotine_li_effort(Y, a, minus_kd, s, estimate1, tau1)
     for i in range(n):  # e = W a^ - y
-        wa = 0.0
-        for j in range(p):
-            wa += W1[i, j] * a[j]
-        e1[i] = wa - y1[i]
+        e1[i] = row_dot(W1, i, a) - y1[i]
     a1[:], P1[:] = a, P
     PWt[:] = 0.0
     for i in range(p):  # P W^T
@@ -132,15 +138,9 @@ def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable,
             for k in range(p):
                 PWt[i, j] += P[i, k] * W1[j, k]
     if tracking:  # a^ <- a^ - k1 T P Y^T s
-        Ys[:] = 0.0
-        for j in range(p):
-            for i in range(n):
-                Ys[j] += s[i] * Y[i, j]
+        transpose_times(Y, s, Ys)
         for i in range(p):
-            drift = 0.0
-            for k in range(p):
-                drift += P[i, k] * Ys[k]
-            a1[i] -= h * drift
+            a1[i] -= h * row_dot(P, i, Ys)
     if not estimation.prediction_update(a1, PWt, hR, W1, y1, U, S, Wb):
         return PREDICTION_UPDATE_FAILED, norm, 0.0
     ok, norm1, lam = estimation.gain_matrix_update(kind, P1, W1, PWt, dt, forgetting, k0, norm,
@@ -213,21 +213,12 @@ def self_tuning_step(q, dq, q_d, K, Gamma_dt, dt, l1, l1_bound, damping_max, z, 
 def warm_up(law) -> None:
     """Compile (a fresh clone's first run) or load from the on-disk cache the kernels ``law``
     steps with, on the argument types of its steps, so that no step waits for the compiler:
-    one step from a zero state, after which every array and number of the law (and of its
-    filter and gain matrix) is put back as it was."""
-    parts = [law] + [getattr(law, name) for name in ("filter", "gain_matrix")
-                     if getattr(law, name, None) is not None]
-    saved = [{key: value.copy() if isinstance(value, np.ndarray) else value
-              for key, value in vars(part).items()} for part in parts]
+    one step from a zero state, after which every array and value of the law (and of its
+    filter and gain matrix) is put back as it was (``stepping.LawSnapshot``)."""
+    snapshot = LawSnapshot(law)
+    snapshot.save()
     zero = np.zeros(law.n)
     try:
         law.compute(zero, zero, zero, zero, zero, zero.copy() if law.has_estimator else None)
     finally:
-        for part, state in zip(parts, saved):
-            for key, value in state.items():
-                current = vars(part)[key]
-                if isinstance(value, np.ndarray) and isinstance(current, np.ndarray) \
-                        and current.shape == value.shape:
-                    np.copyto(current, value)  # the same array: views of it stay valid
-                else:
-                    setattr(part, key, value)
+        snapshot.restore()
