@@ -24,7 +24,8 @@ from numba import njit
 
 from msgs_schema.values import per_joint
 
-from .kinematics import ToolKinematics, joint_names, link_length
+from . import fourier
+from .kinematics import ToolKinematics, joint_limits, joint_names, link_length
 
 Reference = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -551,6 +552,202 @@ class ArmTrapezoidLine(CartesianPath):
         return self._start + u * s, u * ds, u * dds
 
 
+class FourierSeries(Trajectory):
+    """Excitation path, one finite Fourier series per joint (Swevers et al. 1997; Gaz et al.,
+    RA-L 2019: N = 5 harmonics of w_f = 0.15 pi rad/s on the Panda), ``fourier`` module:
+
+        q_i = q_i0 + sum_l [a_il / (w_f l) sin(w_f l t) - b_il / (w_f l) cos(w_f l t)]
+
+    run for ``periods`` periods 2 pi / w_f, at rest at both ends (q' = q'' = 0) and held there
+    before and after. Coefficients drawn from ``seed`` (standard normal) are projected onto
+    rest at t = 0 and q(0) = q0 (``fourier.at_rest``), then scaled per joint to the largest
+    path inside the middle ``margin`` of the position range, ``margin`` times the velocity and
+    acceleration limits (``fourier.scale_to_limits``: the tightest of the three is met). Given
+    ``coefficients`` are used as they are and refused unless at rest and inside those limits.
+    Limits default to the robot description's (``kinematics.joint_limits``)."""
+
+    PARAMETERS = {
+        "harmonics": "number N of harmonics per joint, >= 2",
+        "base_frequency": "base frequency w_f (rad/s), > 0: the period is 2 pi / w_f",
+        "periods": "periods run before the path stops at rest, >= 1",
+        "seed": "seed of the drawn coefficients (numpy default_rng, standard normal), >= 0",
+        "coefficients": "a_i1..a_iN, b_i1..b_iN for each joint in turn (rad/s), used as given; "
+                        "all zero: drawn from seed and scaled to the limits",
+        "center": "q0, one value per joint: the mean position (and the start of a drawn path)",
+        "position_lower": "lowest joint position, one value per joint (rad or m)",
+        "position_upper": "highest joint position, one value per joint (rad or m)",
+        "velocity_limit": "largest |q'|, one value per joint (rad/s or m/s), > 0",
+        "acceleration_limit": "largest |q''|, one value per joint (rad/s^2 or m/s^2), > 0",
+        "margin": "share of each limit the path may use, 0 < margin <= 1 (of the position "
+                  "range: its middle part)",
+    }
+    FALLBACK_RANGE = math.pi
+    """Position range [-pi, pi] of a joint whose description declares none (an MJCF hinge
+    without ``range``)."""
+    FALLBACK_VELOCITY = 2.0
+    """Velocity limit of a joint whose description declares none (MJCF has no such field)."""
+    DEFAULT_ACCELERATION = 10.0
+    """Acceleration limit where none is given (URDF and MJCF declare none)."""
+
+    def __init__(self, joint_names: list[str], harmonics: int, base_frequency: float,
+                 periods: int, seed: int, coefficients, center, position_lower, position_upper,
+                 velocity_limit, acceleration_limit, margin: float):
+        self.joint_names = list(joint_names)
+        n = len(self.joint_names)
+        self.harmonics = _count("harmonics", harmonics, 2,
+                                " (with one, a path at rest at its ends does not move)")
+        self.base_frequency = _positive("base_frequency", base_frequency)
+        self.periods = _count("periods", periods, 1)
+        self.seed = _count("seed", seed, 0)
+        self.margin = _positive("margin", margin)
+        if self.margin > 1:
+            raise ValueError(f"margin must be <= 1, got {self.margin}")
+        self.lower = per_joint("position_lower", position_lower, n)
+        self.upper = per_joint("position_upper", position_upper, n)
+        self.velocity_limit = per_joint("velocity_limit", velocity_limit, n)
+        self.acceleration_limit = per_joint("acceleration_limit", acceleration_limit, n)
+        self.center = per_joint("center", center, n)
+        for name, values in (("velocity_limit", self.velocity_limit),
+                             ("acceleration_limit", self.acceleration_limit),
+                             ("position range", self.upper - self.lower)):
+            if np.any(values <= 0) or not np.all(np.isfinite(values)):
+                raise ValueError(f"{name} must be finite and > 0 on every joint, got "
+                                 f"{np.round(values, 6).tolist()}")
+        mid, half = (self.upper + self.lower) / 2, (self.upper - self.lower) / 2
+        outside = np.abs(self.center - mid) >= self.margin * half
+        if np.any(outside):
+            j = int(np.flatnonzero(outside)[0])
+            raise ValueError(
+                f"center {self.center[j]:g} of joint {self.joint_names[j]!r} is outside the middle "
+                f"margin {self.margin:g} of its range [{self.lower[j]:g}, {self.upper[j]:g}]")
+        w, N = self.base_frequency, self.harmonics
+        given = per_joint("coefficients", coefficients, broadcast=False)
+        self.drawn = not np.any(given)
+        if self.drawn:
+            a, b = fourier.at_rest(*np.random.default_rng(self.seed).standard_normal((2, n, N)))
+            scale = fourier.scale_to_limits(a, b, w, self.center, self.lower, self.upper,
+                                            self.velocity_limit, self.acceleration_limit,
+                                            self.margin)
+            a, b = a * scale[:, None], b * scale[:, None]
+        else:
+            if given.size != 2 * N * n:
+                raise ValueError(f"coefficients: {given.size} values given, 2 N n = {2 * N * n} "
+                                 f"expected (N = {N} harmonics, {n} joints)")
+            a, b = given.reshape(n, 2, N)[:, 0].copy(), given.reshape(n, 2, N)[:, 1].copy()
+            self._check_rest(a, b)
+        self.a, self.b = a, b
+        self.period = 2 * math.pi / w
+        self.duration = self.periods * self.period
+        self.usage = self._usage()
+        if not self.drawn:
+            self._check_limits()
+        self._start = self.center + fourier.derivative(np.zeros(1), a, b, w, 0)[:, 0]
+        self(0.5 * self.period)  # its compiled kernel loaded (or compiled) now
+
+    def _check_rest(self, a: np.ndarray, b: np.ndarray) -> None:
+        velocity, acceleration = fourier.rest_residual(a, b, self.base_frequency)
+        l = np.arange(1, self.harmonics + 1)
+        for what, values, size in (
+                ("q'(0) = sum a", velocity, np.abs(a).sum(axis=1)),
+                ("q''(0) = w_f sum l b", acceleration, self.base_frequency * np.abs(b) @ l)):
+            bad = np.flatnonzero(np.abs(values) > 1e-9 * size)
+            if bad.size:
+                j = int(bad[0])
+                raise ValueError(f"coefficients of joint {self.joint_names[j]!r} do not start at "
+                                 f"rest: {what} = {values[j]:.3g}")
+
+    def _usage(self) -> dict[str, np.ndarray]:
+        """Share of each limit the path uses, per joint: position max |q - mid| / half range,
+        velocity max |q'| / limit, acceleration max |q''| / limit (exact extremes)."""
+        mid, half = (self.upper + self.lower) / 2, (self.upper - self.lower) / 2
+        usage = {}
+        for order, key in enumerate(("position", "velocity", "acceleration")):
+            low, high = fourier.extremes(self.a, self.b, self.base_frequency, order)
+            if order == 0:
+                usage[key] = np.maximum(high + self.center - mid, mid - low - self.center) / half
+            else:
+                limit = self.velocity_limit if order == 1 else self.acceleration_limit
+                usage[key] = np.maximum(-low, high) / limit
+        return usage
+
+    def _check_limits(self) -> None:
+        for key, share in self.usage.items():
+            over = np.flatnonzero(share > self.margin * (1 + 1e-12))
+            if over.size:
+                j = int(over[0])
+                raise ValueError(
+                    f"the given coefficients take joint {self.joint_names[j]!r} to "
+                    f"{share[j]:.4g} of its {key} limit, beyond the margin {self.margin:g}")
+
+    @classmethod
+    def default_data(cls, model):
+        names, lower, upper, velocity = joint_limits(model)
+        unlimited = ~(np.isfinite(lower) & np.isfinite(upper))
+        lower = np.where(unlimited, -cls.FALLBACK_RANGE, lower)
+        upper = np.where(unlimited, cls.FALLBACK_RANGE, upper)
+        velocity = np.where(np.isfinite(velocity) & (velocity > 0), velocity,
+                            cls.FALLBACK_VELOCITY)
+        return {
+            "harmonics": 5,
+            "base_frequency": 0.15 * math.pi,
+            "periods": 1,
+            "seed": 0,
+            "coefficients": [0.0],
+            "center": ((lower + upper) / 2).tolist(),
+            "position_lower": lower.tolist(),
+            "position_upper": upper.tolist(),
+            "velocity_limit": velocity.tolist(),
+            "acceleration_limit": [cls.DEFAULT_ACCELERATION] * len(names),
+            "margin": 0.9,
+        }
+
+    @classmethod
+    def from_model(cls, model, **data):
+        return cls(joint_names(model), **data)
+
+    def __call__(self, t: float) -> Reference:
+        n = len(self.joint_names)
+        q, dq, ddq = np.empty(n), np.empty(n), np.empty(n)
+        self.into(t, q, dq, ddq)
+        return q, dq, ddq
+
+    def into(self, t, q, dq, ddq, time_scale=1.0) -> None:
+        if 0.0 < t < self.duration:
+            fourier_series(t, self.base_frequency, self.a, self.b, self.center, time_scale,
+                           q, dq, ddq)
+        else:  # before the start and after the end: at rest at the start point
+            q[:] = self._start
+            dq[:] = 0.0
+            ddq[:] = 0.0
+
+
+def _count(name: str, value: Any, least: int, why: str = "") -> int:
+    try:
+        ok = not isinstance(value, bool) and float(value) == int(value) >= least
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if not ok:
+        raise ValueError(f"{name} must be an integer >= {least}{why}, got {value!r}")
+    return int(value)
+
+
+@njit(cache=True)
+def fourier_series(t, w, a, b, center, time_scale, q, dq, ddq):
+    """(q_d, time_scale q_d', time_scale^2 q_d'') of FourierSeries at t into q, dq, ddq."""
+    scale2 = time_scale * time_scale
+    for i in range(a.shape[0]):
+        position = velocity = acceleration = 0.0
+        for k in range(a.shape[1]):
+            wl = w * (k + 1)
+            c, s = math.cos(wl * t), math.sin(wl * t)
+            position += (a[i, k] * s - b[i, k] * c) / wl
+            velocity += a[i, k] * c + b[i, k] * s
+            acceleration += wl * (b[i, k] * c - a[i, k] * s)
+        q[i] = center[i] + position
+        dq[i] = velocity * time_scale
+        ddq[i] = acceleration * scale2
+
+
 TRAJECTORIES: dict[str, type[Trajectory]] = {
     "tr_circle": TRCircle,
     "xy_circle": XYCircle,
@@ -559,6 +756,7 @@ TRAJECTORIES: dict[str, type[Trajectory]] = {
     "setpoint": Setpoint,
     "min_jerk": MinJerk,
     "sines": Sines,
+    "fourier": FourierSeries,
 }
 
 

@@ -35,6 +35,15 @@ def joint_names(model: str | Path) -> list[str]:
     return [pin_model.names[i] for i in range(1, pin_model.njoints)]
 
 
+def joint_limits(model: str | Path) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray]:
+    """(joint names, lowest and highest positions, largest |velocity|) in joint order, as the
+    description declares them (URDF ``<limit>``, MJCF ``range``); +-inf where it declares none."""
+    pin_model = load_model(model)
+    names = [pin_model.names[i] for i in range(1, pin_model.njoints)]
+    return (names, pin_model.lowerPositionLimit.copy(), pin_model.upperPositionLimit.copy(),
+            pin_model.velocityLimit.copy())
+
+
 def link_length(model: str | Path, joint: str, body: str) -> float:
     """Distance from ``joint`` to the origin of ``body`` carried by it (the TR-robot's l)."""
     pin_model = load_model(model)
