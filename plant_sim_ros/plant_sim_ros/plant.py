@@ -33,7 +33,7 @@ from msgs_schema.mujoco_model import mujoco_model
 from msgs_schema.robot_descriptions import NO_EFFORT_LIMIT, RobotDescription, describe
 
 
-STRUCTURE = ("model", "mode", "control_period", "physics_dt", "seed", "stop_after",
+STRUCTURE = ("model", "contacts", "mode", "control_period", "physics_dt", "seed", "stop_after",
              "stop_action", "wait_for_subscribers", "mass_schedule_body", "mass_schedule",
              "viewer")
 RUNTIME = ("initial_position", "initial_velocity", "effort_limit", "command_timeout",
@@ -253,7 +253,8 @@ class MujocoPlant:
         return cls(values.get("model", "tr_robot"),
                    control_period=float(values.get("control_period", 0.001)),
                    physics_dt=float(values.get("physics_dt", 0.001)),
-                   mass_schedule=schedule, seed=int(values.get("seed", 0)))
+                   mass_schedule=schedule, seed=int(values.get("seed", 0)),
+                   contacts=bool(values.get("contacts", False)))
 
     def default_effort_limit(self) -> np.ndarray:
         """plant_node's default ``effort_limit``: the actuators' ctrlrange, ``NO_EFFORT_LIMIT``

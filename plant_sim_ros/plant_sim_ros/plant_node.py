@@ -62,8 +62,11 @@ def _structure_specs() -> list[ParameterSpec]:
 
     return [
         ParameterSpec("model", "string", "tr_robot",
-                      "robot: arm3, tr_robot, xy_table, xy_table_flexible or a path to an MJCF file",
-                      read_only=True, check=model_error),
+                      "robot: arm3, tr_robot, xy_table, xy_table_flexible, ur5, panda or a path "
+                      "to an MJCF (.xml) or URDF (.urdf) file", read_only=True, check=model_error),
+        ParameterSpec("contacts", "bool", False, "URDF robots: collide the collision geoms "
+                      "(off: the arm passes through itself and the floor, as the laws' model "
+                      "assumes)", read_only=True),
         ParameterSpec("mode", "string", "lockstep", "lockstep (one period per command) or realtime",
                       read_only=True, choices=("lockstep", "realtime")),
         ParameterSpec("realtime_wait", "string", "timer", "realtime: how the plant waits for "
@@ -199,7 +202,12 @@ class PlantNode(Node):
         self.create_service(Trigger, topics.PLANT_RESUME, self._on_resume)
         self._clock_msg = Clock()
         self._state_msg = JointState()
-        self._state_msg.name = list(self.plant.joint_names)
+        # locked joints (Panda's fingers) are published at their fixed positions, as a driver
+        # publishes a joint it does not move
+        locked = self.plant.description.locked
+        self._state_msg.name = list(self.plant.joint_names) + list(locked)
+        self._locked_position = [float(v) for v in locked.values()]
+        self._locked_zero = [0.0] * len(locked)
         if self.lockstep:
             self.create_timer(LOCKSTEP_POLL_S, self._on_resend_timer)
         elif s["realtime_wait"] == "spin":  # polled by runtime.run_nodes
@@ -272,9 +280,10 @@ class PlantNode(Node):
             self.clock_pub.publish(self._clock_msg)
         msg = self._state_msg
         msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
-        msg.position = self.plant.measured_position().tolist()
-        msg.velocity = self.plant.velocity.tolist() if self.params["publish_velocity"] else []
-        msg.effort = self.plant.applied_effort.tolist()
+        msg.position = self.plant.measured_position().tolist() + self._locked_position
+        msg.velocity = (self.plant.velocity.tolist() + self._locked_zero
+                        if self.params["publish_velocity"] else [])
+        msg.effort = self.plant.applied_effort.tolist() + self._locked_zero
         self.state_pub.publish(msg)
         self._last_publish_wall = time.monotonic()
         if self.viewer is not None:
