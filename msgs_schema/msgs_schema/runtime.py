@@ -1,21 +1,28 @@
 """Running a node process: the ``main`` of every node of the project.
 
-``run_node(NodeClass)``: rclpy.init; a node that refuses its start-up parameters (ValueError,
-FileNotFoundError or an rclpy ParameterException) exits with code 2 and the reason on stderr;
-otherwise it spins on rclpy's EventsExecutor (measured here: a 4-process ring cycles in about
+``run_node(NodeClass)``: ``-h``/``--help`` prints the node module's docstring and exits 0; a
+``--params-file`` that does not exist is one line naming it (exit 2); then rclpy.init. A node
+that refuses its start-up parameters (ValueError, FileNotFoundError or an rclpy
+ParameterException; an error with an ``exit_code`` attribute exits with that code) exits with
+code 2 and the reason on stderr; so does one given a parameter it does not declare where that
+was meant for it alone (``parameters.check_undeclared``: ``-p``, its own params-file section;
+one under ``/**`` is logged as a warning). Otherwise it spins on rclpy's EventsExecutor (measured here: a 4-process ring cycles in about
 0.7 ms against 1 ms with the default executor) until SIGINT or SIGTERM (taken between two
 callbacks, ``_stop_on_signals``), external shutdown or the node's own ``finished`` flag, and
 exits 0. The EventsExecutor dispatches nothing unless every spin call has
 a finite timeout, so it is always spun with one. A node with ``deadline_tickers``
 (``deadlines.DeadlineTicker``: the realtime plant with ``realtime_wait: spin``) makes the loop
 poll instead (``_spin_ticking``): ``spin_once`` with timeout 0 and the steady clock, the last
-``POLL_CALL_S`` before a deadline on the clock alone.
+``POLL_CALL_S`` before a deadline on the clock alone. A node's ``on_stop(executor)``, where it
+has one, runs once the loop has ended, before the node is destroyed (the bag recorder takes
+what has arrived and closes its bag there).
 """
 from __future__ import annotations
 
 import signal
 import sys
 import time
+from pathlib import Path
 from typing import Callable, Optional, Sequence
 
 import rclpy
@@ -24,6 +31,9 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
+
+from .param_sources import missing_params_file, user_arguments
+from .parameters import check_undeclared
 
 STARTUP_REFUSALS = (ValueError, FileNotFoundError, ParameterException)
 SPIN_TIMEOUT_S = 0.1
@@ -81,9 +91,39 @@ def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) ->
     return run_nodes([factory], args)
 
 
+def _node_args(factory, args: list[str]) -> list[str]:
+    """The command line a node built by ``factory`` reads: the process's (unless the factory
+    is a partial with ``use_global_arguments=False``) and its own ``cli_args``."""
+    keywords = getattr(factory, "keywords", {})
+    own = list(keywords.get("cli_args") or [])
+    return own if keywords.get("use_global_arguments", True) is False else [*args, "--", *own]
+
+
+def _help(factories: Sequence, program: Optional[str]) -> str:
+    texts = []
+    for factory in factories:
+        module = sys.modules.get(getattr(getattr(factory, "func", factory), "__module__", ""))
+        name = program or getattr(factory, "__name__", "node")
+        texts.append(f"usage: {name} [--ros-args [--params-file FILE] [-p NAME:=VALUE]... "
+                     f"[-r FROM:=TO]...]\n\n{(module.__doc__ or '').strip()}\n\nIts parameters "
+                     "while it runs: scripts/param.sh list|describe|dump NODE")
+    return "\n\n".join(texts)
+
+
 def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str]] = None) -> int:
     """``run_node`` for several nodes in one process on one EventsExecutor (composition: see
     adaptive_control_ros.nodes.container); the process ends when one of them has finished."""
+    argv = list(sys.argv if args is None else args)
+    program = Path(argv[0]).name if args is None and argv else None
+    name_of = lambda factory: program or getattr(factory, "__name__", "node")  # noqa: E731
+    if any(a in ("-h", "--help") for a in user_arguments(argv[1 if args is None else 0:])):
+        print(_help(factories, program))
+        return 0
+    for factory in factories:
+        missing = missing_params_file(_node_args(factory, argv))
+        if missing is not None:
+            print(f"{name_of(factory)}: no params file {missing}", file=sys.stderr)
+            return 2
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop: list = []
     _stop_on_signals(stop)
@@ -91,13 +131,14 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
     try:
         for factory in factories:
             nodes.append(factory())
+            for warning in check_undeclared(nodes[-1], _node_args(factory, argv)):
+                nodes[-1].get_logger().warning(warning)
     except STARTUP_REFUSALS as err:
-        name = getattr(factory, "__name__", "node")
-        print(f"{name}: refused to start: {err}", file=sys.stderr)
+        print(f"{name_of(factory)}: refused to start: {err}", file=sys.stderr)
         for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
-        return 2
+        return getattr(err, "exit_code", 2)
     executor = EventsExecutor()
     for node in nodes:
         executor.add_node(node)
@@ -120,10 +161,15 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        # destroy the nodes while their executor lives: destroy_node wakes the executor, and
-        # waking a shut-down EventsExecutor was seen to spin forever
-        for node in nodes:
-            node.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown()
+        try:
+            for node in nodes:
+                if hasattr(node, "on_stop"):
+                    node.on_stop(executor)
+        finally:
+            # destroy the nodes while their executor lives: destroy_node wakes the executor,
+            # and waking a shut-down EventsExecutor was seen to spin forever
+            for node in nodes:
+                node.destroy_node()
+            executor.shutdown()
+            rclpy.try_shutdown()
     return 0

@@ -12,7 +12,9 @@ the plant misses nothing once discovery has matched it with the publishers; othe
 subscribed as soon as discovery sees them. Each topic's
 connection (definition from the rosbags ROS 2 Jazzy typestore, RIHS01 hash, the publishers'
 offered QoS) is registered at its first message; a topic that never carried one is listed with
-0 messages. On SIGINT or SIGTERM the recorder takes what has already arrived, then finalises.
+0 messages. On SIGINT or SIGTERM the recorder takes what has already arrived, then finalises
+(``on_stop``, run by ``msgs_schema.runtime.run_node``, whose loop it spins in); ``--help`` prints
+this text and records nothing.
 
 The recorder spins on rclpy's EventsExecutor (C++ dispatch: rclpy's Python executors rebuild a
 wait set of every entity for each message, which cost 2.2 ms of CPU per lockstep cycle). That
@@ -28,21 +30,17 @@ from __future__ import annotations
 
 import importlib
 from dataclasses import dataclass
-import signal
 import sys
 import time
 from pathlib import Path
 from typing import Iterable, Optional
 
-import rclpy
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterEvent
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
-from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -56,7 +54,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from msgs_schema import qos, rclpy_compat, topics
 from msgs_schema.parameters import ParameterSet, ParameterSpec
-from msgs_schema.runtime import STARTUP_REFUSALS
+from msgs_schema.runtime import run_node
 
 METADATA_VERSION = 8
 """rosbag2 metadata version 8 (QoS profiles as a YAML string): read by Iron, Jazzy and later."""
@@ -184,8 +182,10 @@ class _Snapshot:
     done: bool = False
 
 
-class BagExistsError(RuntimeError):
-    """The output directory exists: a bag is never overwritten."""
+class BagExistsError(ValueError):
+    """The output directory exists: a bag is never overwritten (the process exits 1)."""
+
+    exit_code = 1
 
 
 class BagRecorder(Node):
@@ -431,6 +431,14 @@ class BagRecorder(Node):
             if self.received != before:
                 quiet_since = time.monotonic()
 
+    def on_stop(self, executor) -> None:
+        """``runtime.run_node``'s hook once its loop ends (SIGINT, SIGTERM): take what has
+        arrived, then finalise the bag."""
+        try:
+            self.drain(executor)
+        finally:
+            self.finish()
+
     def finish(self) -> dict[str, int]:
         """List the topics that carried no message, write the summary and metadata.yaml."""
         for topic, msgtype in self._types.items():
@@ -442,33 +450,7 @@ class BagRecorder(Node):
 
 
 def main(args: Optional[list[str]] = None) -> int:
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = []
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.append(True))
-    try:
-        recorder = BagRecorder()
-    except BagExistsError as exc:
-        rclpy.logging.get_logger("bag_recorder").error(str(exc))
-        rclpy.shutdown()
-        return 1
-    except STARTUP_REFUSALS as exc:
-        print(f"bag_recorder: refused to start: {exc}", file=sys.stderr)
-        rclpy.shutdown()
-        return 2
-    executor = EventsExecutor()
-    executor.add_node(recorder)
-    try:
-        while not stop:
-            executor.spin_once(timeout_sec=0.1)
-        recorder.drain(executor)
-    finally:
-        recorder.finish()
-        # the node before its executor: waking a shut-down EventsExecutor can spin forever
-        recorder.destroy_node()
-        executor.shutdown()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(BagRecorder, args)
 
 
 if __name__ == "__main__":
