@@ -169,7 +169,10 @@ def check_gains(law_type, gains_type, robot: RobotModel, gains: dict, dt: float)
 
 def build_law(values: dict, robot: Optional[RobotModel] = None):
     """The control law controller_node builds from its parameter ``values`` (``robot``: the
-    model of ``values["model"]`` already read)."""
+    model of ``values["model"]`` already read). Gains accepted but clamped to the
+    sampled-data limit (``limit_action: clamp``) leave ``validate_gains``' warning in
+    ``law.warning`` (the node logs it; ``runner.run_closed_loop`` copies it into its log);
+    refused gains raise GainsRefused."""
     law_type, gains_type, robot, gains = law_gain_values(values, robot)
     dt = float(values.get("control_period", 0.001))
     law = law_type(robot, check_gains(law_type, gains_type, robot, gains, dt), dt)

@@ -18,7 +18,9 @@ Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 @dataclass
 class LoopLog:
-    """Per-sample arrays of a run (rows = samples)."""
+    """Per-sample arrays of a run (rows = samples); ``warning``: the law's warning for the
+    gains it ran with (``law.warning``: accepted but clamped to the sampled-data limit with
+    ``limit_action: clamp``, as the node logs it), None when there was none."""
 
     t: np.ndarray
     q: np.ndarray
@@ -29,6 +31,7 @@ class LoopLog:
     parameter_estimate: np.ndarray
     gain: np.ndarray
     extra: dict = field(default_factory=dict)
+    warning: Optional[str] = None
 
     @property
     def position_error(self) -> np.ndarray:
@@ -63,6 +66,7 @@ def run_closed_loop(
         q=np.zeros((steps, n)), dq=np.zeros((steps, n)),
         q_d=np.zeros((steps, n)), dq_d=np.zeros((steps, n)), effort=np.zeros((steps, n)),
         parameter_estimate=np.zeros((steps, estimate.size)), gain=np.zeros((steps, gain.size)),
+        warning=law.warning,
     )
     # The arrays a step writes are allocated here: the log (the law gets the state's and the
     # reference's rows of it, each written once), the applied effort and q_d'' buffers; the
