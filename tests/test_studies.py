@@ -39,7 +39,8 @@ PLANT = {"file": "plant_sim_ros/config/tr_robot.yaml"}
 REFERENCE = {"file": "trajectory_ros/config/tr_circle.yaml"}
 COMPOSITE = "adaptive_control_ros/config/tr_composite.yaml"
 DIRECT = "adaptive_control_ros/config/tr_direct.yaml"
-METRICS = ("rms_position_error", "max_position_error", "rms_effort", "settling_time")
+METRICS = ("rms_position_error", "max_position_error", "rms_effort", "rms_effort_rate",
+           "settling_time")
 
 
 def tune_spec(**tune) -> dict:
@@ -69,8 +70,10 @@ def write(tmp_path: Path, name: str, spec: dict) -> Path:
     return path
 
 
-def records(out: Path) -> list[dict]:
-    return [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines() if line]
+def records(out: Path, cases: bool = False) -> list[dict]:
+    """trials.jsonl's trial (or point) records; with ``cases``, a tune's case records."""
+    rows = [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines() if line]
+    return [r for r in rows if (r.get("kind") == "case") == cases]
 
 
 def wait_for(condition, timeout: float, what: str, poll: float = 0.05) -> None:
@@ -179,25 +182,32 @@ def test_tiny_tune_beats_the_baseline(tmp_path, engine):
 
 
 @pytest.mark.ros
-def test_tune_best_confirmed_through_the_ros_graph(tmp_path, engine):
+def test_tune_best_confirmed_through_the_ros_graph(tmp_path, engine, monkeypatch):
     """The best gains of a 2-trial tune once through the lockstep graph (recorder, trajectory,
     controller and plant nodes of scripts/experiments/lib.sh, best.yaml as the controller's
-    parameters): the bag's metrics equal the trial's to 1e-9."""
+    parameters): the bag's metrics equal the trial's to 1e-9. Started as study.sh is, from the
+    spec's folder with a relative --out (confirm.sh runs in a folder of its own: a relative
+    params file path once failed there)."""
     from msgs_schema.testing import require_isolated_network
 
     require_isolated_network()
     spec = tune_spec(trials=2)
     spec.update(duration=0.5, metric={"window": [0.2, 0.5]})
+    write(tmp_path, "confirm", spec)
+    monkeypatch.chdir(tmp_path)
+    assert study_main(["confirm.yaml", "--out", "out", "--scheduler",
+                       engine.cluster.scheduler_address, "--no-isolation"]) == 0
     out = tmp_path / "out"
-    summary = run_study(load_spec(write(tmp_path, "confirm", spec)), out, engine=engine,
-                        isolate=False)  # the test's namespace is loopback-only already
+    summary = json.loads((out / "summary.json").read_text())
     confirmation = summary["confirmation"]
-    assert confirmation["ok"] and confirmation["largest_difference"] <= 1e-9, confirmation
+    nominal = confirmation["nominal"]
+    assert confirmation["ok"] and nominal["largest_difference"] <= 1e-9, confirmation
+    assert "worst" not in confirmation  # a nominal tune has no other condition
     best = yaml.safe_load((out / "best.yaml").read_text())["controller"]["ros__parameters"]
-    ran = yaml.safe_load((out / "confirmation" / "controller.yaml").read_text())
+    ran = yaml.safe_load((out / "confirmation" / "nominal" / "controller.yaml").read_text())
     assert ran["controller"]["ros__parameters"] == best
     for m in METRICS:
-        assert confirmation["metrics"][m] == pytest.approx(summary["best"][m], abs=1e-9)
+        assert nominal["metrics"][m] == pytest.approx(summary["best"][m], abs=1e-9)
 
 
 @pytest.mark.processes

@@ -1,6 +1,7 @@
-"""Studies: gain tuning (Optuna TPE) and sweeps over plant conditions, from one YAML spec
-(``spec``), each trial an in-process run on a Dask worker (``engine``). No rclpy here; the
-tune's confirmation runs the ROS graph through scripts/studies/confirm.sh.
+"""Studies: gain tuning (Optuna; robust over conditions, one or several objectives) and sweeps
+over plant and law conditions, from one YAML spec (``spec``, resolved once into the plan of
+cases: ``plan``), each case an in-process run on a Dask worker (``engine``). No rclpy here;
+the tune's confirmation runs the ROS graph through scripts/studies/confirm.sh.
 
 From a notebook::
 
@@ -19,11 +20,12 @@ from typing import Optional
 from .engine import Engine
 from .outputs import (best_record, sweep_figures, sweep_summary, tune_figures, tune_summary,
                       write_best_yaml, write_json, write_trials_csv)
+from .plan import case_of
 from .spec import Spec, SpecError, load_spec
 from .store import Store, StoreError
-from .sweep import run_sweep, sweep_points
-from .trial import Case, run_case
-from .tune import compare_key, full_law, run_tune, trial_law
+from .sweep import run_sweep
+from .trial import run_case
+from .tune import full_law, run_tune, trial_law
 
 __all__ = ["run_study", "load_spec", "SpecError", "StoreError", "Spec"]
 
@@ -39,7 +41,7 @@ def run_study(spec: Spec | str | Path, out: str | Path, workers: Optional[int] =
         spec = load_spec(spec, trials)
     elif trials is not None:
         spec.trials = trials
-    out = Path(out)
+    out = Path(out).resolve()  # the confirmation's scripts run in folders of their own
     text = spec.text + (f"\n# trials: {spec.trials}\n" if spec.kind == "tune" else "")
     Store.check(out, text, resume)
     store = None
@@ -47,10 +49,7 @@ def run_study(spec: Spec | str | Path, out: str | Path, workers: Optional[int] =
         with (nullcontext(engine) if engine is not None
               else Engine(workers, scheduler, security, dashboard)) as opened:
             store = Store(out, text, resume)  # once the cluster is reached
-            if spec.kind == "tune":
-                run_tune(spec, opened, store)
-            else:
-                run_sweep(spec, opened, store)
+            (run_tune if spec.kind == "tune" else run_sweep)(spec, opened, store)
     except KeyboardInterrupt:
         if store is not None:
             write_outputs(spec, store, out, complete=False)
@@ -59,10 +58,11 @@ def run_study(spec: Spec | str | Path, out: str | Path, workers: Optional[int] =
         if store is not None:
             store.close()
     summary = write_outputs(spec, store, out, complete=True)
-    if spec.kind == "tune" and confirm and summary.get("best"):
+    best = best_record(spec, store.records) if spec.kind == "tune" else None
+    if confirm and best is not None:
         from .confirm import confirm as run_confirmation
-        best = store.records[str(summary["best"]["trial"])]
-        summary["confirmation"] = run_confirmation(spec, best_law(spec, best), best, out, isolate)
+        summary["confirmation"] = run_confirmation(spec, best_law(spec, best), best,
+                                                   store.records, out, isolate)
         write_json(out / "summary.json", summary)
     return summary
 
@@ -75,23 +75,23 @@ def best_law(spec: Spec, record: dict) -> dict:
 
 def write_outputs(spec: Spec, store: Store, out: Path, complete: bool) -> dict:
     records = store.records
-    write_trials_csv(spec, records, out / "trials.csv")
+    write_trials_csv(spec, records, out)
     if spec.kind == "tune":
         summary = tune_summary(spec, records, spec.trials)
-        best = best_record(records)
+        best = best_record(spec, records)
         logs = {}
         if best is not None and complete:
             write_best_yaml(spec, best_law(spec, best), out / "best.yaml", best)
-            runs = [("baseline", records.get("baseline"), None), ("best", best, None)]
-            runs += [(label, records.get(compare_key(label)), law) for label, law in spec.compare]
-            for label, record, law in runs:
-                if record and record["status"] == "ok":
-                    case = Case(spec.plant, law or best_law(spec, record), spec.reference,
-                                spec.duration, spec.metric)
-                    logs[label] = run_case(case, keep_log=True)["log"]
+            condition = spec.conditions[best.get("worst_condition", 0)]
+            runs = [("baseline", best_law(spec, records["baseline"])), ("best", best_law(spec, best))]
+            runs += [(label, law) for label, law in spec.compare]
+            for label, law in runs:
+                log = run_case(case_of(spec, law, condition), keep_log=True)["log"]
+                if log is not None:  # None: that run failed
+                    logs[label] = log
         summary["figures"] = tune_figures(spec, records, out, logs)
     else:
-        summary = sweep_summary(spec, records, len(sweep_points(spec)))
+        summary = sweep_summary(spec, records, len(spec.laws) * len(spec.conditions))
         summary["figures"] = sweep_figures(spec, records, out)
     summary["complete"] = complete
     write_json(out / "summary.json", summary)

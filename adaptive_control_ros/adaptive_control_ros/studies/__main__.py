@@ -69,7 +69,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
               f"--resume completes the rest", file=sys.stderr)
         return 130
     brief = {k: summary.get(k) for k in ("status", "best", "baseline", "best_over_baseline",
-                                         "confirmation", "points_recorded") if k in summary}
+                                         "note", "confirmation", "points_recorded")
+             if k in summary}
     print(json.dumps(brief, indent=1, default=float))
     print(f"study: outputs in {out}")
     confirmation = summary.get("confirmation")

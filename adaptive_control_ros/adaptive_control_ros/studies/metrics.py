@@ -5,6 +5,8 @@ u_k the effort held over [t_k, t_k + T]. Over the window t0 <= t_k < T1:
 - rms_position_error = sqrt(mean_k |e_k|^2)  (|.| the Euclidean norm over the joints);
 - max_position_error = max_k max_j |e_kj|;
 - rms_effort = sqrt(mean_k |u_k|^2);
+- rms_effort_rate = sqrt(mean_k |u_k - u_{k-1}|^2) / T over consecutive samples of the window
+  (the effort's rate of change, N/s and N m/s mixed as the joints are);
 and over the whole run settling_time = t_{k+1} of the last sample k with max_j |e_kj| >= the
 threshold (0 when none is; the duration when the last sample is above it). The objective is
 sum_i w_i metric_i with the spec's weights.
@@ -28,10 +30,12 @@ def metrics_of(t: np.ndarray, error: np.ndarray, effort: np.ndarray, metric: Met
     e, u = error[inside], effort[inside]
     above = np.flatnonzero(np.abs(error).max(axis=1) >= metric.settling_threshold)
     settling = 0.0 if above.size == 0 else min(duration, (k[above[-1]] + 1) * period)
+    du = np.diff(u, axis=0) / period
     return {
         "rms_position_error": float(np.sqrt(np.mean(np.sum(e * e, axis=1)))),
         "max_position_error": float(np.abs(e).max()),
         "rms_effort": float(np.sqrt(np.mean(np.sum(u * u, axis=1)))),
+        "rms_effort_rate": float(np.sqrt(np.mean(np.sum(du * du, axis=1)))) if len(du) else 0.0,
         "settling_time": float(settling),
     }
 

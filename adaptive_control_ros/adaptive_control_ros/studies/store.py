@@ -1,8 +1,10 @@
-"""A study's directory: the spec it runs and one JSON line per finished trial.
+"""A study's directory: the spec it runs and one JSON line per finished case and trial.
 
-``DIR/trials.jsonl`` is written (and flushed) as each trial finishes, so that an interrupted
+``DIR/trials.jsonl`` is written (and flushed) as each case finishes, so that an interrupted
 study keeps what it finished and ``--resume`` runs only the rest; ``DIR/spec.yaml`` is the spec
-text, which a resumed study must equal.
+text, which a resumed study must equal. A line is a sweep's point, a tune's trial (reduced
+over its conditions) or a tune's case (``"kind": "case"``: one trial at one condition); the
+key of a record is its trial, with ``@condition`` for a case.
 """
 from __future__ import annotations
 
@@ -39,21 +41,42 @@ class Store:
         spec_path.write_text(spec_text)
         self.records: dict[str, dict] = {}
         if self.path.is_file():
-            for line in self.path.read_text().splitlines():
+            text = self.path.read_text()
+            whole = text[: text.rfind("\n") + 1]
+            if whole != text:  # a last line cut by a kill: that case runs again
+                with self.path.open("r+") as f:
+                    f.truncate(len(whole.encode()))
+            for line in whole.splitlines():
                 if line.strip():
-                    try:
-                        record = json.loads(line)
-                    except json.JSONDecodeError:
-                        continue  # a line cut by a kill: that trial runs again
-                    self.records[str(record["trial"])] = record
+                    record = json.loads(line)
+                    self.records[self.key(record)] = record
         self._file = self.path.open("a")
+
+    @staticmethod
+    def key(record: dict) -> str:
+        trial = str(record["trial"])
+        return f"{trial}@{record['condition']}" if record.get("kind") == "case" else trial
+
+    def get(self, record: dict):
+        """The stored record of ``record``'s key, or None."""
+        return self.records.get(self.key(record))
 
     def add(self, record: dict) -> None:
         clean = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                  for k, v in record.items() if k != "log"}
-        self.records[str(record["trial"])] = clean
+        self.records[self.key(clean)] = clean
         self._file.write(json.dumps(clean) + "\n")
         self._file.flush()
+
+    def trials(self) -> dict:
+        """The records that are not a tune's cases, by key."""
+        return {k: r for k, r in self.records.items() if r.get("kind") != "case"}
+
+    def cases(self, trial) -> list[dict]:
+        """A tune trial's case records, by condition."""
+        return sorted((r for r in self.records.values()
+                       if r.get("kind") == "case" and str(r["trial"]) == str(trial)),
+                      key=lambda r: r["condition"])
 
     def __contains__(self, trial) -> bool:
         return str(trial) in self.records

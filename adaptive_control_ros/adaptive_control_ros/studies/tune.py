@@ -1,8 +1,10 @@
-"""A tune: Optuna's TPE sampler over the spec's gains, one trial per task, as many in flight as
-the cluster has worker threads (ask-and-tell; ``constant_liar`` so that trials in flight are
-not proposed twice).
+"""A tune: Optuna's sampler over the spec's gains (ask-and-tell), each trial a job of the plan
+(``plan.run_jobs``: one case per condition, the cases spread over the workers), told the
+reduction of its cases: one value, or one per objective of a multi-objective tune.
 
-The sampler is ``TPESampler(seed=seed + trials already in the study)``; the Optuna study lives
+The sampler is ``TPESampler(seed=seed + trials already in the study, constant_liar=True)``
+(trials in flight are not proposed twice), or ``NSGAIISampler(population_size, seed=...)``
+with ``sampler: nsga2``; the Optuna study lives
 in ``DIR/optuna.journal`` (JournalStorage), the trial records in ``DIR/trials.jsonl``. A trial
 is recorded before it is told to Optuna, so on ``--resume`` a trial left running is told from
 its record when it finished, else run again with its sampled values (those a kill inside
@@ -28,9 +30,9 @@ from optuna.trial import TrialState
 
 from ..build import GainsRefused, as_kind, check_gains, gain_fields, law_gain_values
 from .engine import Engine, Progress
+from .plan import Job, reduced, run_jobs
 from .spec import Spec, apply_value
 from .store import Store
-from .trial import Case, run_case
 
 BASELINE = "baseline"
 
@@ -63,92 +65,86 @@ def open_study(spec: Spec, store: Store) -> optuna.Study:
     existing = 0
     if spec.name in [s.study_name for s in optuna.get_all_study_summaries(storage)]:
         existing = len(optuna.load_study(study_name=spec.name, storage=storage).trials)
-    sampler = optuna.samplers.TPESampler(seed=spec.seed + existing, constant_liar=True)
+    objectives = spec.objectives
+    if objectives.sampler == "nsga2":
+        sampler = optuna.samplers.NSGAIISampler(population_size=objectives.population,
+                                                seed=spec.seed + existing)
+    else:
+        sampler = optuna.samplers.TPESampler(seed=spec.seed + existing, constant_liar=True)
     return optuna.create_study(study_name=spec.name, storage=storage, sampler=sampler,
-                               direction="minimize", load_if_exists=True)
+                               directions=["minimize"] * len(objectives.names),
+                               load_if_exists=True)
 
 
 def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
-    """Run the baseline and ``spec.trials`` trials (those not finished yet)."""
+    """Run the baseline, the compared laws and ``spec.trials`` trials (those not finished yet),
+    each at every condition of the spec."""
     with uninterrupted():
         study = open_study(spec, store)
     base = full_law(spec)
     law_type, gains_type, robot, _ = law_gain_values(base)
-    names = [f.name for f in gain_fields(gains_type, robot.n)]
+    kinds = {f.name: f.kind for f in gain_fields(gains_type, robot.n)}
     dt = float(base.get("control_period", 0.001))
     space = distributions(spec)
     total = spec.trials + 1 + len(spec.compare)
     done = (sum(1 for t in study.trials if t.state.is_finished()) + (BASELINE in store)
             + sum(compare_key(label) in store for label, _ in spec.compare))
     progress = Progress(total, min(done, total), spec.name)
-    pending: dict = {}
 
-    def finish(number, values: dict, record: dict, label: str = "") -> None:
-        record = {**record, "trial": number, "law": label or base.get("controller", ""),
-                  "values": values}
+    def finish(job: Job, cases: list[dict]) -> None:
+        record_trial(job, reduced(spec, cases))
+
+    def record_trial(job: Job, outcome: dict) -> None:
+        record = {**outcome, "trial": job.trial, "law": job.label, "values": job.values}
         with uninterrupted():
             store.add(record)
-            if isinstance(number, int):  # not the baseline, a law compared
-                tell(study, number, record)
+            if isinstance(job.trial, int):  # not the baseline, a law compared
+                tell(study, job.trial, record)
         progress.update(record.get("objective"))
 
-    kinds = {f.name: f.kind for f in gain_fields(gains_type, robot.n)}
+    def job_of(number, values: dict) -> Optional[Job]:
+        """The trial's job, or None when its gains are refused (recorded, never run)."""
+        law = trial_law(spec, base, values)
+        try:
+            check_gains(law_type, gains_type, robot, {n: as_kind(k, law[n]) for n, k in kinds.items()},
+                        dt)
+        except GainsRefused as err:
+            record_trial(Job(number, law, values, base.get("controller", "")),
+                         {"status": "refused", "reason": str(err), "worker": "",
+                          "objective": None, "wall_s": 0.0, "cpu_s": 0.0})
+            return None
+        return Job(number, law, values, base.get("controller", ""))
 
-    def start(number, values: dict, law: Optional[dict] = None, label: str = ""):
-        """The trial's future, or None when its gains are refused (recorded, never run)."""
-        if law is None:
-            law = trial_law(spec, base, values)
-            try:
-                check_gains(law_type, gains_type, robot,
-                            {n: as_kind(kinds[n], law[n]) for n in names}, dt)
-            except GainsRefused as err:
-                finish(number, values, {"status": "refused", "reason": str(err), "worker": "",
-                                        "objective": None, "wall_s": 0.0, "cpu_s": 0.0})
-                return None
-        case = Case(copy.deepcopy(spec.plant), law, copy.deepcopy(spec.reference),
-                    spec.duration, spec.metric)
-        future = engine.submit(run_case, case, key=f"{spec.name}-trial-{number}-{id(values)}")
-        pending[future] = (number, values, label)
-        return future
-
-    capacity = engine.capacity()
-
-    def refill() -> list:
-        """Ask Optuna for trials until ``capacity`` are in flight or the budget is spent."""
-        new = []
-        while len(pending) < capacity and len(study.trials) < spec.trials:
+    def more() -> Optional[Job]:
+        """Trials asked of Optuna until one runs or the budget is spent."""
+        while len(study.trials) < spec.trials:
             with uninterrupted():
                 trial = study.ask(space)
-            future = start(trial.number, dict(trial.params))
-            if future is not None:
-                new.append(future)
-        return new
+            job = job_of(trial.number, dict(trial.params))
+            if job is not None:
+                return job
+        return None
 
-    try:
-        first = []
-        if BASELINE not in store:
-            first.append(start(BASELINE, {d.key: _baseline_value(base, d) for d in spec.space}))
-        for label, law in spec.compare:  # other laws, run once each
-            if compare_key(label) not in store:
-                first.append(start(compare_key(label), {}, copy.deepcopy(law), label))
-        for t in study.trials:  # left running by a stopped study
-            if t.state != TrialState.RUNNING:
+    first = []
+    if BASELINE not in store:
+        first.append(Job(BASELINE, base, {d.key: _baseline_value(base, d) for d in spec.space},
+                         base.get("controller", "")))
+    for label, law in spec.compare:  # other laws, run once each
+        if compare_key(label) not in store:
+            first.append(Job(compare_key(label), copy.deepcopy(law), {}, label))
+    for t in study.trials:  # left running by a stopped study
+        if t.state != TrialState.RUNNING:
+            continue
+        with uninterrupted():
+            if t.number in store:  # finished, not told
+                tell(study, t.number, store.records[str(t.number)])
                 continue
-            with uninterrupted():
-                if t.number in store:  # finished, not told
-                    tell(study, t.number, store.records[str(t.number)])
-                    continue
-                values = resumed_values(study, t, space)
-            first.append(start(t.number, values))
-        first = [f for f in first if f is not None] + refill()
-        for future, record in engine.completed(first):
-            number, values, label = pending.pop(future)
-            finish(number, values, record, label)
-            for new in refill():
-                engine.add(new)
-    except BaseException:
-        engine.cancel(pending)
-        raise
+            values = resumed_values(study, t, space)
+        job = job_of(t.number, values)
+        if job is not None:
+            first.append(job)
+    try:
+        run_jobs(spec, engine, store, first, more, lambda job, record: None, finish)
     finally:
         progress.close()
     return study
@@ -156,7 +152,7 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
 
 def tell(study: optuna.Study, number: int, record: dict) -> None:
     if record["status"] == "ok":
-        study.tell(number, record["objective"])
+        study.tell(number, record["objectives"])
     else:
         study.tell(number, state=TrialState.FAIL)
 
