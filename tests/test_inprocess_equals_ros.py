@@ -17,6 +17,7 @@ of the 1001 stamps, which moves q_d by 4.4e-16.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import pytest
@@ -34,11 +35,13 @@ DURATION = 1.0
 TOLERANCE = 1e-12
 
 
-def experiment():
+def experiment(model: Optional[str] = None):
     """(plant, law, reference) built from the three parameter files as plant_node,
-    controller_node and trajectory_node build theirs (adaptive_control_ros.build)."""
-    plant = build_plant(ros_parameters(PLANT_CONFIG, "plant"))
-    law = build_law(ros_parameters(CONTROLLER_CONFIG, "controller"))
+    controller_node and trajectory_node build theirs (adaptive_control_ros.build); ``model``
+    overrides the plant's and the controller's model."""
+    override = {} if model is None else {"model": model}
+    plant = build_plant({**ros_parameters(PLANT_CONFIG, "plant"), **override})
+    law = build_law({**ros_parameters(CONTROLLER_CONFIG, "controller"), **override})
     reference = build_reference(ros_parameters(TRAJECTORY_CONFIG, "trajectory"))
     return plant, law, reference
 
@@ -55,10 +58,10 @@ def at_stamps(reference, period: float):
     return evaluate
 
 
-def inprocess_run(duration: float = DURATION, stamped: bool = False):
+def inprocess_run(duration: float = DURATION, stamped: bool = False, model: Optional[str] = None):
     """The runner's ``LoopLog`` of ``duration`` s and the final (q, q') it leaves the plant in;
-    ``stamped``: the reference at the nodes' stamps (``at_stamps``)."""
-    plant, law, reference = experiment()
+    ``stamped``: the reference at the nodes' stamps (``at_stamps``); ``model``: ``experiment``'s."""
+    plant, law, reference = experiment(model)
     if stamped:
         reference = at_stamps(reference, plant.control_period)
     log: LoopLog = run_closed_loop(plant, law, reference, duration)
@@ -77,19 +80,33 @@ def rows_by_stamp(states: list) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     return unique, q, dq, effort
 
 
-def deviations(log: LoopLog, q_end, dq_end, q, dq, applied, commands) -> dict[str, float]:
-    """Largest differences between a recorded ROS run and a runner log of the same steps."""
+def deviations(log: LoopLog, q_end, dq_end, q, dq, applied, commands, gear=1.0) -> dict[str, float]:
+    """Largest differences between a recorded ROS run and a runner log of the same steps; the
+    commands are the law's efforts over the actuators' ``gear``, which the plant applies times
+    the gear."""
     steps = log.t.size
+    command = log.effort / gear
     return {
         "position": float(np.abs(q[: steps + 1] - np.vstack([log.q, q_end])).max()),
         "velocity": float(np.abs(dq[: steps + 1] - np.vstack([log.dq, dq_end])).max()),
-        "command": float(np.abs(np.asarray(commands[:steps]) - log.effort).max()),
-        "applied effort": float(np.abs(applied[1: steps + 1] - log.effort).max()),
+        "command": float(np.abs(np.asarray(commands[:steps]) - command).max()),
+        "applied effort": float(np.abs(applied[1: steps + 1] - command * gear).max()),
     }
 
 
-@pytest.mark.ros
-def test_lockstep_graph_equals_inprocess_runner(tmp_path):
+RELAYED = "/relay/joint_states"
+"""What the controller reads in a relayed run (``graph_run``'s ``relay``)."""
+
+
+def graph_run(tmp_path: Path, duration: float = DURATION, model: Optional[str] = None,
+              relay=None) -> dict:
+    """The lockstep graph of the experiment (plant_node, trajectory_node, controller_node with
+    the three files; ``model`` overrides the plant's and the controller's) for ``duration`` s:
+    what a listener recorded ("states", "references", "commands", "controller": the raw data
+    of /controller/state) and "log", the nodes' logs. ``relay(JointState) -> JointState``:
+    the controller reads, instead of the plant's states, the listener's relay of each on
+    ``RELAYED``. The plant starts once every reader is matched and stops after ``duration``;
+    every node exits 0."""
     from msgs_schema.testing import require_isolated_network
 
     require_isolated_network()
@@ -105,17 +122,29 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
     class Listener(Node):
         def __init__(self):
             super().__init__("equality_listener")
-            self.states, self.references, self.commands = [], [], []
-            self.create_subscription(JointState, topics.JOINT_STATES, self.states.append, qos.LOOP)
+            self.states, self.references, self.commands, self.controller = [], [], [], []
+            self.relay_pub = (None if relay is None else
+                              self.create_publisher(JointState, RELAYED, qos.LOOP))
+            self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, qos.LOOP)
             self.readers = [
                 self.create_subscription(Float64MultiArray, topics.REFERENCE,
                                          lambda m: self.references.append(np.array(m.data)),
                                          qos.LOOP),
                 self.create_subscription(Float64MultiArray, topics.EFFORT_COMMANDS,
                                          lambda m: self.commands.append(np.array(m.data)),
+                                         qos.LOOP),
+                self.create_subscription(Float64MultiArray, topics.CONTROLLER_STATE,
+                                         lambda m: self.controller.append(np.array(m.data)),
                                          qos.LOOP)]
 
-    steps = int(round(DURATION / 1e-3))
+        def _on_state(self, msg):
+            self.states.append(msg)
+            if self.relay_pub is not None:
+                self.relay_pub.publish(relay(msg))
+
+    steps = int(round(duration / 1e-3))
+    models = [] if model is None else ["-p", f"model:={model}"]
+    remap = [] if relay is None else ["-r", f"{topics.JOINT_STATES}:={RELAYED}"]
     rclpy.init()
     node = Listener()
     executor = EventsExecutor()  # keeps up with the loop: a lagging listener slows it down
@@ -125,17 +154,21 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
                              ["--ros-args", "--params-file", str(TRAJECTORY_CONFIG)],
                              log=logs["trajectory"])
     controller = NodeProcess("adaptive_control_ros", "controller_node",
-                             ["--ros-args", "--params-file", str(CONTROLLER_CONFIG)],
-                             log=logs["controller"])
-    # state 0 goes out once trajectory, controller and this listener subscribe /joint_states;
-    # the plant starts once the listener's readers have matched the other publishers
+                             ["--ros-args", "--params-file", str(CONTROLLER_CONFIG), *models,
+                              *remap], log=logs["controller"])
+    # state 0 goes out once trajectory, this listener and (unless relayed) the controller
+    # subscribe /joint_states; the plant starts once the listener's readers have matched the
+    # other publishers (and the controller its relay; a state the relay loses before that is
+    # re-announced by the plant)
     plant = NodeProcess("plant_sim_ros", "plant_node",
-                        ["--ros-args", "--params-file", str(PLANT_CONFIG),
-                         "-p", f"stop_after:={DURATION}", "-p", "wait_for_subscribers:=3"],
+                        ["--ros-args", "--params-file", str(PLANT_CONFIG), *models,
+                         "-p", f"stop_after:={duration}",
+                         "-p", f"wait_for_subscribers:={3 if relay is None else 2}"],
                         log=logs["plant"])
     try:
         with trajectory, controller:
-            wait_matched(node, 90, subscriptions=node.readers, executor=executor)
+            wait_matched(node, 90, subscriptions=node.readers, executor=executor,
+                         publishers=[] if relay is None else [node.relay_pub])
             with plant:
                 finished = spin_until(node, lambda: plant.proc.poll() is not None, 120, executor)
                 answered = spin_until(node, lambda: len(node.commands) > steps, 60, executor)
@@ -147,25 +180,112 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
     text = "\n".join(f"--- {k}\n{v.read_text()}" for k, v in logs.items())
     assert finished and answered, text
     assert codes == (0, 0, 0), text
+    return {"states": node.states, "references": node.references, "commands": node.commands,
+            "controller": node.controller, "log": text}
 
-    stamps, q, dq, applied = rows_by_stamp(node.states)
+
+def compare(run: dict, duration: float = DURATION, model: Optional[str] = None, gear=1.0):
+    """Checks a graph run of ``duration`` s against the runner's (its stamps, one command per
+    state, one reference per state and one ahead): the runner to ``TOLERANCE``, the runner fed
+    the reference at the stamps bit for bit. Returns the latter's log, with the graph's
+    /controller/state rows of the stepped stamps."""
+    steps = int(round(duration / 1e-3))
+    stamps, q, dq, applied = rows_by_stamp(run["states"])
     np.testing.assert_array_equal(stamps, np.arange(steps + 1) * 1_000_000)
     assert np.all(applied[0] == 0.0)
-    # exactly one command per state (1000 stepped, the answer to the final state unused)
-    assert len(node.commands) == steps + 1, text
-    references = np.array(node.references)
+    # exactly one command per state (the stepped ones, and the answer to the final state unused)
+    assert len(run["commands"]) == steps + 1, run["log"]
+    references = np.array(run["references"])
     # one per state, and (publish_ahead) the one of the stamp after the final state
     np.testing.assert_array_equal(np.rint(references[:, 0] * 1e9).astype(np.int64),
                                   np.arange(steps + 2) * 1_000_000)
-
     for stamped, bound in ((False, TOLERANCE), (True, 0.0)):
-        log, q_end, dq_end = inprocess_run(stamped=stamped)
+        log, q_end, dq_end = inprocess_run(duration, stamped=stamped, model=model)
         np.testing.assert_array_equal(stamps[:steps], np.rint(log.t * 1e9).astype(np.int64))
-        deviation = deviations(log, q_end, dq_end, q, dq, applied, node.commands)
+        deviation = deviations(log, q_end, dq_end, q, dq, applied, run["commands"], gear)
         deviation["reference"] = float(np.abs(references[:steps, 1:3] - log.q_d).max())
         print(("reference at the stamps: " if stamped else "runner: ") + str(deviation))
         assert all(d <= bound for d in deviation.values()), (stamped, deviation)
+    return log, np.array(run["controller"][:steps])
+
+
+@pytest.mark.ros
+def test_lockstep_graph_equals_inprocess_runner(tmp_path):
+    log, _ = compare(graph_run(tmp_path))
     # a real experiment: the payload tracks the circle, the adaptation moves the estimate
     assert np.abs(log.position_error).max() < 5e-3
     assert np.abs(log.position_error[-1]).max() < 1e-4
     assert np.abs(log.parameter_estimate[-1] - log.parameter_estimate[0]).max() > 1.0
+
+
+GEAR = (3.0, 0.5)
+"""Gear ratios of the geared TR-robot: 3 on x, 0.5 on phi (not powers of two: u / g g != u)."""
+
+
+def geared_tr_robot(directory: Path) -> Path:
+    """The TR-robot's MJCF with gear ``GEAR`` on its two motors, written into ``directory``
+    (as ``tr_robot.xml``: the seed's parameterisation is the TR-robot's by its name)."""
+    source = build_plant({"model": "tr_robot"}).path.read_text()
+    for joint, gear in zip(("x", "phi"), GEAR):
+        motor = f'<motor name="{joint}" joint="{joint}"/>'
+        assert source.count(motor) == 1, motor
+        source = source.replace(motor, f'<motor name="{joint}" joint="{joint}" gear="{gear}"/>')
+    path = directory / "geared" / "tr_robot.xml"
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(source)
+    return path
+
+
+def test_runner_commands_the_effort_over_the_gear(tmp_path):
+    """The runner on the geared TR-robot (0.1 s): it commands u / gear, so the plant applies
+    the law's effort (the command times the gear, to rounding), not the gear times it, and the
+    run is the ungeared one's to rounding."""
+    plant, law, reference = experiment(str(geared_tr_robot(tmp_path)))
+    log = run_closed_loop(plant, law, reference, 0.1)
+    u = log.effort[-1]
+    assert np.abs(u).min() > 0.1  # efforts that a gear of 3 or 0.5 would change visibly
+    np.testing.assert_array_equal(plant.effort, u / np.array(GEAR))
+    np.testing.assert_allclose(plant.applied_effort, u, rtol=1e-15, atol=0.0)
+    plain = inprocess_run(0.1)[0]
+    print(f"geared against plain runner: {np.abs(log.q - plain.q).max():.3g} in q")
+    np.testing.assert_allclose(log.q, plain.q, rtol=0.0, atol=1e-12)
+
+
+@pytest.mark.ros
+def test_geared_graph_equals_inprocess_runner(tmp_path):
+    """Gear 3 and 0.5 (``geared_tr_robot``), 0.5 s: controller_node and the runner command the
+    same u / gear (``model.transmission``), bit for bit with the reference at the stamps."""
+    model = str(geared_tr_robot(tmp_path))
+    compare(graph_run(tmp_path, 0.5, model=model), 0.5, model=model, gear=np.array(GEAR))
+
+
+def reversed_without_effort(msg):
+    """A driver's JointState of the same instant: the joints in reverse order, an extra joint
+    the controller does not drive, and no effort field."""
+    from sensor_msgs.msg import JointState
+
+    out = JointState()
+    out.header = msg.header
+    out.name = [*reversed(msg.name), "gripper"]
+    out.position = [*reversed(msg.position), 0.04]
+    out.velocity = [*reversed(msg.velocity), 0.0]
+    return out
+
+
+@pytest.mark.ros
+def test_reordered_joint_states_without_effort_give_the_plain_run(tmp_path):
+    """The controller reads /joint_states through a relay that reverses the joints, adds one
+    it does not drive and drops the effort field (0.5 s): it reads by name, and the composite
+    law takes its own last effort as the applied one, which the unclipped gear-1 plant applies
+    exactly, so the plant's trajectory, the commands and the parameter estimate equal the
+    plain run's bit for bit. The controller says once that the states carry no effort."""
+    from msgs_schema.layouts import controller_state_layout
+
+    run = graph_run(tmp_path, 0.5, relay=reversed_without_effort)
+    log, controller = compare(run, 0.5)
+    law = experiment()[1]
+    layout = controller_state_layout(2, law.parameter_estimate.size, law.gain.size, True)
+    estimate = layout.slices()["parameter_estimate"]
+    np.testing.assert_array_equal(controller[:, estimate], log.parameter_estimate)
+    assert np.abs(log.parameter_estimate[-1] - log.parameter_estimate[0]).max() > 0.1
+    assert run["log"].count("joint states without an effort field") == 1, run["log"]

@@ -39,8 +39,9 @@ from .model.robot_model import RobotModel
 LAWS = {**ADAPTIVE_LAWS, **PID_LAWS}
 """Law name -> (law class, gains dataclass): the values of the ``controller`` parameter."""
 
-LAW_STRUCTURE = ("controller", "model", "control_period", "latest_state_only")
-"""controller_node parameters fixed for the node's life (besides the gains and ``effort_limit``)."""
+LAW_STRUCTURE = ("controller", "model", "control_period", "latest_state_only", "joints")
+"""controller_node parameters fixed for the node's life (besides the gains and ``effort_limit``;
+``joints`` orders the commands, not the law: ``model.transmission``)."""
 COMMON = ("use_sim_time",)
 
 

@@ -3,7 +3,8 @@ loop, without ROS; the same objects the nodes wrap, in the same order as the loc
 
 At sample k (sim time t_k = k T): the plant's state (q_k, q'_k) and the effort applied over the
 previous period, the reference (q_d, q_d', q_d'')(t_k), the law's effort u_k, then the plant
-holds u_k over [t_k, t_k + T].
+holds the command of u_k over [t_k, t_k + T]: u_k / gear per actuator
+(``model.transmission.Transmission``, the conversion controller_node sends too).
 """
 from __future__ import annotations
 
@@ -12,6 +13,8 @@ from typing import Callable, Optional
 
 import numpy as np
 from numba import njit
+
+from .model.transmission import Transmission
 
 Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
@@ -69,11 +72,12 @@ def run_closed_loop(
         warning=law.warning,
     )
     # The arrays a step writes are allocated here: the log (the law gets the state's and the
-    # reference's rows of it, each written once), the applied effort and q_d'' buffers; the
-    # plant's arrays are viewed and the bound methods looked up once. A step is two compiled
-    # calls of the runner's (the state read, the record), the reference's, the law's and the
-    # plant's.
+    # reference's rows of it, each written once), the applied effort and q_d'' buffers, the
+    # transmission's command; the plant's arrays are viewed and the bound methods looked up
+    # once. A step is three compiled calls of the runner's (the state read, the record, the
+    # command), the reference's, the law's and the plant's.
     compute, step = law.compute, plant.step
+    command = Transmission(names, plant.model.actuator_gear[:, 0], label=plant.path.name).command
     write_reference = reference.into if hasattr(reference, "into") else _writer(reference)
     position, velocity, applied_all = plant.position, plant.velocity, plant.applied_effort
     applied, ddq_d = np.zeros(n), np.zeros(n)
@@ -85,7 +89,7 @@ def run_closed_loop(
         write_reference(t, q_d, dq_d, ddq_d)
         u = compute(q, dq, q_d, dq_d, ddq_d, applied)
         record(k, u, estimate, gain, log.effort, log.parameter_estimate, log.gain)
-        step(u)
+        step(command(u))
     return log
 
 

@@ -195,7 +195,7 @@ def _joint_state(stamp: float, q, dq, effort=(0.0, 0.0), names=("x", "phi")) -> 
 
 def test_stamps_malformed_input_reannounce_and_reset(ros, tmp_path):
     """The harness plays the plant. Malformed joint states (a joint missing, NaN, wrong
-    lengths, no effort for the composite law) and a reference with a wrong layout give no
+    lengths) and a reference with a wrong layout give no
     command; state-then-reference and reference-then-state each give one; a re-announced stamp
     whose answer was delivered gets no second command and does not advance the law; a stamp
     going back restarts the law. No waiting for an absence: each step is followed by an answer
@@ -213,8 +213,7 @@ def test_stamps_malformed_input_reannounce_and_reset(ros, tmp_path):
         q, dq, u = states[0.001]
         for bad in (_joint_state(0.001, q[:1], dq[:1], u[:1], names=("x",)),
                     _joint_state(0.001, [np.nan, 0.5], dq, u),
-                    _joint_state(0.001, q, dq[:1], u),
-                    _joint_state(0.001, q, dq, ())):
+                    _joint_state(0.001, q, dq[:1], u)):
             node.joint_pub.publish(bad)
         wrong = Layout((("stamp", 1), ("position", 2))).encode({"stamp": 0.001, "position": [0, 0]})
         node.ref_pub.publish(wrong)
@@ -232,7 +231,7 @@ def test_stamps_malformed_input_reannounce_and_reset(ros, tmp_path):
         node.joint_pub.publish(_joint_state(0.0, *states[0.0]))
         assert spin_until(node, lambda: len(node.controller) == 5 and len(node.commands) >= 5, 60)
         drops = (tmp_path / "controller.log")
-        assert spin_until(node, lambda: "4 joint states dropped" in drops.read_text()
+        assert spin_until(node, lambda: "3 joint states dropped" in drops.read_text()
                           and "1 references dropped" in drops.read_text(), 60), drops.read_text()
     node.destroy_node()
 
@@ -321,3 +320,66 @@ def test_a_pid_law_runs_on_joint_states_without_effort(ros, tmp_path):
         u = law.compute(q(t), np.zeros(2), *node.references[t], None)
         np.testing.assert_allclose(answered[t], u, rtol=1e-12, atol=0.0)
     np.testing.assert_allclose(law.integral, len(stamps) * 0.05 * 1e-3, rtol=1e-9)
+
+
+def test_composite_without_effort_commands_its_joints_in_their_order(ros, tmp_path):
+    """composite on the TR-robot with ``joints`` [phi, x], fed joint states with no effort
+    field, their joints in any order among one it does not drive: every command is the core
+    law's effort in [phi, x] order (gear 1), the law fed its own last effort as the applied one
+    (zero before the first command and again after the plant's reset), said once in the log;
+    a state that carries an effort again is read as given; /controller/state stays in the
+    model's order."""
+    node = Harness("harness_effortless", answer_states=False)
+    names = {0.001: ("phi", "gripper", "x"), 0.002: ("gripper", "x", "phi")}
+    states = [(k * 1e-3, [-0.35 + 0.01 * k, 0.52 - 0.02 * k], [0.1 * k, -0.2], ())
+              for k in range(5)]
+    states[3] = (*states[3][:3], (1.5, -2.5))  # one state with its effort
+    states.append(states[0])  # the plant reset
+    log = tmp_path / "controller.log"
+    with NodeProcess("adaptive_control_ros", "controller_node",
+                     ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml"),
+                      "-p", "joints:=[phi, x]"], log=log):
+        t, q, dq, effort = states[0]
+        node.handshake(t, q, dq, effort)
+        for i, (t, q, dq, effort) in enumerate(states[1:], start=2):
+            order = names.get(t, ("x", "phi")) if i < len(states) else ("x", "phi")
+            by_name = {"x": (q[0], dq[0]), "phi": (q[1], dq[1]), "gripper": (0.04, 0.0)}
+            msg = _joint_state(t, [by_name[j][0] for j in order], [by_name[j][1] for j in order],
+                               effort, names=order)
+            if effort:
+                msg.effort = [{"x": effort[0], "phi": effort[1], "gripper": 0.0}[j] for j in order]
+            node.publish_reference(t)
+            node.joint_pub.publish(msg)
+            assert spin_until(node, lambda: len(node.controller) == i
+                              and len(node.commands) == i, 60), log.read_text()
+    node.destroy_node()
+
+    law = replica("tr_composite.yaml")[0]
+    last = np.zeros(2)
+    expected = []
+    for k, (t, q, dq, effort) in enumerate(states):
+        if k == len(states) - 1:
+            law.reset()
+            last = np.zeros(2)
+        applied = np.asarray(effort, dtype=float) if effort else last
+        last = law.compute(np.asarray(q), np.asarray(dq), *node.references[t], applied).copy()
+        expected.append(last)
+    expected = np.array(expected)
+    got = np.array([c["effort"] for c in node.controller])
+    assert np.abs(got - expected).max() <= 1e-12 * np.abs(expected).max()
+    np.testing.assert_array_equal(np.array(node.commands), got[:, ::-1])
+    np.testing.assert_array_equal(got[-1], got[0])  # the reset: the first state's command again
+    assert log.read_text().count("joint states without an effort field") == 1, log.read_text()
+
+
+@pytest.mark.parametrize("joints, reason", [
+    ("[x, theta]", "joints ['theta'] are not joints of the model (its joints: ['x', 'phi'])"),
+    ("[x]", "joints lack the model's joints ['phi']")])
+def test_joints_the_model_does_not_have_are_refused_at_start_up(ros, tmp_path, joints, reason):
+    log = tmp_path / "controller.log"
+    with NodeProcess("adaptive_control_ros", "controller_node",
+                     ["--ros-args", "--params-file", str(CONFIG / "tr_composite.yaml"),
+                      "-p", f"joints:={joints}"], log=log) as controller:
+        code = controller.proc.wait(120)
+    assert code == 2 and "refused to start" in log.read_text() \
+        and reason in log.read_text(), log.read_text()

@@ -5,9 +5,11 @@ restart; the law's state is not carried across): ``controller`` (one of ``LAWS``
 model name or an MJCF path: the controller's model, the file the plant simulates),
 ``control_period`` (s), ``latest_state_only`` (realtime: keep only the newest joint state and
 the few newest references, ``qos.LATEST`` and ``qos.RECENT``, so that a controller slower than
-the plant answers the present, never a backlog). Then one parameter per field of the chosen
-law's gains dataclass, with
-its description and range; every set (at start-up and at run time) is checked by the law's
+the plant answers the present, never a backlog), ``joints`` (the joints it drives, in the
+order of its commands, as JointGroupEffortController's ``joints``: each of the model's joints
+once; default: the model's joints in model order; a name the model lacks is refused at
+start-up with the reason). Then one parameter per field of the chosen law's gains dataclass,
+with its description and range; every set (at start-up and at run time) is checked by the law's
 ``validate_gains`` and refused with the reason, keeping the old values. Accepted values apply at
 the next step.
 
@@ -16,10 +18,14 @@ ctrlrange, 1e9 where none) is the actuators' limit the PID family's anti-windup 
 integral on; the command is sent as the law computes it.
 
 Subscribes ``/joint_states`` (remappable, e.g. to ``/observer/joint_states``; the law's joints
-are picked by name; only laws with an estimator read the effort field, as the applied effort:
-the others run on joint states without one) and
-``/reference`` (reference layout). Publishes ``/effort_controller/commands`` (one effort per
-joint of the model, in its joint order) and ``/controller/state``.
+are picked by name, in any order, among any others; only laws with an estimator read the
+effort field, as the applied effort, and where a state has none, as many drivers publish,
+they take the controller's own last effort instead (said once, at the first such state): the
+applied effort where the drive applies the command unclipped) and ``/reference`` (reference
+layout, the model's joint order). Publishes ``/effort_controller/commands`` (one command per
+joint of ``joints``, in that order: the law's effort divided by the actuator's gear,
+``model.transmission.Transmission``, as the in-process runner sends it) and
+``/controller/state`` (the model's joint order, as the gains).
 
 Lockstep: exactly one command per state stamp, computed once the reference with that stamp has
 arrived; the pairing by integer-nanosecond stamp, eviction, re-announce and restart rules are
@@ -55,6 +61,7 @@ from msgs_schema.robot_descriptions import model_error
 from ..build import LAWS, build_law, effort_limit_spec, gain_fields, make_gains
 from ..laws.stepping import LawStepper
 from ..model.robot_model import RobotModel
+from ..model.transmission import Transmission, joints_error
 
 
 def _structure_specs() -> list[ParameterSpec]:
@@ -92,7 +99,13 @@ class ControllerNode(Node):
         self.law_type, self.gains_type = LAWS[self.law_name]
         self.dt = structure["control_period"]
         self.robot = RobotModel(structure["model"])
-        self._check_actuation()
+        model_joints = self.robot.joint_names
+        joints = ParameterSet(self, [ParameterSpec(
+            "joints", "string_array", list(model_joints), "the joints driven, in the order of "
+            "the commands (as JointGroupEffortController's joints): each of the model's joints "
+            "once (read-only)", read_only=True, check=lambda v: joints_error(v, model_joints))])
+        self._transmission = Transmission.of_model(self.robot.mj_model, model_joints,
+                                                   joints["joints"], label=self.robot.path.name)
         n = self.robot.n
         limit = effort_limit_spec(self.robot)
         self.gains = ParameterSet(self, [*gain_specs(self.gains_type, n), ParameterSpec(
@@ -113,8 +126,12 @@ class ControllerNode(Node):
         self.create_timer(DROP_REPORT_S, self._report_drops, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.lockstep = Lockstep(BUFFERED, evicted=self.unmatched.drop)
         self._reader = JointStateReader(
-            self.robot.joint_names, ("position", "velocity", "effort") if self.law.has_estimator
-            else ("position", "velocity"))
+            model_joints, ("position", "velocity"),
+            optional=("effort",) if self.law.has_estimator else ())
+        self._last_effort = np.zeros(n)
+        """The law's last effort: the applied effort of a law that needs one where a state has
+        no effort field (``_effortless``: said once)."""
+        self._effortless = False
         self._reference_layout = reference_layout(n)
         law = self.law
         self._state_encoder = Encoder(controller_state_layout(
@@ -136,28 +153,15 @@ class ControllerNode(Node):
             self.create_service(Trigger, "~/reset_gains", self._on_reset_gains)
         regressor = getattr(law, "regressor", None)
         self.get_logger().info(
-            f"{self.law_name} on {self.robot.path.name} (joints {', '.join(self.robot.joint_names)}) "
+            f"{self.law_name} on {self.robot.path.name} (joints {', '.join(model_joints)}; "
+            f"commands to {', '.join(self._transmission.joints)}, gear "
+            f"{self._transmission.gear.tolist()}) "
             f"at T = {self.dt} s" + ("" if regressor is None else
                                      f"; parameters a ({regressor.structure.reference}) = "
                                      f"[{'; '.join(regressor.names)}]")
         )
 
     # -- parameters --------------------------------------------------------------------------
-    def _check_actuation(self) -> None:
-        """Commands go to the model's joints in joint order: each must carry one actuator
-        (command = effort / gear)."""
-        mj = self.robot.mj_model
-        driven = [int(mj.jnt_dofadr[j]) for j in mj.actuator_trnid[:, 0]]
-        if driven != list(range(self.robot.n)):
-            raise ValueError(
-                f"{self.robot.path.name}: the laws drive every joint, one actuator each in joint "
-                f"order; its actuators drive joints {driven} of {self.robot.n} (an underactuated "
-                "model such as xy_table_flexible is controlled through its rigid model xy_table)"
-            )
-        self._gear = mj.actuator_gear[:, 0].copy()
-        if np.any(self._gear == 0):
-            raise ValueError(f"{self.robot.path.name}: an actuator has gear 0")
-
     def _effort_limit(self, values: dict) -> np.ndarray:
         return per_joint("effort_limit", values["effort_limit"], self.robot.n)
 
@@ -204,13 +208,24 @@ class ControllerNode(Node):
         return super().destroy_node()
 
     def _parse_state(self, msg: JointState) -> Optional[tuple]:
+        """(q, q', applied effort) of a state: the effort None for a law that reads none, or
+        where the state has no effort field (then ``_step`` takes the last effort)."""
         try:
             values = self._reader.read(msg)
         except SchemaError as err:
             self.dropped_states.drop(str(err))
             return None
-        return values["position"].copy(), values["velocity"].copy(), (
-            values["effort"].copy() if self.law.has_estimator else None)
+        effort = None
+        if self.law.has_estimator:
+            if len(msg.effort):
+                effort = values["effort"].copy()
+            elif not self._effortless:
+                self._effortless = True
+                self.get_logger().info(
+                    f"joint states without an effort field: the {self.law_name} law takes its "
+                    "own last effort as the applied effort (the applied one where the drive "
+                    "applies the command unclipped)")
+        return values["position"].copy(), values["velocity"].copy(), effort
 
     def _on_joint_state(self, msg: JointState) -> None:
         state = self._parse_state(msg)
@@ -233,6 +248,7 @@ class ControllerNode(Node):
     def _act(self, decision) -> None:
         if decision.restart:
             self.law.reset()
+            self._last_effort[:] = 0.0  # the plant reset: nothing applied before its state 0
             self.get_logger().info(f"stamp went back to {ns_seconds(self.lockstep.latest_state):.6f} s:"
                                    " plant reset, law restarted")
         if decision.resend:  # delivered: a subscriber matched before the publish
@@ -258,13 +274,16 @@ class ControllerNode(Node):
 
     def _step(self, pair) -> None:
         (q, dq, effort), (q_d, dq_d, ddq_d) = pair.state, pair.reference
+        if effort is None and self.law.has_estimator:
+            effort = self._last_effort
         u = self.stepper(q, dq, q_d, dq_d, ddq_d, effort)
         if u is None:  # the law's state is as before the step
             self.get_logger().error(
                 f"no command for t = {ns_seconds(pair.stamp):.6f} s (failure {self.stepper.failed}): "
                 f"{self.stepper.last_failure}", throttle_duration_sec=1.0)
             return
-        self._command.data = (u / self._gear).tolist()
+        np.copyto(self._last_effort, u)
+        self._command.data = self._transmission.command(u).tolist()
         self.lockstep.answered(pair.stamp, self.command_pub.get_subscription_count() > 0)
         self.command_pub.publish(self._command)
         self._publish_state(ns_seconds(pair.stamp), q, dq, q_d, dq_d)
