@@ -54,6 +54,10 @@ class ComputedTorqueGains:
     a0: tuple = gain_field((0.0,), "a^(0): initial parameter estimate (computed_torque: the fixed "
                    "parameters), per parameter or one for all; setting it restarts the estimate",
                    low=-BIG, high=BIG, length="parameters")
+    a0_model_scale: float = gain_field(0.0, "a^(0) = a0 + this scale x the controller model's own "
+                               "parameters (its MJCF or URDF inertials): 1 = computed torque with "
+                               "the file's values, 0.7 = a start 30 % low, 0 = a0 alone; setting it "
+                               "restarts the estimate", low=-1e3, high=1e3)
     parameterisation: str = gain_field("base", "parameters a: 'base' (identifiable combinations of the "
                                "MJCF's, any robot) or 'seed' (report: TR-robot a1..a3, XY-table "
                                "a1..a4)", choices=PARAMETERISATIONS, read_only=True)
@@ -137,6 +141,15 @@ def _n_parameters(gains, model: RobotModel) -> int:
     return len(parameter_names(model, gains.friction, gains.parameterisation))
 
 
+def _initial_estimate(gains, model: RobotModel) -> np.ndarray:
+    """a^(0) = a0 + a0_model_scale a_model (``Regressor.model_parameters``: the file's values)."""
+    a0 = per_joint("a0", gains.a0, _n_parameters(gains, model))
+    if gains.a0_model_scale == 0.0:
+        return a0
+    regressor = Regressor(model, gains.friction, gains.parameterisation)
+    return a0 + gains.a0_model_scale * regressor.model_parameters()
+
+
 # --------------------------------------------------------------------------------------------
 # Laws
 # --------------------------------------------------------------------------------------------
@@ -171,7 +184,7 @@ class ComputedTorqueLaw(ControlLaw):
             raise ValueError("kd: KD must be positive definite (every value > 0)")
         if np.any(lam <= 0):
             raise ValueError("lam: Lambda must be positive definite (every value > 0)")
-        per_joint("a0", gains.a0, p)
+        _initial_estimate(gains, model)
         check_feedback_gain("kd", kd, model, dt)
         return None
 
@@ -180,8 +193,8 @@ class ComputedTorqueLaw(ControlLaw):
         self._minus_kd = -per_joint("kd", gains.kd, n)
         self._lam = per_joint("lam", gains.lam, n)
         self.regressor.coulomb_band = gains.coulomb_band
-        if old is None or _changed(gains.a0, old.a0):
-            self._a0 = per_joint("a0", gains.a0, p)
+        if old is None or _changed(gains.a0, old.a0) or gains.a0_model_scale != old.a0_model_scale:
+            self._a0 = _initial_estimate(gains, self.model)
             self._a[:] = self._a0
 
     def set_gains(self, gains) -> None:
@@ -216,7 +229,7 @@ class _BoundedLaw(ComputedTorqueLaw):
     def validate_gains(cls, gains, model, dt) -> str | None:
         super().validate_gains(gains, model, dt)
         p = _n_parameters(gains, model)
-        a0 = per_joint("a0", gains.a0, p)
+        a0 = _initial_estimate(gains, model)
         lower, upper = per_joint("lower", gains.lower, p), per_joint("upper", gains.upper, p)
         if np.any(lower > upper):
             raise ValueError("lower, upper: a lower bound exceeds its upper bound")
