@@ -30,11 +30,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
-from msgs_schema.layouts import Encoder, SchemaError, nanoseconds_to_stamp_seconds, reference_layout
+from msgs_schema.layouts import Encoder, SchemaError, reference_layout
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
-from msgs_schema.lockstep import stamp_ns as lockstep_ns
+from msgs_schema.lockstep import ns_seconds, time_msg_ns
 from msgs_schema.values import kind_of
 from msgs_schema.robot_descriptions import model_error
 
@@ -45,7 +45,8 @@ SELECTION = [
     ParameterSpec("trajectory", "string", "tr_circle", "reference generator", read_only=True,
                   choices=tuple(TRAJECTORIES)),
     ParameterSpec("model", "string", "tr_robot",
-                  "robot model (name or MJCF path): joint names and kinematics", read_only=True,
+                  "robot model (name, MJCF or URDF path): joint names, limits and kinematics",
+                  read_only=True,
                   check=model_error),
 ]
 TIMING = [
@@ -129,7 +130,7 @@ class TrajectoryNode(Node):
         except SchemaError as error:
             self.dropped.drop(str(error))
             return
-        stamp_ns = lockstep_ns(msg.header.stamp)
+        stamp_ns = time_msg_ns(msg.header.stamp)
         last_ns, self._last_state_ns = self._last_state_ns, stamp_ns
         if stamp_ns != self._ahead_ns and not self._publish(stamp_ns):
             return
@@ -139,7 +140,7 @@ class TrajectoryNode(Node):
 
     def _publish(self, stamp_ns: int, count_failure: bool = True) -> bool:
         """The reference of ``stamp_ns``, its stamp converted as every node converts it."""
-        stamp = nanoseconds_to_stamp_seconds(stamp_ns)
+        stamp = ns_seconds(stamp_ns)
         try:
             q, dq, ddq = self.schedule(stamp)
         except ValueError as error:
