@@ -29,6 +29,7 @@ from adaptive_control_ros.estimation.observer import JointObserver
 from adaptive_control_ros.runner import run_closed_loop
 from msgs_schema import qos, rclpy_compat, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Layout, SchemaError, reference_layout
+from msgs_schema.lockstep import time_msg_ns
 from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched
 from test_inprocess_equals_ros import (
     CONTROLLER_CONFIG, PLANT_CONFIG, TRAJECTORY_CONFIG, at_stamps, experiment, rows_by_stamp,
@@ -96,8 +97,8 @@ def start_loop(graph: Graph, probe: "Probe", plant_extra=(),
     graph.start("plant", "plant_sim_ros", "plant_node", *plant_args(*plant_extra))
 
 
-def stamp_ns(msg: JointState) -> int:
-    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+def state_ns(msg: JointState) -> int:
+    return time_msg_ns(msg.header.stamp)
 
 
 class Probe(Node):
@@ -143,7 +144,7 @@ class Probe(Node):
 
     def _on_state(self, msg: JointState, t: float) -> None:
         self.states.append((t, msg))
-        stamp = stamp_ns(msg)
+        stamp = state_ns(msg)
         if stamp % PERIOD_NS == 0:
             self.loop_stamp = max(self.loop_stamp, stamp)
 
@@ -368,7 +369,7 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
             """The loop and the observer went 50 steps past ``stamp``: trajectory, controller
             and observer have taken what was sent before it."""
             return lambda: (probe.loop_stamp >= stamp + 50 * PERIOD_NS and probe.estimates
-                            and stamp_ns(probe.estimates[-1]) >= stamp + 50 * PERIOD_NS)
+                            and state_ns(probe.estimates[-1]) >= stamp + 50 * PERIOD_NS)
 
         expected = {
             "plant": FLOOD, "controller states": FLOOD,
@@ -400,7 +401,7 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
         assert probe.spin_until(halted, 60), graph.logs()
         # and the observer's estimate of the last state (a node stopped by SIGINT takes what it
         # has not delivered with it: proof 13 lost the last two)
-        assert probe.spin_until(lambda: any(stamp_ns(m) == probe.loop_stamp
+        assert probe.spin_until(lambda: any(state_ns(m) == probe.loop_stamp
                                             for m in probe.estimates[-20:]), 60), graph.logs()
         codes.update({name: graph.stop(name) for name in ("plant", "observer", "recorder")})
         from adaptive_control_ros.recording.bag_reader import read_bag
@@ -414,9 +415,9 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
     assert all(alive.values()) and codes == dict.fromkeys(codes, 0), (alive, codes, graph.logs())
 
     # the plant stepped all along: new stamps during the flood
-    loop = [(t, m) for t, m in probe.states if stamp_ns(m) % PERIOD_NS == 0]
+    loop = [(t, m) for t, m in probe.states if state_ns(m) % PERIOD_NS == 0]
     arrivals = [t for t, m in loop if flood_start <= t <= flood_end]
-    flood_steps = len({stamp_ns(m) for t, m in loop if flood_start <= t <= flood_end})
+    flood_steps = len({state_ns(m) for t, m in loop if flood_start <= t <= flood_end})
     gap = np.diff([flood_start, *arrivals, flood_end]).max()
     # the flood costs the loop little: a drop is a check and a counter (caught_up above: and
     # it went on after the flood)
@@ -429,7 +430,7 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
     q_ref, dq_ref = oracle_states(steps)
     assert np.array_equal(q, q_ref) and np.array_equal(dq, dq_ref)
     # the observer: one estimate per loop stamp, equal to its core fed the loop's states
-    estimates = {stamp_ns(m): m for m in probe.estimates if stamp_ns(m) % PERIOD_NS == 0}
+    estimates = {state_ns(m): m for m in probe.estimates if state_ns(m) % PERIOD_NS == 0}
     assert sorted(estimates) == list(stamps)
     observer = replica_observer()
     for k, stamp in enumerate(stamps):
@@ -556,8 +557,8 @@ def tracking_error(probe: Probe, seconds: float, after: float = 0.0) -> float:
         return math.inf
     since = max(probe.states[-1][0] - seconds, after)
     references = {round(r[0] * 1e9): r[1:3] for _, r in probe.references[-4000:]}
-    errors = [np.abs(np.asarray(m.position) - references[stamp_ns(m)]).max()
-              for t, m in probe.states[-2000:] if t >= since and stamp_ns(m) in references]
+    errors = [np.abs(np.asarray(m.position) - references[state_ns(m)]).max()
+              for t, m in probe.states[-2000:] if t >= since and state_ns(m) in references]
     return float(max(errors)) if errors else math.inf
 
 
@@ -606,7 +607,7 @@ def test_realtime_controller_killed_watchdog_safe_effort_restart_resumes(ros, tm
         # probe may still take older ones: one of sim time 0.91 s, before the controller had
         # released the start-up watchdog, came after the kill under two CPU hogs), and 20
         # zero states
-        killed_sim = stamp_ns(probe.states[-1][1]) * 1e-9
+        killed_sim = state_ns(probe.states[-1][1]) * 1e-9
         assert probe.spin_until(lambda: probe.status_value("stamp") > killed_sim
                                 and probe.status_value("watchdog_active") == 1.0
                                 and sum(not nonzero(m) for t, m in probe.states[-200:]
@@ -678,22 +679,22 @@ def test_lockstep_controller_killed_time_freezes_restart_resumes(ros, tmp_path):
         assert controller.wait(10) == -signal.SIGKILL
 
         def reannounced():  # index of the first state that repeats a stamp after the kill
-            seen = {stamp_ns(m) for _, m in probe.states[:n_kill]}
+            seen = {state_ns(m) for _, m in probe.states[:n_kill]}
             for k in range(n_kill, len(probe.states)):
-                if stamp_ns(probe.states[k][1]) in seen:
+                if state_ns(probe.states[k][1]) in seen:
                     return k
-                seen.add(stamp_ns(probe.states[k][1]))
+                seen.add(state_ns(probe.states[k][1]))
             return None
 
         # the plant re-announces the frozen state (resend_period) and reports the outage
         assert probe.spin_until(lambda: reannounced() is not None, 60), graph.logs()
         k_again = reannounced()
-        frozen = stamp_ns(probe.states[k_again][1])
+        frozen = state_ns(probe.states[k_again][1])
         assert probe.spin_until(lambda: probe.status_value("watchdog_active") == 1.0
                                 and probe.status_value("steps") == frozen // PERIOD_NS, 60)
         status = probe.status[-1]
         n_restart = len(probe.states)
-        frozen_states = {stamp_ns(m) for _, m in probe.states[k_again:n_restart]}
+        frozen_states = {state_ns(m) for _, m in probe.states[k_again:n_restart]}
         graph.start("controller2", "adaptive_control_ros", "controller_node",
                     "--params-file", str(CONTROLLER_CONFIG))
         plant = graph.procs["plant"].proc
@@ -740,7 +741,7 @@ def test_recorder_sigint_bag_holds_every_message_up_to_the_stop(ros, tmp_path):
         assert reader.message_count == sum(counts.values())
     bag = read_bag(bag_dir)
     recorded = {
-        topics.JOINT_STATES: [(stamp_ns(m), list(m.position)) for _, m in probe.states],
+        topics.JOINT_STATES: [(state_ns(m), list(m.position)) for _, m in probe.states],
         topics.REFERENCE: [r.tolist() for _, r in probe.references],
         topics.EFFORT_COMMANDS: [c.tolist() for _, c in probe.commands],
     }
@@ -790,7 +791,7 @@ def test_huge_command_dropped_and_divergence_reported(ros, tmp_path):
     answered: set[int] = set()
 
     def answer(msg):
-        stamp = stamp_ns(msg)
+        stamp = state_ns(msg)
         if stamp % PERIOD_NS or stamp in answered or len(answered) >= 40:
             return
         answered.add(stamp)
@@ -837,7 +838,7 @@ def test_huge_joint_state_dropped_and_counted(ros, tmp_path):
                                                probe.readers[topics.CONTROLLER_STATE],
                                                probe.readers[topics.EFFORT_COMMANDS]],
                      executor=probe.spinner)
-        estimated = lambda k: any(stamp_ns(m) == k * PERIOD_NS for m in probe.estimates)  # noqa: E731
+        estimated = lambda k: any(state_ns(m) == k * PERIOD_NS for m in probe.estimates)  # noqa: E731
         expected_commands, expected_estimates = [], []
         for k in range(3):
             t = k * PERIOD_NS
@@ -869,7 +870,7 @@ def test_huge_joint_state_dropped_and_counted(ros, tmp_path):
                                             for node in ("controller", "observer")), 30), graph.logs()
         graph_logs = {node: graph.log(node) for node in ("controller", "observer")}
     commands = [c for _, c in probe.commands]
-    estimates = [np.array(m.position) for m in {stamp_ns(m): m for m in probe.estimates}.values()]
+    estimates = [np.array(m.position) for m in {state_ns(m): m for m in probe.estimates}.values()]
     assert len(commands) == 3 and np.allclose(commands, expected_commands, rtol=1e-12), commands
     assert np.allclose(estimates, expected_estimates, rtol=1e-12), estimates
     for node in ("controller", "observer"):
@@ -896,7 +897,7 @@ def test_malformed_states_with_later_stamps_do_not_stop_the_loop(ros, tmp_path):
             probe.reference_pub.publish(_reference((ahead + k * PERIOD_NS) * 1e-9))
 
         def loop():
-            return max(stamp_ns(m) for _, m in probe.states if stamp_ns(m) < ahead)
+            return max(state_ns(m) for _, m in probe.states if state_ns(m) < ahead)
 
         # the controller has taken the 64 (its drop report), then the loop goes on
         assert probe.spin_until(lambda: last_count(graph.log("controller"),

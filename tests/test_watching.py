@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from adaptive_control_ros.recording.bag_reader import read_bag, stamp_ns
+from adaptive_control_ros.recording.bag_reader import read_bag, seconds_array_ns
 from msgs_schema import topics
 from msgs_schema.testing import require_isolated_network
 
@@ -90,7 +90,7 @@ def test_echo_prints_one_controller_state_by_its_labels(run):
     series = read_bag(run["bag"]).arrays(topics.CONTROLLER_STATE)
     assert list(printed) == [label for label, _ in series.layout.fields], run["echo"]
     stamp = float(printed["stamp"].strip("[]"))
-    (row,) = np.flatnonzero(stamp_ns(series.t) == stamp_ns(np.array([stamp])))
+    (row,) = np.flatnonzero(seconds_array_ns(series.t) == seconds_array_ns(np.array([stamp])))
     for label, _ in series.layout.fields:
         values = [float(v) for v in printed[label].strip("[]").split(",") if v.strip()]
         np.testing.assert_allclose(values, series.fields[label][row], rtol=1e-8, atol=1e-300,

@@ -17,8 +17,7 @@ import numpy as np
 
 ROBOTS = ("arm3", "tr_robot", "xy_table")
 REFERENCES = ({"trajectory": "tr_circle", "model": "tr_robot"},
-              {"trajectory": "xy_circle", "model": "xy_table"},
-              {"trajectory": "fourier", "model": "arm3"})
+              {"trajectory": "xy_circle", "model": "xy_table"})
 
 
 def main() -> int:

@@ -13,7 +13,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from adaptive_control_ros.recording import analysis
-from adaptive_control_ros.recording.bag_reader import pair_by_stamp, read_bag, stamp_ns
+from adaptive_control_ros.recording.bag_reader import pair_by_stamp, read_bag, seconds_array_ns
 from adaptive_control_ros.recording.bag_recorder import BagWriter
 from msgs_schema.topics import TOPIC_TYPES
 from msgs_schema import topics
@@ -123,7 +123,7 @@ def test_reader_drops_the_malformed_and_pairs_repeated_states_once(bags):
     assert js.position.shape == (STEPS + 1, 3) and js.names == ("x", "phi", "passive")
     assert ref.dropped == 1 and ref.t.size == STEPS
     i, j = pair_by_stamp(js.t, ref.t)
-    assert i.size == STEPS and np.array_equal(stamp_ns(js.t[i]), stamp_ns(ref.t[j]))
+    assert i.size == STEPS and np.array_equal(seconds_array_ns(js.t[i]), seconds_array_ns(ref.t[j]))
     plain = bag.arrays(topics.EFFORT_COMMANDS)
     assert plain.layout.fields == (("data", 2),) and plain.fields["data"].shape == (STEPS, 2)
     events = bag.parameter_events()

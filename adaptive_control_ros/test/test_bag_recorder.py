@@ -92,7 +92,7 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
     from msgs_schema.qos import LOOP
-    from adaptive_control_ros.recording.bag_reader import read_bag, stamp_ns
+    from adaptive_control_ros.recording.bag_reader import read_bag, seconds_array_ns
 
     bag_dir = tmp_path / "run"
     types = {topics.JOINT_STATES: JointState, topics.REFERENCE: Float64MultiArray,
@@ -163,7 +163,7 @@ def test_lockstep_topics_recorded_byte_for_byte_and_sigint_finalises(node, tmp_p
     expected = [messages(k) for k in range(N)]
     assert js.names == ("x", "phi") and js.dropped == 0
     np.testing.assert_array_equal(js.position, [m[topics.JOINT_STATES].position for m in expected])
-    np.testing.assert_array_equal(stamp_ns(js.t), np.arange(N) * 1_000_000)
+    np.testing.assert_array_equal(seconds_array_ns(js.t), np.arange(N) * 1_000_000)
     ref = bag.arrays(topics.REFERENCE)
     np.testing.assert_array_equal(ref.fields["acceleration"][:, 1], np.arange(N))
     state = bag.arrays(topics.CONTROLLER_STATE)

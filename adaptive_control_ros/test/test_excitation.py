@@ -45,8 +45,7 @@ def test_condition_number_finite_along_the_path_infinite_off_it():
     sigma = result.singular_values
     assert result.rank == result.parameters == len(sigma) == 16
     assert result.samples == 1334  # t = 0, 0.01, ..., 13.33 s
-    assert result.condition_number == sigma[0] / sigma[-1]
-    assert math.isfinite(result.condition_number)
+    assert result.condition_number == sigma[0] / sigma[-1] and math.isfinite(result.condition_number)
     # a point-to-point motion in a plane (q1 still) cannot tell the base yaw's inertia apart
     planar = ex.excitation(robot, make_trajectory("min_jerk", "arm3", goal=[0.0, 0.5, 1.0]))
     assert planar.rank < planar.parameters and planar.condition_number == math.inf

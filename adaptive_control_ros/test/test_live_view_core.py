@@ -31,7 +31,7 @@ def test_controller_state_fields_by_name_round_trip_through_json():
     fields = json.loads(to_json_bytes(relayed.encode(STATE.encode(VALUES))))
     assert list(fields) == list(CONTROLLER_STATE_FIELDS)
     assert fields == VALUES  # every double exactly (JSON keeps the shortest repr)
-    assert relayed.stamp_ns(fields) == 125_000_000
+    assert relayed.sim_time_ns(fields) == 125_000_000
     assert set(relayed.schema["properties"]) == set(CONTROLLER_STATE_FIELDS)
     assert relayed.schema["properties"]["stamp"] == {"type": "number"}
     assert relayed.schema["properties"]["effort"]["type"] == "array"

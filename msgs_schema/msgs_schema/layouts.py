@@ -213,13 +213,8 @@ its ``pause_at`` sim time (``stamp``), waiting for ``/plant/resume``."""
 def stamp_seconds(stamp) -> float:
     """A builtin_interfaces/Time as the float seconds the layouts' ``stamp`` field carries.
 
-    Every node converts stamps with this one function, so a stamp read from a JointState and
-    the same stamp read back from a layout compare equal."""
+    Every node converts stamps with this one function (or ``lockstep.ns_seconds``, the same
+    arithmetic on integer nanoseconds), so a stamp read from a JointState and the same stamp
+    read back from a layout compare equal."""
     return stamp.sec + stamp.nanosec * 1e-9
 
-
-def nanoseconds_to_stamp_seconds(stamp_ns: int) -> float:
-    """``stamp_seconds`` of the Time of ``stamp_ns`` nanoseconds (the same arithmetic, without
-    building a Time message)."""
-    sec, nanosec = divmod(stamp_ns, 1_000_000_000)
-    return sec + nanosec * 1e-9

@@ -19,7 +19,7 @@ holds that logic, fed with (integer-nanosecond stamp, value) pairs in arrival or
   restarts from its initial state, the waiting states go, and so do the references except one
   of that very stamp.
 
-Stamps are integer nanoseconds everywhere (``stamp_ns`` of a builtin_interfaces/Time,
+Stamps are integer nanoseconds everywhere (``time_msg_ns`` of a builtin_interfaces/Time,
 ``seconds_ns`` of the float seconds a layout carries, ``ns_seconds`` back), so that equal
 stamps compare equal.
 """
@@ -32,14 +32,19 @@ BUFFERED = 16
 """States and references kept while waiting for their partner of the same stamp."""
 
 
-def stamp_ns(stamp) -> int:
-    """Integer nanoseconds of a builtin_interfaces/Time (anything with ``sec``, ``nanosec``)."""
+def time_msg_ns(stamp) -> int:
+    """Integer nanoseconds of a builtin_interfaces/Time (anything with ``sec``, ``nanosec``).
+
+    The stamp conversions of every node are these three and ``layouts.stamp_seconds`` (Time
+    to float seconds); ``recording.bag_reader.seconds_array_ns`` is ``seconds_ns`` over an
+    array of a bag's stamps."""
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 def ns_seconds(stamp: int) -> float:
     """Float seconds of an integer-nanosecond stamp, as ``layouts.stamp_seconds`` converts a
-    Time (``sec + nanosec 1e-9``), so that every node writes the same float for a stamp."""
+    Time (``sec + nanosec 1e-9``, the same arithmetic without building a Time message), so
+    that every node writes the same float for a stamp."""
     sec, nanosec = divmod(stamp, 1_000_000_000)
     return sec + nanosec * 1e-9
 

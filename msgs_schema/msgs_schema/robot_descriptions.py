@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 from typing import Mapping, Optional
@@ -57,17 +57,11 @@ class DescriptionError(ValueError):
 
 @dataclass(frozen=True)
 class RobotDescription:
-    """One robot: its file, its format and the joints held at a fixed position (hashable: the
-    regressor's structure is cached per description)."""
+    """One robot: its file, its format and the joints held at a fixed position."""
 
     name: str
     path: Path
-    locked_items: tuple[tuple[str, float], ...] = ()
-
-    @property
-    def locked(self) -> dict[str, float]:
-        """joint -> the position it is locked at, in the description's order."""
-        return dict(self.locked_items)
+    locked: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def format(self) -> str:
@@ -90,16 +84,15 @@ def describe(name_or_path: str | Path, locked_joints: Optional[Mapping[str, floa
     """The description named ``name_or_path`` (one of ``ROBOT_NAMES``, or an MJCF ``.xml`` or
     URDF ``.urdf`` path); ``locked_joints`` adds joints held at the given positions."""
     text = str(name_or_path)
-    extra = {name: float(position) for name, position in (locked_joints or {}).items()}
+    extra = dict(locked_joints or {})
     if text in MJCF_ROBOTS:
-        return RobotDescription(text, ROBOTS_DIR / f"{text}.xml", tuple(extra.items()))
+        return RobotDescription(text, ROBOTS_DIR / f"{text}.xml", extra)
     if text in URDF_ROBOTS:
         distribution, relative, locked = URDF_ROBOTS[text]
-        return RobotDescription(text, _share_dir(distribution) / relative,
-                                tuple({**locked, **extra}.items()))
+        return RobotDescription(text, _share_dir(distribution) / relative, {**locked, **extra})
     path = Path(text).expanduser()
     if path.suffix.lower() in (".xml", ".urdf") and path.is_file():
-        return RobotDescription(path.stem, path.resolve(), tuple(extra.items()))
+        return RobotDescription(path.stem, path.resolve(), extra)
     raise DescriptionError(
         f"model {text!r} is neither one of {', '.join(ROBOT_NAMES)} nor an existing MJCF (.xml) "
         "or URDF (.urdf) file")

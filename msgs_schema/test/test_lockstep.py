@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from msgs_schema.lockstep import Lockstep, ns_seconds, seconds_ns, stamp_ns
+from msgs_schema.lockstep import Lockstep, ns_seconds, seconds_ns, time_msg_ns
 
 MS = 1_000_000  # 1 ms in ns
 
@@ -107,7 +107,7 @@ def test_restart_keeps_a_reference_of_the_reset_stamp_that_came_first():
 def test_integer_nanosecond_stamps_round_trip(seconds):
     class Time:
         sec, nanosec = divmod(seconds_ns(seconds), 1_000_000_000)
-    ns = stamp_ns(Time)
+    ns = time_msg_ns(Time)
     assert seconds_ns(ns_seconds(ns)) == ns
     assert ns_seconds(ns) == Time.sec + Time.nanosec * 1e-9     # as layouts.stamp_seconds
 

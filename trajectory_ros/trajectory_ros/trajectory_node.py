@@ -45,8 +45,7 @@ SELECTION = [
     ParameterSpec("trajectory", "string", "tr_circle", "reference generator", read_only=True,
                   choices=tuple(TRAJECTORIES)),
     ParameterSpec("model", "string", "tr_robot",
-                  "robot model (name, MJCF or URDF path): joint names, limits and kinematics",
-                  read_only=True,
+                  "robot model (name or MJCF path): joint names and kinematics", read_only=True,
                   check=model_error),
 ]
 TIMING = [

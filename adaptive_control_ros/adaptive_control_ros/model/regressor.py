@@ -36,8 +36,6 @@ import numpy as np
 import pinocchio as pin
 
 from . import kernels
-from msgs_schema.robot_descriptions import RobotDescription
-
 from .robot_model import RobotModel
 
 INERTIAL_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -121,10 +119,10 @@ class Structure:
 
 
 @lru_cache(maxsize=32)
-def _columns(description: RobotDescription, friction: str) -> Columns:
+def _columns(path: str, friction: str) -> Columns:
     if friction not in FRICTION_CHOICES:
         raise ValueError(f"friction {friction!r} is not one of {', '.join(FRICTION_CHOICES)}")
-    robot = RobotModel(description, check=False)
+    robot = RobotModel(path, check=False)
     mj, n, joints = robot.mj_model, robot.n, robot.joint_names
     if np.any(mj.jnt_dofadr != np.arange(n)):
         raise ValueError("one degree of freedom per joint expected")
@@ -200,12 +198,11 @@ def base_reduction(Y: np.ndarray, names, tol: float = 1e-9):
 
 
 @lru_cache(maxsize=32)
-def _structure(description: RobotDescription, friction: str, parameterisation: str, samples: int = 40,
-               seed: int = 0) -> Structure:
+def _structure(path: str, friction: str, parameterisation: str, samples: int = 40, seed: int = 0) -> Structure:
     if parameterisation not in PARAMETERISATIONS:
         raise ValueError(f"parameterisation {parameterisation!r} is not one of {', '.join(PARAMETERISATIONS)}")
-    robot = RobotModel(description, check=False)
-    cols = _columns(description, friction)
+    robot = RobotModel(path, check=False)
+    cols = _columns(path, friction)
     standard = StandardRegressor(robot, cols)
     rng = np.random.default_rng(seed)
     rows = [standard.slotine_li(*rng.uniform(-np.pi, np.pi, (4, robot.n))).copy() for _ in range(samples)]
@@ -326,8 +323,9 @@ class Regressor:
 
     def __init__(self, robot: RobotModel, friction: str = "model", parameterisation: str = "base",
                  coulomb_band: float = 0.0):
-        self.standard = StandardRegressor(robot, _columns(robot.description, friction), coulomb_band)
-        self.structure = st = _structure(robot.description, friction, parameterisation)
+        path = str(robot.path)
+        self.standard = StandardRegressor(robot, _columns(path, friction), coulomb_band)
+        self.structure = st = _structure(path, friction, parameterisation)
         self.n, self.p, self.names = robot.n, len(st.names), st.names
         # Y = Y_standard S: the base columns, then the seed map; S sparse by columns
         S = np.zeros((len(self.standard.columns.names), len(st.independent)))
@@ -372,7 +370,7 @@ class Regressor:
 
 def parameter_names(robot: RobotModel, friction: str = "model", parameterisation: str = "base") -> tuple[str, ...]:
     """Names of the law's parameters (their count is the length of a^, P0, Gamma, bounds)."""
-    return _structure(robot.description, friction, parameterisation).names
+    return _structure(str(robot.path), friction, parameterisation).names
 
 
 # --------------------------------------------------------------------------------------------

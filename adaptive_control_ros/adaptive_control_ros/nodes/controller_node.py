@@ -51,7 +51,7 @@ from msgs_schema import qos, topics
 from msgs_schema.layouts import (
     MAX_ABS_VALUE, Encoder, SchemaError, controller_state_layout, reference_layout,
 )
-from msgs_schema.lockstep import BUFFERED, Lockstep, ns_seconds, seconds_ns, stamp_ns
+from msgs_schema.lockstep import BUFFERED, Lockstep, ns_seconds, seconds_ns, time_msg_ns
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
@@ -232,7 +232,7 @@ class ControllerNode(Node):
         if state is None:
             return
         self.taken["states"] += 1
-        self._act(self.lockstep.state(stamp_ns(msg.header.stamp), state))
+        self._act(self.lockstep.state(time_msg_ns(msg.header.stamp), state))
 
     def _on_reference(self, msg: Float64MultiArray) -> None:
         try:

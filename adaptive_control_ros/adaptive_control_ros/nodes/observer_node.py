@@ -29,7 +29,7 @@ from sensor_msgs.msg import JointState
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import SchemaError
-from msgs_schema.lockstep import stamp_ns
+from msgs_schema.lockstep import time_msg_ns
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
@@ -132,7 +132,7 @@ class ObserverNode(Node):
             values = self._readers[measured].read(msg)
         except SchemaError as err:
             return self.dropped.drop(str(err))
-        stamp = stamp_ns(msg.header.stamp)
+        stamp = time_msg_ns(msg.header.stamp)
         if stamp == self._last_stamp and self._out is not None:
             self.pub.publish(self._out)  # re-announced: the estimate of that stamp again
             return None

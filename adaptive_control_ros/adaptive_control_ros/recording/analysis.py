@@ -28,7 +28,7 @@ import numpy as np  # noqa: E402
 
 from msgs_schema import topics  # noqa: E402
 
-from .bag_reader import Bag, pair_by_stamp, read_bag, stamp_ns  # noqa: E402
+from .bag_reader import Bag, pair_by_stamp, read_bag, seconds_array_ns  # noqa: E402
 
 DEFAULT_POSITION_THRESHOLD = 1e-3
 """|q - q_d| below which a joint counts as converged (m or rad)."""
@@ -73,7 +73,7 @@ def load_run(path: Path | str, label: str, joints: Optional[Sequence[str]] = Non
         )
     col = [js.names.index(j) for j in joints]
     i, j = pair_by_stamp(js.t, ref.t)
-    first = np.unique(stamp_ns(js.t), return_index=True)[1]  # a repeated state counts once
+    first = np.unique(seconds_array_ns(js.t), return_index=True)[1]  # a repeated state counts once
     ctrl = bag.arrays(topics.CONTROLLER_STATE) if topics.CONTROLLER_STATE in bag.types else None
     no_columns = np.zeros((0, 0))
     controller = ctrl.fields if ctrl is not None else {}

@@ -203,15 +203,16 @@ def read_bag(path: Path | str) -> Bag:
     return Bag(path, types, counts, total, raw)
 
 
-def stamp_ns(t: np.ndarray) -> np.ndarray:
-    """Sim times in seconds as integer nanoseconds (exact for stamps made from sec/nanosec)."""
+def seconds_array_ns(t: np.ndarray) -> np.ndarray:
+    """Sim times in seconds as integer nanoseconds (exact for stamps made from sec/nanosec):
+    ``msgs_schema.lockstep.seconds_ns`` of each."""
     return np.rint(np.asarray(t, dtype=float) * 1e9).astype(np.int64)
 
 
 def pair_by_stamp(t_a: np.ndarray, t_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Indices (i, j) with t_a[i] == t_b[j], in stamp order; a repeated stamp counts once (first)."""
-    ua, ia = np.unique(stamp_ns(t_a), return_index=True)
-    ub, ib = np.unique(stamp_ns(t_b), return_index=True)
+    ua, ia = np.unique(seconds_array_ns(t_a), return_index=True)
+    ub, ib = np.unique(seconds_array_ns(t_b), return_index=True)
     _, ja, jb = np.intersect1d(ua, ub, assume_unique=True, return_indices=True)
     return ia[ja], ib[jb]
 

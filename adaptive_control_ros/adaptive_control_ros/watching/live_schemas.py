@@ -18,6 +18,7 @@ from typing import Callable
 import numpy as np
 
 from msgs_schema import topics
+from msgs_schema.lockstep import seconds_ns
 from msgs_schema.layouts import (
     CONTROLLER_STATE_FIELDS,
     PLANT_STATUS_LAYOUT,
@@ -48,9 +49,9 @@ class Relayed:
     def schema_text(self) -> str:
         return json.dumps(self.schema)
 
-    def stamp_ns(self, fields: dict) -> int:
+    def sim_time_ns(self, fields: dict) -> int:
         """The message's sim time in ns (its log time on the channel)."""
-        return int(round(fields["stamp"] * 1e9))
+        return seconds_ns(fields["stamp"])
 
 
 def layout_schema(title: str, labels) -> dict:

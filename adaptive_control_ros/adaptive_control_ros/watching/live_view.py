@@ -194,7 +194,7 @@ class LiveView(Node):
         if topic == topics.PARAMETER_EVENTS:  # stamped by each node's clock, often wall time
             stamp_ns = self._sim_ns
         else:
-            stamp_ns = self._sim_ns = relayed.stamp_ns(fields)
+            stamp_ns = self._sim_ns = relayed.sim_time_ns(fields)
         self.servers.log(self.channels[topic], to_json_bytes(fields), stamp_ns)
         self.sent[topic] += 1
         if self.scene is None:

@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 from msgs_schema import topics  # noqa: E402
 from msgs_schema.mujoco_model import mujoco_model  # noqa: E402
 
-from ..recording.bag_reader import Bag, read_bag, stamp_ns  # noqa: E402
+from ..recording.bag_reader import Bag, read_bag, seconds_array_ns  # noqa: E402
 
 REFERENCE_RGBA = np.array([0.1, 0.7, 0.2, 1.0], dtype=np.float32)
 ACHIEVED_RGBA = np.array([0.15, 0.35, 0.95, 1.0], dtype=np.float32)
@@ -93,7 +93,7 @@ def recording_from_bag(path: Path | str, model: Optional[str] = None) -> Recordi
         raise RenderError(f"{path}: no {topics.JOINT_STATES} messages to render")
     js = bag.joint_states()
     # a re-announced state repeats a stamp: keep the last of each, in stamp order
-    ns = stamp_ns(js.t)
+    ns = seconds_array_ns(js.t)
     order = np.argsort(ns, kind="stable")
     keep = np.r_[ns[order][1:] != ns[order][:-1], True]
     rows = order[keep]
@@ -228,7 +228,7 @@ class RunRenderer:
         if self.paths:
             scene = self.renderer.scene
             self._polyline(scene, self.reference, REFERENCE_RGBA, REFERENCE_RADIUS, self._step[0])
-            upto = int(np.searchsorted(stamp_ns(self.recording.t), stamp_ns(t), side="right"))
+            upto = int(np.searchsorted(seconds_array_ns(self.recording.t), seconds_array_ns(t), side="right"))
             self._polyline(scene, self.achieved[:upto], ACHIEVED_RGBA, ACHIEVED_RADIUS,
                            self._step[1])
             if self.mark_tool:
@@ -271,7 +271,7 @@ def frame_times(recording: Recording, fps: float) -> np.ndarray:
 
 def state_index(recording: Recording, times: np.ndarray) -> np.ndarray:
     """Index of the last joint state with stamp <= each time (sample and hold)."""
-    i = np.searchsorted(stamp_ns(recording.t), stamp_ns(times), side="right") - 1
+    i = np.searchsorted(seconds_array_ns(recording.t), seconds_array_ns(times), side="right") - 1
     return np.maximum(i, 0)
 
 
