@@ -60,6 +60,18 @@ def _stop_on_signals(stop: list) -> None:
         signal.signal(signum, on_signal)
 
 
+def init_tool(args: Optional[list[str]] = None) -> list:
+    """rclpy.init for a command-line tool (topic_tool, param_client, node_tool, bag play): SIGINT
+    and SIGTERM append to the returned list, which the tool's loops check, so Ctrl-C ends it
+    between two spins, quietly (rclpy's own handler shut the context down under a waiting
+    spin: "RCLError: failed to initialize wait set" and a 20-line traceback); a second one
+    raises KeyboardInterrupt."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop: list = []
+    _stop_on_signals(stop)
+    return stop
+
+
 POLL_CALL_S = 150e-6
 """A ``spin_once`` with timeout 0 takes about 75 us here when nothing is pending (measured
 2026-12-23; it dispatches at most one event): closer than this to a deadline the loop waits for
