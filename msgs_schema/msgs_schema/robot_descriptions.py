@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Mapping, Optional
@@ -37,11 +37,11 @@ from typing import Mapping, Optional
 ROBOTS_DIR = Path(__file__).resolve().parent / "robots"
 MJCF_ROBOTS = ("arm3", "tr_robot", "xy_table", "xy_table_flexible")
 URDF_ROBOTS = {
-    "ur5": ("example-robot-data", "robots/ur_description/urdf/ur5_robot.urdf", {}),
+    "ur5": ("example-robot-data", "robots/ur_description/urdf/ur5_robot.urdf", {}, "tool0"),
     "panda": ("example-robot-data", "robots/panda_description/urdf/panda.urdf",
-              {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}),
+              {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}, "panda_hand_tcp"),
 }
-"""name: (distribution, file in its share folder, joints locked at a position)."""
+"""name: (distribution, file in its share folder, joints locked at a position, tool frame)."""
 ROBOT_NAMES = MJCF_ROBOTS + tuple(URDF_ROBOTS)
 NO_EFFORT_LIMIT = 1e9
 """The effort limit of an actuator without ctrlrange (none in practice): plant_node's default and
@@ -57,11 +57,19 @@ class DescriptionError(ValueError):
 
 @dataclass(frozen=True)
 class RobotDescription:
-    """One robot: its file, its format and the joints held at a fixed position."""
+    """One robot: its file, its format and the joints held at a fixed position (hashable: the
+    regressor's structure is cached per description)."""
 
     name: str
     path: Path
-    locked: Mapping[str, float] = field(default_factory=dict)
+    locked_items: tuple[tuple[str, float], ...] = ()
+    tool_frame: str = ""
+    """The body a payload attaches to ('': the model's last body)."""
+
+    @property
+    def locked(self) -> dict[str, float]:
+        """joint -> the position it is locked at, in the description's order."""
+        return dict(self.locked_items)
 
     @property
     def format(self) -> str:
@@ -84,15 +92,16 @@ def describe(name_or_path: str | Path, locked_joints: Optional[Mapping[str, floa
     """The description named ``name_or_path`` (one of ``ROBOT_NAMES``, or an MJCF ``.xml`` or
     URDF ``.urdf`` path); ``locked_joints`` adds joints held at the given positions."""
     text = str(name_or_path)
-    extra = dict(locked_joints or {})
+    extra = {name: float(position) for name, position in (locked_joints or {}).items()}
     if text in MJCF_ROBOTS:
-        return RobotDescription(text, ROBOTS_DIR / f"{text}.xml", extra)
+        return RobotDescription(text, ROBOTS_DIR / f"{text}.xml", tuple(extra.items()))
     if text in URDF_ROBOTS:
-        distribution, relative, locked = URDF_ROBOTS[text]
-        return RobotDescription(text, _share_dir(distribution) / relative, {**locked, **extra})
+        distribution, relative, locked, tool = URDF_ROBOTS[text]
+        return RobotDescription(text, _share_dir(distribution) / relative,
+                                tuple({**locked, **extra}.items()), tool)
     path = Path(text).expanduser()
     if path.suffix.lower() in (".xml", ".urdf") and path.is_file():
-        return RobotDescription(path.stem, path.resolve(), extra)
+        return RobotDescription(path.stem, path.resolve(), tuple(extra.items()))
     raise DescriptionError(
         f"model {text!r} is neither one of {', '.join(ROBOT_NAMES)} nor an existing MJCF (.xml) "
         "or URDF (.urdf) file")
@@ -122,7 +131,7 @@ def model_error(name_or_path: str) -> Optional[str]:
 # --------------------------------------------------------------------------------------------
 def _package_roots() -> list[Path]:
     roots = []
-    for distribution in {d for d, _, _ in URDF_ROBOTS.values()}:
+    for distribution in {entry[0] for entry in URDF_ROBOTS.values()}:
         try:
             roots.append(_share_dir(distribution).parent)
         except DescriptionError:
