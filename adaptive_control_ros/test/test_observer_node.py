@@ -8,22 +8,22 @@ import numpy as np
 import pytest
 import yaml
 
-from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until, wait_matched
+from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched
 
 CONFIG = Path(__file__).resolve().parents[1] / "config" / "xy_observer.yaml"
 pytestmark = pytest.mark.ros
 
 
+rclpy_context = pytest.fixture(scope="module")(rclpy_for_module)
+
+
 @pytest.fixture
-def ros():
-    require_isolated_network()
+def ros(rclpy_context):
     import rclpy
 
-    rclpy.init()
     node = rclpy.create_node("observer_test")
     yield node
     node.destroy_node()
-    rclpy.shutdown()
 
 
 def joint_state(stamp_ns, names, position, velocity, effort):

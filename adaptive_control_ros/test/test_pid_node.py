@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until
+from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until
 
 ROOT = Path(__file__).resolve().parents[2]
 CONTROLLER = ROOT / "adaptive_control_ros" / "config" / "arm3_robust.yaml"
@@ -17,16 +17,16 @@ SWITCH, END = 3.0, 6.0          # k1 raised after the first pass of the hexagon 
 pytestmark = pytest.mark.ros
 
 
+rclpy_context = pytest.fixture(scope="module")(rclpy_for_module)
+
+
 @pytest.fixture
-def ros():
-    require_isolated_network()
+def ros(rclpy_context):
     import rclpy
 
-    rclpy.init()
     node = rclpy.create_node("pid_node_test")
     yield node
     node.destroy_node()
-    rclpy.shutdown()
 
 
 def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp_path):

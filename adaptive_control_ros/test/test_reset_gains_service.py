@@ -11,15 +11,14 @@ from std_srvs.srv import Trigger
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import controller_state_layout, reference_layout
-from msgs_schema.testing import NodeProcess, require_isolated_network, spin_until
+from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until
 
 CONFIG = Path(__file__).resolve().parents[2] / "adaptive_control_ros" / "config" / "arm3_autotuning_pid.yaml"
 pytestmark = pytest.mark.ros
+ros = pytest.fixture(scope="module")(rclpy_for_module)
 
 
-def test_reset_gains_service_restores_the_initial_gain(tmp_path):
-    require_isolated_network()
-    rclpy.init()
+def test_reset_gains_service_restores_the_initial_gain(ros, tmp_path):
     node = rclpy.create_node("reset_gains_test")
     states = []
     layout = controller_state_layout(3, 0, 3)
@@ -60,4 +59,3 @@ def test_reset_gains_service_restores_the_initial_gain(tmp_path):
             assert np.all(after < tuned) and np.all(after <= 0.1 + 3000 * 2.3**2 * 1e-3)
     finally:
         node.destroy_node()
-        rclpy.shutdown()

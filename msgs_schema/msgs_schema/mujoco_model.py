@@ -88,17 +88,13 @@ def mujoco_spec(description: RobotDescription, contacts: bool = False) -> mujoco
     return spec
 
 
-def compile_spec(spec: mujoco.MjSpec, description: RobotDescription) -> mujoco.MjModel:
-    """``spec.compile()``, MuJoCo's refusal as a DescriptionError naming the file."""
-    try:
-        return spec.compile()
-    except ValueError as err:
-        raise DescriptionError(f"{description.path.name}: MuJoCo refuses it: {err}") from None
-
-
 def mujoco_model(name_or_path: str | Path | RobotDescription, contacts: bool = False
                  ) -> mujoco.MjModel:
     """The compiled MuJoCo model of a model name, a path or a description."""
     description = (name_or_path if isinstance(name_or_path, RobotDescription)
                    else describe(name_or_path))
-    return compile_spec(mujoco_spec(description, contacts), description)
+    spec = mujoco_spec(description, contacts)
+    try:
+        return spec.compile()
+    except ValueError as err:
+        raise DescriptionError(f"{description.path.name}: MuJoCo refuses it: {err}") from None

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 from typing import Mapping, Optional
@@ -37,11 +37,11 @@ from typing import Mapping, Optional
 ROBOTS_DIR = Path(__file__).resolve().parent / "robots"
 MJCF_ROBOTS = ("arm3", "tr_robot", "xy_table", "xy_table_flexible")
 URDF_ROBOTS = {
-    "ur5": ("example-robot-data", "robots/ur_description/urdf/ur5_robot.urdf", {}, "tool0"),
+    "ur5": ("example-robot-data", "robots/ur_description/urdf/ur5_robot.urdf", {}),
     "panda": ("example-robot-data", "robots/panda_description/urdf/panda.urdf",
-              {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}, "panda_hand_tcp"),
+              {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}),
 }
-"""name: (distribution, file in its share folder, joints locked at a position, tool frame)."""
+"""name: (distribution, file in its share folder, joints locked at a position)."""
 ROBOT_NAMES = MJCF_ROBOTS + tuple(URDF_ROBOTS)
 NO_EFFORT_LIMIT = 1e9
 """The effort limit of an actuator without ctrlrange (none in practice): plant_node's default and
@@ -57,19 +57,11 @@ class DescriptionError(ValueError):
 
 @dataclass(frozen=True)
 class RobotDescription:
-    """One robot: its file, its format and the joints held at a fixed position (hashable: the
-    regressor's structure is cached per description)."""
+    """One robot: its file, its format and the joints held at a fixed position."""
 
     name: str
     path: Path
-    locked_items: tuple[tuple[str, float], ...] = ()
-    tool_frame: str = ""
-    """The body a payload attaches to ('': the model's last body)."""
-
-    @property
-    def locked(self) -> dict[str, float]:
-        """joint -> the position it is locked at, in the description's order."""
-        return dict(self.locked_items)
+    locked: Mapping[str, float] = field(default_factory=dict)
 
     @property
     def format(self) -> str:
@@ -92,16 +84,15 @@ def describe(name_or_path: str | Path, locked_joints: Optional[Mapping[str, floa
     """The description named ``name_or_path`` (one of ``ROBOT_NAMES``, or an MJCF ``.xml`` or
     URDF ``.urdf`` path); ``locked_joints`` adds joints held at the given positions."""
     text = str(name_or_path)
-    extra = {name: float(position) for name, position in (locked_joints or {}).items()}
+    extra = dict(locked_joints or {})
     if text in MJCF_ROBOTS:
-        return RobotDescription(text, ROBOTS_DIR / f"{text}.xml", tuple(extra.items()))
+        return RobotDescription(text, ROBOTS_DIR / f"{text}.xml", extra)
     if text in URDF_ROBOTS:
-        distribution, relative, locked, tool = URDF_ROBOTS[text]
-        return RobotDescription(text, _share_dir(distribution) / relative,
-                                tuple({**locked, **extra}.items()), tool)
+        distribution, relative, locked = URDF_ROBOTS[text]
+        return RobotDescription(text, _share_dir(distribution) / relative, {**locked, **extra})
     path = Path(text).expanduser()
     if path.suffix.lower() in (".xml", ".urdf") and path.is_file():
-        return RobotDescription(path.stem, path.resolve(), tuple(extra.items()))
+        return RobotDescription(path.stem, path.resolve(), extra)
     raise DescriptionError(
         f"model {text!r} is neither one of {', '.join(ROBOT_NAMES)} nor an existing MJCF (.xml) "
         "or URDF (.urdf) file")
@@ -131,7 +122,7 @@ def model_error(name_or_path: str) -> Optional[str]:
 # --------------------------------------------------------------------------------------------
 def _package_roots() -> list[Path]:
     roots = []
-    for distribution in {entry[0] for entry in URDF_ROBOTS.values()}:
+    for distribution in {d for d, _, _ in URDF_ROBOTS.values()}:
         try:
             roots.append(_share_dir(distribution).parent)
         except DescriptionError:
