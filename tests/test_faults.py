@@ -240,13 +240,12 @@ BAD_STATES = {
     "position short": (XP, [0.1], [0.0, 0.0], [0.0, 0.0]),
     "position NaN": (XP, [NAN, 0.5], [0.0, 0.0], [0.0, 0.0]),
     "position Inf": (XP, [0.1, INF], [0.0, 0.0], [0.0, 0.0]),
-    "no effort": (XP, [0.1, 0.5], [0.0, 0.0], []),
+    "effort short": (XP, [0.1, 0.5], [0.0, 0.0], [0.0]),
     "effort NaN and 1e300": (XP, [0.1, 0.5], [0.0, 0.0], [NAN, 1e300]),
     "effort -Inf": (XP, [0.1, 0.5], [0.0, 0.0], [0.0, -INF]),
 }
-TRAJECTORY_ACCEPTS = {"no effort"}
-"""trajectory_node needs names and positions (velocity and effort may be empty, but are checked
-when given): the one bad state it answers with a reference (dropped by the controller)."""
+"""A state without effort is well-formed (controller_node's estimator laws then take their own
+last effort, trajectory_node reads none): each kind here is malformed for every node."""
 
 
 def _reference(stamp: float, position=(0.0, 0.5), layout: Layout | None = None,
@@ -362,9 +361,6 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
                 sent["recorded only: " + topic] += 1
         flood_end = time.time()
 
-        n_trajectory = sum(n for k, n in sent.items()
-                           if k.startswith("state: ") and k[7:] not in TRAJECTORY_ACCEPTS)
-
         def caught_up(stamp: int):
             """The loop and the observer went 50 steps past ``stamp``: trajectory, controller
             and observer have taken what was sent before it."""
@@ -374,7 +370,7 @@ def test_malformed_messages_dropped_counted_loop_unperturbed(ros, tmp_path):
         expected = {
             "plant": FLOOD, "controller states": FLOOD,
             "controller references": sum(n for k, n in sent.items() if k.startswith("reference")),
-            "trajectory": n_trajectory, "observer": FLOOD,
+            "trajectory": FLOOD, "observer": FLOOD,
         }
 
         def counts():  # the nodes report their counts at most 2 s after the last drop
