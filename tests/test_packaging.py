@@ -67,6 +67,6 @@ def test_entry_points_exist_and_are_installed_where_ros2_run_looks(pkg):
 
 
 def test_models_are_installed_as_package_data():
-    share = Path(get_package_share_directory("plant_sim_ros")) / "models"
+    share = Path(get_package_share_directory("msgs_schema")) / "robots"
     assert sorted(p.name for p in share.glob("*.xml")) == sorted(
-        p.name for p in (ROOT / "plant_sim_ros" / "plant_sim_ros" / "models").glob("*.xml"))
+        p.name for p in (ROOT / "msgs_schema" / "msgs_schema" / "robots").glob("*.xml"))
