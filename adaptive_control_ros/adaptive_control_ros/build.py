@@ -35,6 +35,7 @@ from .laws.adaptive import ADAPTIVE_LAWS
 from .laws.kernels import warm_up
 from .laws.pid_family import PID_LAWS
 from .model.robot_model import RobotModel
+from .model.transmission import joints_error
 
 LAWS = {**ADAPTIVE_LAWS, **PID_LAWS}
 """Law name -> (law class, gains dataclass): the values of the ``controller`` parameter."""
@@ -173,8 +174,12 @@ def build_law(values: dict, robot: Optional[RobotModel] = None):
     model of ``values["model"]`` already read). Gains accepted but clamped to the
     sampled-data limit (``limit_action: clamp``) leave ``validate_gains``' warning in
     ``law.warning`` (the node logs it; ``runner.run_closed_loop`` copies it into its log);
-    refused gains raise GainsRefused."""
+    refused gains raise GainsRefused; ``joints`` the model does not have raise ValueError, as
+    the node refuses them (they order its commands, not the law)."""
     law_type, gains_type, robot, gains = law_gain_values(values, robot)
+    reason = joints_error(values.get("joints", robot.joint_names), robot.joint_names)
+    if reason:
+        raise ValueError(reason)
     dt = float(values.get("control_period", 0.001))
     law = law_type(robot, check_gains(law_type, gains_type, robot, gains, dt), dt)
     limit = values.get("effort_limit", effort_limit_spec(robot).default)
