@@ -1,6 +1,12 @@
-"""param_client get|set|list|describe NODE [NAME [VALUE]]: a running node's parameters through the
-standard rcl_interfaces services (/NODE/get_parameters, set_parameters, list_parameters,
-describe_parameters), for machines without the ``ros2 param`` CLI.
+"""param_client get|set|list|describe|dump NODE [NAME [VALUE]]: a running node's parameters
+through the standard rcl_interfaces services (/NODE/get_parameters, set_parameters,
+list_parameters, describe_parameters), for machines without the ``ros2 param`` CLI.
+
+``dump NODE`` prints every parameter of the node as a params file (``ros2 param dump``'s
+format: the node's own section, ``/NODE: ros__parameters:``), so ``dump NODE > FILE.yaml`` and
+``--ros-args --params-file FILE.yaml`` start the node again with the same values. A refused
+set prints the node's reason and, where the value had the wrong type, what the parameter takes
+(its description and type).
 
 VALUE is YAML, typed as ``ros2 param set`` types it (rclpy.parameter.get_parameter_value): ``50``
 is an integer, ``50.0`` a double, ``[1, 2]`` an integer array, ``true`` a bool, ``name`` a string.
@@ -21,6 +27,7 @@ import time
 from typing import Optional, Sequence
 
 import rclpy
+import yaml
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 from rcl_interfaces.msg import Parameter as ParameterMsg
@@ -183,13 +190,37 @@ def run(node, args: argparse.Namespace) -> int:
         for r in list(d.floating_point_range) + list(d.integer_range):
             print(f"  Range: from {r.from_value} to {r.to_value}, step {r.step}")
         return 0
+    if args.command == "dump":
+        print(dump(node, client, args), end="")
+        return 0
     value = get_parameter_value(args.value)
     successful, reason = _set(node, client, args.name, value, args.timeout)
     if successful:
         print(f"Set parameter successful: {args.name} = {parameter_value_to_python(value)}")
         return 0
     print(f"Setting parameter failed: {reason}")
+    if reason.startswith("Wrong parameter type"):
+        print(f"  {_accepted(node, client, args)}")
     return 1
+
+
+def _accepted(node, client, args) -> str:
+    """What the parameter takes, from its descriptor: type and description."""
+    (d,) = _call_again(node, lambda: client.describe_parameters([args.name]), args.timeout,
+                       "describe_parameters").descriptors
+    return f"{args.name} takes a {TYPE_NAMES[d.type].replace('_', ' ')}: {d.description}"
+
+
+def dump(node, client, args) -> str:
+    """Every parameter of ``args.node`` as a params file of its own section."""
+    names = sorted(_call_again(node, client.list_parameters, args.timeout,
+                               "list_parameters").result.names)
+    values = _call_again(node, lambda: client.get_parameters(names), args.timeout,
+                         "get_parameters").values
+    fqn = "/" + args.node.lstrip("/")
+    content = {fqn: {"ros__parameters": {
+        name: parameter_value_to_python(value) for name, value in zip(names, values)}}}
+    return yaml.safe_dump(content, default_flow_style=None, sort_keys=False, width=100)
 
 
 def parse_args(argv: Sequence[str]) -> argparse.Namespace:
@@ -206,6 +237,8 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
         q = sub.add_parser(name, help=f"{name} one parameter", parents=[timeout])
         q.add_argument("node")
         q.add_argument("name")
+    sub.add_parser("dump", help="every parameter as a params file (the node's own section)",
+                   parents=[timeout]).add_argument("node")
     q = sub.add_parser("set", help="set one parameter; prints the node's acceptance or reason",
                        parents=[timeout])
     q.add_argument("--at", type=float, metavar="T", help="at sim time T > 0 of a lockstep run: "
