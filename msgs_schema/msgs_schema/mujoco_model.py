@@ -7,7 +7,9 @@ renderer, so that all of them simulate or draw the same thing:
   swapped for their STL twins, inertias as written), then gets one motor per driven joint with
   the URDF's ``<limit effort>`` as its ``ctrlrange`` (URDFs declare no actuators; MuJoCo's URDF
   reader takes ``<dynamics damping friction>`` as joint damping and frictionloss). Its
-  collision geoms go to group 3 (hidden) and, with ``contacts=False``, collide with nothing;
+  collision geoms go to group 3 (hidden) and, with ``contacts=False``, collide with nothing; a
+  light and a floor of visual geoms (no mass, no contact) are added for the renderer and the
+  viewer, which a URDF leaves dark;
 - locked joints (``RobotDescription.locked``) are removed: the child body is welded to its
   parent at the locked position (its frame moved by the joint's rotation about, or translation
   along, its axis), the joint's actuators and joint equalities (URDF ``<mimic>``) go with it.
@@ -25,6 +27,15 @@ from .robot_descriptions import (
 
 COLLISION_GROUP = 3
 """Geom group of a URDF's collision geoms (MuJoCo's viewer and renderer show groups 0-2)."""
+
+
+def _light_and_floor(spec: mujoco.MjSpec) -> None:
+    """A light from above and a grey floor (group 1, no contact, no mass) under a URDF arm."""
+    spec.worldbody.add_light(name="top", pos=[0.0, 0.0, 3.0], dir=[0.0, 0.0, -1.0],
+                             diffuse=[0.7, 0.7, 0.7], castshadow=False)
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1.5, 1.5, 0.01],
+                            rgba=[0.45, 0.47, 0.5, 1.0], group=1, contype=0, conaffinity=0)
+    spec.visual.headlight.ambient = [0.3, 0.3, 0.3]
 
 
 def _weld_at(spec: mujoco.MjSpec, joint: mujoco.MjsJoint, position: float) -> None:
@@ -60,6 +71,7 @@ def mujoco_spec(description: RobotDescription, contacts: bool = False) -> mujoco
         text, _ = mujoco_urdf_text(description)
         spec = mujoco.MjSpec.from_string(text)
         spec.modelname = description.name
+        _light_and_floor(spec)
         for geom in spec.geoms:
             if geom.contype or geom.conaffinity:  # a collision geom of the URDF
                 geom.group = COLLISION_GROUP
@@ -88,13 +100,17 @@ def mujoco_spec(description: RobotDescription, contacts: bool = False) -> mujoco
     return spec
 
 
+def compile_spec(spec: mujoco.MjSpec, description: RobotDescription) -> mujoco.MjModel:
+    """``spec.compile()``, MuJoCo's refusal as a DescriptionError naming the file."""
+    try:
+        return spec.compile()
+    except ValueError as err:
+        raise DescriptionError(f"{description.path.name}: MuJoCo refuses it: {err}") from None
+
+
 def mujoco_model(name_or_path: str | Path | RobotDescription, contacts: bool = False
                  ) -> mujoco.MjModel:
     """The compiled MuJoCo model of a model name, a path or a description."""
     description = (name_or_path if isinstance(name_or_path, RobotDescription)
                    else describe(name_or_path))
-    spec = mujoco_spec(description, contacts)
-    try:
-        return spec.compile()
-    except ValueError as err:
-        raise DescriptionError(f"{description.path.name}: MuJoCo refuses it: {err}") from None
+    return compile_spec(mujoco_spec(description, contacts), description)

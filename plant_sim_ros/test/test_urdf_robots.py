@@ -79,8 +79,9 @@ def test_motors_at_the_urdf_effort_limits_meshes_visible_contacts_off(arm):
     assert [m.actuator(a).name for a in range(m.nu)] == names
     np.testing.assert_array_equal(m.actuator_ctrlrange[:, 1], [limits[n] for n in names])
     assert np.all(m.geom_contype == 0) and np.all(m.geom_conaffinity == 0)
-    visible = m.geom_group < COLLISION_GROUP
+    visible = (m.geom_group < COLLISION_GROUP) & (m.geom_type != mujoco.mjtGeom.mjGEOM_PLANE)
     assert np.all(m.geom_type[visible] == mujoco.mjtGeom.mjGEOM_MESH) and visible.sum() >= 6
+    assert np.all(m.geom_type[m.geom_bodyid == 0] == mujoco.mjtGeom.mjGEOM_PLANE)  # the floor
     with_contacts = mujoco_model(arm, contacts=True)
     assert np.any(with_contacts.geom_contype[with_contacts.geom_group == COLLISION_GROUP] > 0)
 
