@@ -53,3 +53,31 @@ def test_live_scene_draws_the_arm_links_and_follows_the_joints(arm):
     after = [p.position for p in scene.skeleton()[1]]
     assert len(before) >= len(names)
     assert max(np.abs(np.subtract(a, b)).max() for a, b in zip(after, before)) > 0.05
+
+
+def test_live_scene_sends_the_meshes_once_in_a_while_and_their_frames_every_update():
+    from adaptive_control_ros.watching.live_scene import (PathTrail, frame_transforms,
+                                                          scene_update)
+
+    scene = RobotScene("ur5")
+    names = list(scene.qpos_address)
+    assert len(scene.mesh_geoms) == 7  # base, shoulder, upper arm, forearm, three wrists
+    assert sum(len(scene.mesh_triangles(g)) for g in scene.mesh_geoms) == 5328
+    scene.pose(names, START["ur5"])
+    pose_only = len(scene_update(scene, 0, None).encode())
+    with_meshes = len(scene_update(scene, 0, (PathTrail(), PathTrail())).encode())
+    # the triangles (5,328 x 3 points) come with the paths only; a pose is a few kB
+    assert with_meshes > 5328 * 3 * 20 > 50 * pose_only
+    transforms = len(frame_transforms(scene, 0).encode())
+    assert transforms < 1500  # 7 frames
+    before = {frame: p for frame, p, _ in scene.mesh_poses()}
+    scene.pose(names, np.array(START["ur5"]) + 0.4)
+    after = {frame: p for frame, p, _ in scene.mesh_poses()}
+    assert len(before) == 7 and all(f.startswith("mesh/") for f in before)
+    assert max(np.abs(np.subtract(after[f], before[f])).max() for f in before) > 0.05
+    # the triangles are in the geom's frame: they fill MuJoCo's bounding box of the geom there
+    for g in scene.mesh_geoms:
+        local = scene.mesh_triangles(g).reshape(-1, 3)
+        centre, half = scene.model.geom_aabb[g][:3], scene.model.geom_aabb[g][3:]
+        np.testing.assert_allclose(local.max(axis=0), centre + half, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(local.min(axis=0), centre - half, rtol=0, atol=1e-6)

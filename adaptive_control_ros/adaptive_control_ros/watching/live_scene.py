@@ -8,8 +8,12 @@
 - each geom as its Foxglove primitive: box -> cube (size 2 x half-sizes), sphere and ellipsoid ->
   sphere (2 x radii), cylinder -> cylinder (diameter 2 r, height 2 x half-length, along the geom's
   z), capsule -> that cylinder and a sphere at each end, plane -> a 1 mm thin cube (an infinite
-  plane 4 m wide); colour from the geom's material, else its rgba; meshes are not drawn
-  (``skipped_geoms`` counts them);
+  plane 4 m wide); colour from the geom's material, else its rgba;
+- each visible mesh geom (a URDF's links) as a triangle list in a frame of its own,
+  ``mesh/<geom>``: the triangles are sent once in a while (``mesh_entities``; 5,328 on the UR5,
+  2,364 on the Panda), the frames' poses at every update (``frame_transforms``, a
+  ``foxglove.FrameTransforms`` of world -> ``mesh/<geom>``), so a pose costs bytes per link,
+  not per triangle;
 - the kinematic skeleton: a line from each body's parent origin to its origin and a small sphere
   at each body origin, so a model of inertials only (no geom) still shows its links;
 - the tip: the model's first site (arm3's ``tool``), else the origin of its last body (the
@@ -78,7 +82,8 @@ class RobotScene:
                     int(m.jnt_qposadr[j])
         self.tip_body = m.nbody - 1
         self.tip_site = 0 if m.nsite else None
-        self.skipped_geoms = int(np.sum(m.geom_type == int(mujoco.mjtGeom.mjGEOM_MESH)))
+        self.mesh_geoms = [g for g in range(m.ngeom)
+                           if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_MESH and m.geom_group[g] < 3]
         mujoco.mj_kinematics(m, self.data)
 
     def pose(self, names: Sequence[str], positions: Sequence[float]) -> None:
@@ -137,6 +142,23 @@ class RobotScene:
                                      (2 * half[0], 2 * half[1], PLANE_THICKNESS), rgba))
         return out
 
+    def mesh_frame(self, g: int) -> str:
+        return f"mesh/{mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, g) or g}"
+
+    def mesh_triangles(self, g: int) -> np.ndarray:
+        """(faces, 3, 3) vertices of mesh geom ``g``'s triangles in the geom's frame."""
+        m = self.model
+        mesh = m.geom_dataid[g]
+        vert = m.mesh_vert[m.mesh_vertadr[mesh]:m.mesh_vertadr[mesh] + m.mesh_vertnum[mesh]]
+        face = m.mesh_face[m.mesh_faceadr[mesh]:m.mesh_faceadr[mesh] + m.mesh_facenum[mesh]]
+        return vert[face]
+
+    def mesh_poses(self) -> list[tuple[str, tuple, tuple]]:
+        """(frame, world position, quaternion w x y z) of every mesh geom at the current pose."""
+        d = self.data
+        return [(self.mesh_frame(g), tuple(d.geom_xpos[g].tolist()), _quat(d.geom_xmat[g]))
+                for g in self.mesh_geoms]
+
     def skeleton(self) -> tuple[list[tuple], list[Primitive]]:
         """Line segments (parent origin, body origin) and a sphere at each body origin."""
         m, d = self.model, self.data
@@ -184,10 +206,38 @@ def _line(points, rgba, messages, line_type):
         color=messages.Color(r=r, g=g, b=b, a=a))
 
 
+def frame_transforms(scene: RobotScene, stamp_ns: int):
+    """The ``foxglove.messages.FrameTransforms`` world -> ``mesh/<geom>`` of the current pose."""
+    from foxglove import messages
+
+    stamp = messages.Timestamp(sec=stamp_ns // 1_000_000_000, nsec=stamp_ns % 1_000_000_000)
+    return messages.FrameTransforms(transforms=[
+        messages.FrameTransform(timestamp=stamp, parent_frame_id=FRAME, child_frame_id=frame,
+                                translation=messages.Vector3(x=p[0], y=p[1], z=p[2]),
+                                rotation=messages.Quaternion(w=q[0], x=q[1], y=q[2], z=q[3]))
+        for frame, p, q in scene.mesh_poses()])
+
+
+def mesh_entities(scene: RobotScene, stamp, messages) -> list:
+    """One entity per mesh geom: its triangles in its own frame (``mesh/<geom>``)."""
+    identity = messages.Pose(position=messages.Vector3(), orientation=messages.Quaternion(w=1.0))
+    entities = []
+    for g in scene.mesh_geoms:
+        r, gr, b, a = scene._rgba(g)
+        points = [messages.Point3(x=v[0], y=v[1], z=v[2])
+                  for v in scene.mesh_triangles(g).reshape(-1, 3).tolist()]
+        entities.append(messages.SceneEntity(
+            timestamp=stamp, frame_id=scene.mesh_frame(g), id=scene.mesh_frame(g),
+            triangles=[messages.TriangleListPrimitive(pose=identity, points=points,
+                                                      color=messages.Color(r=r, g=gr, b=b, a=a))]))
+    return entities
+
+
 def scene_update(scene: RobotScene, stamp_ns: int, paths: tuple[PathTrail, PathTrail] | None):
     """The ``foxglove.messages.SceneUpdate`` of the current pose and, when ``paths`` (reference,
     achieved) are given, of both paths: an entity lives until replaced, so the paths (the bulk of
-    the bytes: 2 x 2000 points) need not come with every pose."""
+    the bytes: 2 x 2000 points) need not come with every pose; the mesh entities come with
+    them, for the same reason (their frames move by ``frame_transforms``)."""
     from foxglove import messages
 
     kinds = {"cube": messages.CubePrimitive, "sphere": messages.SpherePrimitive,
@@ -208,4 +258,5 @@ def scene_update(scene: RobotScene, stamp_ns: int, paths: tuple[PathTrail, PathT
         entities.append(messages.SceneEntity(timestamp=stamp, frame_id=FRAME, id="paths", lines=[
             _line(reference.points, REFERENCE_COLOR, messages, strip),
             _line(achieved.points, ACHIEVED_COLOR, messages, strip)]))
+        entities += mesh_entities(scene, stamp, messages)
     return messages.SceneUpdate(entities=entities)

@@ -7,7 +7,9 @@ JSON schema per channel (``live_schemas``: each labelled field of a layout a nam
 ``/observer/joint_states`` and ``/parameter_events`` (the ``topics`` parameter), and on
 ``/scene`` a ``foxglove.SceneUpdate`` of the ``model``'s geoms and skeleton at the latest joint
 state (at ``rate``) with the reference and achieved tip paths (once every ``PATHS_PERIOD_S``)
-(``live_scene``).
+(``live_scene``); a model with meshes (the URDF arms) also gets ``/scene_transforms``, a
+``foxglove.FrameTransforms`` of each mesh's frame at every scene update, the triangles coming
+with the paths.
 
 Bounded rate: each loop topic is subscribed best effort with depth 1 as raw bytes by a
 ``NewestSample`` that no executor dispatches; a steady timer at ``rate`` Hz takes the newest
@@ -48,11 +50,13 @@ from msgs_schema.runtime import run_node
 from msgs_schema.validation import DROP_REPORT_S, DropCounter
 from msgs_schema.robot_descriptions import model_error
 
-from .live_scene import PathTrail, RobotScene, scene_update
+from .live_scene import PathTrail, RobotScene, frame_transforms, scene_update
 from .live_schemas import RELAYED, to_json_bytes
 from .live_servers import LiveServers
 
 SCENE_TOPIC = "/scene"
+TRANSFORMS_TOPIC = "/scene_transforms"
+"""foxglove.FrameTransforms of the mesh frames (models with meshes: the URDF arms)."""
 PATHS_PERIOD_S = 1.0
 """Wall seconds between two sends of the paths in the scene (the robot goes at ``rate``): the two
 full paths are 117 kB and take 14 ms to build and encode (measured here), 0.4 cores at 30 Hz;
@@ -154,6 +158,13 @@ class LiveView(Node):
             self.scene_channel = self.servers.add_channel(
                 SCENE_TOPIC, schema.name, schema.encoding, schema.data, "protobuf")
             self.sent[SCENE_TOPIC] = 0
+            self.transforms_channel = None
+            if self.scene.mesh_geoms:
+                from foxglove.messages import FrameTransforms
+                schema = FrameTransforms.get_schema()
+                self.transforms_channel = self.servers.add_channel(
+                    TRANSFORMS_TOPIC, schema.name, schema.encoding, schema.data, "protobuf")
+                self.sent[TRANSFORMS_TOPIC] = 0
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0 / p["rate"], self._tick, clock=steady)
         self.create_timer(DROP_REPORT_S, self.dropped.flush, clock=steady)
@@ -218,6 +229,10 @@ class LiveView(Node):
                               (self.reference_path, self.achieved_path) if with_paths else None)
         self.servers.log(self.scene_channel, update.encode(), self._scene_stamp_ns)
         self.sent[SCENE_TOPIC] += 1
+        if self.transforms_channel is not None:
+            transforms = frame_transforms(self.scene, self._scene_stamp_ns)
+            self.servers.log(self.transforms_channel, transforms.encode(), self._scene_stamp_ns)
+            self.sent[TRANSFORMS_TOPIC] += 1
         self._scene_pending = False
 
     def destroy_node(self):
