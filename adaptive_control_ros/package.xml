@@ -15,14 +15,21 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- pinocchio (PyPI: pin) and mujoco (PyPI: mujoco) have no rosdep keys in Jazzy:
-       scripts/setup.sh installs them from requirements.lock -->
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-mujoco-pip</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- no rosdep key in Jazzy (installed from requirements.txt / requirements.lock): dask distributed optuna foxglove-sdk foxglove-websocket imageio-ffmpeg -->
 
   <test_depend>python3-pytest</test_depend>
+  <!-- no rosdep key in Jazzy (tests, from requirements.txt): mcap -->
 
   <export>
     <build_type>ament_python</build_type>

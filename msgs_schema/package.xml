@@ -11,8 +11,12 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
-  <!-- pinocchio (PyPI: pin) and mujoco (PyPI: mujoco) have no rosdep keys in Jazzy:
-       scripts/setup.sh installs them from requirements.lock -->
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-mujoco-pip</exec_depend>
+  <exec_depend>python3-pytest</exec_depend>  <!-- msgs_schema.testing, the graph tests' helpers -->
 
   <test_depend>python3-pytest</test_depend>
 

@@ -15,10 +15,11 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <!-- pinocchio (PyPI: pin) and mujoco (PyPI: mujoco) have no rosdep keys in Jazzy:
-       scripts/setup.sh installs them from requirements.lock -->
+  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-mujoco-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-pil</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

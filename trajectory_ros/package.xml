@@ -14,9 +14,9 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <!-- pinocchio (PyPI: pin) and mujoco (PyPI: mujoco) have no rosdep keys in Jazzy:
-       scripts/setup.sh installs them from requirements.lock -->
+  <exec_depend>python3-numba</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 
