@@ -60,13 +60,17 @@ def test_set_integer_for_double_then_refuse_out_of_range(tuned_node):
     not_a_choice = client("set", "tuned", "law", "indirect")
     assert not_a_choice.returncode == 1
     assert not_a_choice.stdout.strip() == (
-        "Setting parameter failed: law: 'indirect' is not one of direct, composite")
+        "Setting parameter failed: law: 'indirect' is not one of direct, composite "
+        "(law takes one of direct, composite, e.g. law:=direct)")
     assert params["law"] == "direct"
 
     wrong_type = client("set", "tuned", "law", "[1, 2]")
     assert wrong_type.returncode == 1
+    # rclpy's reason, then what the parameter takes (its descriptor)
     assert wrong_type.stdout.strip() == ("Setting parameter failed: Wrong parameter type, "
-                                         "expected 'Type.STRING' got 'Type.INTEGER_ARRAY'")
+                                         "expected 'Type.STRING' got 'Type.INTEGER_ARRAY'\n"
+                                         "  law takes a string: adaptive law (one of: direct, "
+                                         "composite)")
     assert node.get_parameter("law").value == "direct"
 
 
