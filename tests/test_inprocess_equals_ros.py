@@ -13,6 +13,13 @@ bit for bit (runner fed the reference at the stamps as the nodes see them). The 
 is the time at which the reference is evaluated: the runner takes t_k = k * T, the nodes the
 stamp sec + 1e-9 nanosec (``stamp_seconds``) of k * 1e6 ns; the two differ by one ulp at 287
 of the 1001 stamps, which moves q_d by 4.4e-16.
+
+The same equality, 0.5 s each (issue 24): with gears 3 and 0.5 on the motors (node and runner
+command u / gear, ``model.transmission``; before it the runner sent u and the plant applied
+gear x u), and with the controller reading the plant's states through a relay that reverses
+the joints, adds one it does not drive and drops the effort field (the composite law then
+takes its own last effort, the effort the unclipped plant applied): bit for bit, the
+parameter estimate too.
 """
 from __future__ import annotations
 
