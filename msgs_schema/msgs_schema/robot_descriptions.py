@@ -17,8 +17,9 @@ A description is either
 Joints that no law drives are *locked*: removed from the simulated and the controlled model
 alike (welded at a fixed position; Pinocchio's ``buildReducedModel``) and still published in
 ``/joint_states`` at that position, as a driver publishes a gripper it does not move.
-``panda`` locks its two finger joints at 0 (closed); ``locked_joints`` of
-``describe`` locks others.
+``panda`` locks its two finger joints at 0 (closed). A robot file (``.yaml``: the description,
+its locked joints and its tool frame, ``_from_robot_file``) does the same for one's own URDF,
+so that every node, given the same ``model``, reads the same robot.
 
 What a URDF must satisfy to be taken (``urdf_problems``; refused with the reason otherwise):
 a fixed-base tree of revolute and prismatic joints (``floating`` and ``planar`` joints, and
@@ -29,7 +30,7 @@ from __future__ import annotations
 
 import os
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Mapping, Optional
@@ -37,11 +38,11 @@ from typing import Mapping, Optional
 ROBOTS_DIR = Path(__file__).resolve().parent / "robots"
 MJCF_ROBOTS = ("arm3", "tr_robot", "xy_table", "xy_table_flexible")
 URDF_ROBOTS = {
-    "ur5": ("example-robot-data", "robots/ur_description/urdf/ur5_robot.urdf", {}),
+    "ur5": ("example-robot-data", "robots/ur_description/urdf/ur5_robot.urdf", {}, "tool0"),
     "panda": ("example-robot-data", "robots/panda_description/urdf/panda.urdf",
-              {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}),
+              {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}, "panda_hand_tcp"),
 }
-"""name: (distribution, file in its share folder, joints locked at a position)."""
+"""name: (distribution, file in its share folder, joints locked at a position, tool frame)."""
 ROBOT_NAMES = MJCF_ROBOTS + tuple(URDF_ROBOTS)
 NO_EFFORT_LIMIT = 1e9
 """The effort limit of an actuator without ctrlrange (none in practice): plant_node's default and
@@ -57,11 +58,19 @@ class DescriptionError(ValueError):
 
 @dataclass(frozen=True)
 class RobotDescription:
-    """One robot: its file, its format and the joints held at a fixed position."""
+    """One robot: its file, its format and the joints held at a fixed position (hashable: the
+    regressor's structure is cached per description)."""
 
     name: str
     path: Path
-    locked: Mapping[str, float] = field(default_factory=dict)
+    locked_items: tuple[tuple[str, float], ...] = ()
+    tool_frame: str = ""
+    """The body a payload attaches to ('': the model's last body)."""
+
+    @property
+    def locked(self) -> dict[str, float]:
+        """joint -> the position it is locked at, in the description's order."""
+        return dict(self.locked_items)
 
     @property
     def format(self) -> str:
@@ -84,18 +93,58 @@ def describe(name_or_path: str | Path, locked_joints: Optional[Mapping[str, floa
     """The description named ``name_or_path`` (one of ``ROBOT_NAMES``, or an MJCF ``.xml`` or
     URDF ``.urdf`` path); ``locked_joints`` adds joints held at the given positions."""
     text = str(name_or_path)
-    extra = dict(locked_joints or {})
+    extra = {name: float(position) for name, position in (locked_joints or {}).items()}
     if text in MJCF_ROBOTS:
-        return RobotDescription(text, ROBOTS_DIR / f"{text}.xml", extra)
+        return RobotDescription(text, ROBOTS_DIR / f"{text}.xml", tuple(extra.items()))
     if text in URDF_ROBOTS:
-        distribution, relative, locked = URDF_ROBOTS[text]
-        return RobotDescription(text, _share_dir(distribution) / relative, {**locked, **extra})
+        distribution, relative, locked, tool = URDF_ROBOTS[text]
+        return RobotDescription(text, _share_dir(distribution) / relative,
+                                tuple({**locked, **extra}.items()), tool)
     path = Path(text).expanduser()
     if path.suffix.lower() in (".xml", ".urdf") and path.is_file():
-        return RobotDescription(path.stem, path.resolve(), extra)
+        return RobotDescription(path.stem, path.resolve(), tuple(extra.items()))
+    if path.suffix.lower() in (".yaml", ".yml") and path.is_file():
+        return _from_robot_file(path, extra)
     raise DescriptionError(
-        f"model {text!r} is neither one of {', '.join(ROBOT_NAMES)} nor an existing MJCF (.xml) "
-        "or URDF (.urdf) file")
+        f"model {text!r} is neither one of {', '.join(ROBOT_NAMES)} nor an existing MJCF (.xml), "
+        "URDF (.urdf) or robot (.yaml) file")
+
+
+ROBOT_FILE_KEYS = ("description", "locked_joints", "tool_frame")
+
+
+def _from_robot_file(path: Path, extra: Mapping[str, float]) -> RobotDescription:
+    """A robot file: YAML naming the description (a path relative to the file, or a name of
+    ``ROBOT_NAMES``), the joints it locks (``{joint: position}``) and its tool frame::
+
+        description: my_arm.urdf
+        locked_joints: {gripper_left: 0.0, gripper_right: 0.0}
+        tool_frame: flange
+    """
+    import yaml
+
+    try:
+        content = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        raise DescriptionError(f"{path.name}: not YAML ({err})") from None
+    if not isinstance(content, dict) or "description" not in content:
+        raise DescriptionError(f"{path.name}: a robot file needs 'description: FILE.urdf' (keys: "
+                               f"{', '.join(ROBOT_FILE_KEYS)})")
+    unknown = sorted(set(content) - set(ROBOT_FILE_KEYS))
+    if unknown:
+        raise DescriptionError(f"{path.name}: unknown key {', '.join(unknown)} (keys: "
+                               f"{', '.join(ROBOT_FILE_KEYS)})")
+    target = str(content["description"])
+    inner = target if target in ROBOT_NAMES else str((path.parent / target).resolve())
+    if inner.endswith((".yaml", ".yml")):
+        raise DescriptionError(f"{path.name}: its description must be an MJCF or URDF file")
+    locked = content.get("locked_joints") or {}
+    if not isinstance(locked, dict) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in locked.values()):
+        raise DescriptionError(f"{path.name}: locked_joints must map joint names to positions")
+    base = describe(inner, {**locked, **extra})
+    return RobotDescription(path.stem, base.path, base.locked_items,
+                            str(content.get("tool_frame", base.tool_frame)))
 
 
 def model_path(name_or_path: str | Path) -> Path:
@@ -122,7 +171,7 @@ def model_error(name_or_path: str) -> Optional[str]:
 # --------------------------------------------------------------------------------------------
 def _package_roots() -> list[Path]:
     roots = []
-    for distribution in {d for d, _, _ in URDF_ROBOTS.values()}:
+    for distribution in {entry[0] for entry in URDF_ROBOTS.values()}:
         try:
             roots.append(_share_dir(distribution).parent)
         except DescriptionError:

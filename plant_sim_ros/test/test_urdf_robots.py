@@ -160,3 +160,39 @@ def test_plant_node_refuses_an_unusable_urdf_at_start_up(tmp_path):
                           f"model:={path}"], capture_output=True, text=True, timeout=60)
     assert out.returncode == 2, out.stderr
     assert "has no <inertial> with a positive mass" in out.stderr
+
+
+def test_a_robot_file_locks_joints_of_ones_own_urdf_for_every_node(tmp_path):
+    urdf = _urdf(tmp_path)
+    text = urdf.read_text().replace("</robot>", """
+      <link name="tip">""" + INERTIAL + """</link>
+      <joint name="j2" type="prismatic"><parent link="arm"/><child link="tip"/>
+        <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit effort="5" lower="0" upper="0.1" velocity="1"/></joint>
+    </robot>""")
+    urdf.write_text(text)
+    robot_file = tmp_path / "gripper_locked.yaml"
+    robot_file.write_text("description: two.urdf\nlocked_joints: {j2: 0.05}\ntool_frame: tip\n")
+    description = describe(str(robot_file))
+    assert description.locked == {"j2": 0.05} and description.tool_frame == "tip"
+    assert model_error(str(robot_file)) is None
+    plant = MujocoPlant(str(robot_file))
+    assert plant.joint_names == ["j1"] and plant.payload_frame == "tip"
+    from adaptive_control_ros.model.robot_model import RobotModel
+    robot = RobotModel(str(robot_file))
+    assert robot.n == 1 and robot.check_against_mujoco(samples=10, tol=1e-12) < 1e-12
+    # the tip is welded 0.05 m out along j2's axis: farther from j1 than at 0
+    at_zero = MujocoPlant(str(tmp_path / "two.urdf"))
+    assert plant.mass_matrix()[0, 0] > at_zero.mass_matrix()[0, 0]
+
+
+@pytest.mark.parametrize("text, reason", [
+    ("locked_joints: {j1: 0.0}\n", "a robot file needs 'description: FILE.urdf'"),
+    ("description: two.urdf\ngripper: 1\n", "unknown key gripper"),
+    ("description: two.urdf\nlocked_joints: {j9: 0.0}\n", "locked joint 'j9' is not a joint"),
+    ("description: two.urdf\nlocked_joints: [j1]\n", "locked_joints must map joint names"),
+])
+def test_a_broken_robot_file_is_refused_with_the_reason(tmp_path, text, reason):
+    _urdf(tmp_path)
+    robot_file = tmp_path / "robot.yaml"
+    robot_file.write_text(text)
+    assert reason in model_error(str(robot_file))
