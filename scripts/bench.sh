@@ -14,9 +14,7 @@ bash scripts/setup.sh >/dev/null
 # shellcheck disable=SC1091
 source scripts/env.sh
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-43}"
-# what else runs on the machine (the namespace sees only its own processes)
-host="$(mktemp)"
-trap 'rm -f "$host"' EXIT
-ps -eo pcpu,etime,args --sort=-pcpu | head -n 9 | cut -c1-150 > "$host"
+# the machine is recorded by its CPU model, core count, load and stolen time only (run_all.py):
+# nothing of the host's processes, paths or names goes into the results or the doc
 echo "bench.sh: load average $(cut -d' ' -f1-3 /proc/loadavg)" >&2
-scripts/ns.sh python scripts/benchmarks/run_all.py --host-processes "$host" "$@"
+scripts/ns.sh python scripts/benchmarks/run_all.py "$@"

@@ -67,7 +67,7 @@ def machine() -> dict:
         "date": time.strftime("%Y-%m-%d %H:%M:%S %Z"), "nproc": os.cpu_count(), "cpu": model,
         "python": platform.python_version(), "rclpy": rclpy_version, "numpy": numpy.__version__,
         "scipy": scipy.__version__, "pinocchio": pinocchio.__version__,
-        "mujoco": mujoco.__version__, "kernel": platform.release(),
+        "mujoco": mujoco.__version__,
         "loadavg": list(os.getloadavg()),
         "rmw": os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp (default)"),
     }

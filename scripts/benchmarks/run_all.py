@@ -82,8 +82,6 @@ def main() -> None:
                              "side by side, are always run)")
     parser.add_argument("--no-doc", action="store_true")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "performance.md")
-    parser.add_argument("--host-processes", type=Path,
-                        help="file listing what ran on the machine (bench.sh writes it)")
     args = parser.parse_args()
     require_namespace()
     out = args.out.resolve()
@@ -170,8 +168,6 @@ def main() -> None:
         results["study"] = runner.run("study", "study.py", "--trials", "4" if q else "12")
     results["load"] = runner.load
     results["machine"]["loadavg_end"] = list(os.getloadavg())
-    if args.host_processes and args.host_processes.is_file():
-        results["host_processes"] = args.host_processes.read_text()
     for path in out.glob("lockstep*"):
         subprocess.run(["rm", "-rf", str(path / "bag")], check=False)  # bags are large
     (out / "results.json").write_text(json.dumps(results, indent=1))
