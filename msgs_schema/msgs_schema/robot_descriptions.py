@@ -44,6 +44,9 @@ URDF_ROBOTS = {
 }
 """name: (distribution, file in its share folder, joints locked at a position, tool frame)."""
 ROBOT_NAMES = MJCF_ROBOTS + tuple(URDF_ROBOTS)
+MODEL_HELP = (f"robot: {', '.join(ROBOT_NAMES)}, or a path to an MJCF (.xml), URDF (.urdf) or "
+              "robot (.yaml) file (docs/your_robot.md); every node of a run takes the same")
+"""The description of every node's ``model`` parameter."""
 NO_EFFORT_LIMIT = 1e9
 """The effort limit of an actuator without ctrlrange (none in practice): plant_node's default and
 the controller's anti-windup bound."""

@@ -12,6 +12,12 @@ is frozen while it waits, so a missing controller moves nothing.
 ``pause_at`` (lockstep): once sim time reaches it, the plant holds the state of that stamp
 unpublished, reports ``paused`` on ``/plant/status`` and waits for ``~/resume``; whatever is
 changed meanwhile (``scripts/param.sh set --at T``) acts from that stamp on, on any machine.
+A payload (``payload_mass``, ``payload_com``, ``payload_inertia`` on ``payload_frame``) is picked
+up at ``payload_attach_time`` and dropped at ``payload_drop_time`` (sim s; ``plant.payload``), or
+now by ``~/attach_payload`` and ``~/drop_payload`` (std_srvs/Trigger), which set those
+parameters to the current sim time, so the bag's parameter events say when it happened.
+URDF robots: locked joints (Panda's fingers) are published at their fixed positions after the
+simulated ones; ``contacts`` collides the URDF's collision geoms.
 ``mode: realtime``: a wall-clock timer steps every control period with the latest command held
 (zero-order hold; the command subscription keeps only the newest, ``qos.LATEST``); with
 ``realtime_wait: spin`` the process polls its executor and the steady clock instead of the
@@ -35,6 +41,7 @@ import time
 import numpy as np
 from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -47,8 +54,8 @@ from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.runtime import run_node
 from msgs_schema.validation import DROP_REPORT_S, DropCounter
 
-from msgs_schema.robot_descriptions import model_error
-from .plant import MujocoPlant, SimulationDiverged
+from msgs_schema.robot_descriptions import MODEL_HELP, model_error
+from .plant import MujocoPlant, SimulationDiverged, payload_error
 from .viewer import open_viewer
 
 LOCKSTEP_POLL_S = 0.05
@@ -61,9 +68,8 @@ def _structure_specs() -> list[ParameterSpec]:
     """Parameters fixed for the node's life (a change needs a restart: read-only)."""
 
     return [
-        ParameterSpec("model", "string", "tr_robot",
-                      "robot: arm3, tr_robot, xy_table, xy_table_flexible, ur5, panda or a path "
-                      "to an MJCF (.xml) or URDF (.urdf) file", read_only=True, check=model_error),
+        ParameterSpec("model", "string", "tr_robot", MODEL_HELP, read_only=True,
+                      check=model_error),
         ParameterSpec("contacts", "bool", False, "URDF robots: collide the collision geoms "
                       "(off: the arm passes through itself and the floor, as the laws' model "
                       "assumes)", read_only=True),
@@ -103,6 +109,9 @@ def _structure_specs() -> list[ParameterSpec]:
                       "[mean (kg), amplitude (kg), omega (rad/s)] of the mass schedule "
                       "(report: m2(t) = 2 + sin(0.5 t))", length=3, allow_empty=False,
                       read_only=True),
+        ParameterSpec("payload_frame", "string", "", "body the payload attaches to ('': the "
+                      "description's tool frame, UR5 tool0, Panda panda_hand_tcp, else the "
+                      "model's last body)", read_only=True),
         ParameterSpec("viewer", "bool", False, "MuJoCo's passive viewer window (needs a "
                       "display; without one a warning and the plant runs on)", read_only=True),
     ]
@@ -156,6 +165,19 @@ def _runtime_specs(plant: MujocoPlant, lockstep: bool) -> list[ParameterSpec]:
                       "~/resume (0 = none)", low=0.0, high=1e9, check=pause_check),
         ParameterSpec("publish_velocity", "bool", True, "publish the simulator's exact joint "
                       "velocity (false: positions only, as an encoder-only drive)"),
+        ParameterSpec("payload_mass", "double", 0.0, "mass of the payload the tool picks up "
+                      "(kg), unknown to the controller", low=0.0, high=1e6),
+        ParameterSpec("payload_com", "double_array", [0.0, 0.0, 0.0], "the payload's centre of "
+                      "mass in the payload frame (m)", low=-1e3, high=1e3, length=3),
+        ParameterSpec("payload_inertia", "double_array", [0.0], "the payload's inertia about "
+                      "its centre of mass (kg m^2): 1 value (every axis), 3 (ixx, iyy, izz) or "
+                      "6 (ixx, iyy, izz, ixy, ixz, iyz)", low=-1e6, high=1e6),
+        ParameterSpec("payload_attach_time", "double", -1.0, "sim time (s) of the pick-up: the "
+                      "payload is on the tool from the first step starting at or past it (0: "
+                      "from the start, -1: never; ~/attach_payload sets it to now)",
+                      low=-1.0, high=1e9),
+        ParameterSpec("payload_drop_time", "double", -1.0, "sim time (s) of the drop (-1: "
+                      "never; ~/drop_payload sets it to now)", low=-1.0, high=1e9),
     ]
     if plant.model.ntendon:
         specs.append(ParameterSpec("spring_stiffness", "double",
@@ -174,7 +196,7 @@ class PlantNode(Node):
         s = self.structure
         self.plant = MujocoPlant.from_structure(s.values)
         self.params = ParameterSet(self, _runtime_specs(self.plant, s["mode"] == "lockstep"),
-                                   on_change=self._apply)
+                                   check_all=payload_error, on_change=self._apply)
         self._apply(dict(self.params.values))
         self.plant.reset()
 
@@ -200,6 +222,8 @@ class PlantNode(Node):
                                  qos.LOOP if self.lockstep else qos.LATEST)
         self.create_service(Trigger, topics.PLANT_RESET, self._on_reset)
         self.create_service(Trigger, topics.PLANT_RESUME, self._on_resume)
+        self.create_service(Trigger, topics.PLANT_ATTACH_PAYLOAD, self._on_attach_payload)
+        self.create_service(Trigger, topics.PLANT_DROP_PAYLOAD, self._on_drop_payload)
         self._clock_msg = Clock()
         self._state_msg = JointState()
         # locked joints (Panda's fingers) are published at their fixed positions, as a driver
@@ -418,6 +442,22 @@ class PlantNode(Node):
             "divergences": self.divergences,
             "paused": float(self.paused),
         }))
+
+    def _payload_now(self, name: str, response):
+        """``name`` (payload_attach_time or payload_drop_time) set to the next step's sim time,
+        through the parameter (validated, in the bag's /parameter_events)."""
+        now = self.plant.time
+        (result,) = self.set_parameters([Parameter(name, Parameter.Type.DOUBLE, now)])
+        response.success = result.successful
+        response.message = (f"{name} = {now:.6f} s" if result.successful
+                            else f"refused: {result.reason}")
+        return response
+
+    def _on_attach_payload(self, request, response):
+        return self._payload_now("payload_attach_time", response)
+
+    def _on_drop_payload(self, request, response):
+        return self._payload_now("payload_drop_time", response)
 
     def _on_reset(self, request, response):
         self.plant.reset()

@@ -36,7 +36,7 @@ from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.lockstep import ns_seconds, time_msg_ns
 from msgs_schema.values import kind_of
-from msgs_schema.robot_descriptions import model_error
+from msgs_schema.robot_descriptions import MODEL_HELP, model_error
 
 from .generators import TRAJECTORIES, Schedule, default_data, make_trajectory
 
@@ -45,7 +45,8 @@ SELECTION = [
     ParameterSpec("trajectory", "string", "tr_circle", "reference generator", read_only=True,
                   choices=tuple(TRAJECTORIES)),
     ParameterSpec("model", "string", "tr_robot",
-                  "robot model (name or MJCF path): joint names and kinematics", read_only=True,
+                  MODEL_HELP + ": joint names, limits and kinematics",
+                  read_only=True,
                   check=model_error),
 ]
 TIMING = [

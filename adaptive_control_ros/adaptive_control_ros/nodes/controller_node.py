@@ -56,7 +56,7 @@ from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.values import per_joint
-from msgs_schema.robot_descriptions import model_error
+from msgs_schema.robot_descriptions import MODEL_HELP, model_error
 
 from ..build import LAWS, build_law, effort_limit_spec, gain_fields, make_gains
 from ..laws.stepping import LawStepper
@@ -68,8 +68,7 @@ def _structure_specs() -> list[ParameterSpec]:
     return [
         ParameterSpec("controller", "string", "composite", "control law (read-only: a change "
                       "needs a restart)", choices=tuple(LAWS), read_only=True),
-        ParameterSpec("model", "string", "tr_robot", "robot: arm3, tr_robot, xy_table or a path "
-                      "to an MJCF file (the file the plant simulates)", read_only=True,
+        ParameterSpec("model", "string", "tr_robot", MODEL_HELP, read_only=True,
                       check=model_error),
         ParameterSpec("control_period", "double", 0.001, "control period T (s) the law is "
                       "discretised at", low=1e-5, high=1.0, read_only=True),

@@ -33,7 +33,7 @@ from msgs_schema.lockstep import time_msg_ns
 from msgs_schema.validation import DROP_REPORT_S, DropCounter, JointStateReader
 from msgs_schema.runtime import run_node
 from msgs_schema.parameters import ParameterSet, ParameterSpec
-from msgs_schema.robot_descriptions import model_error
+from msgs_schema.robot_descriptions import MODEL_HELP, model_error
 
 from ..estimation.observer import (
     REPORT_MEASUREMENT_VARIANCE, REPORT_POLE, REPORT_PROCESS_VARIANCE, JointObserver, model_defaults,
@@ -54,7 +54,7 @@ class ObserverNode(Node):
     def __init__(self, **kwargs):
         super().__init__("observer", **kwargs)
         fixed = ParameterSet(self, [
-            ParameterSpec("model", "string", "xy_table", "MJCF model name or path: the joints"
+            ParameterSpec("model", "string", "xy_table", MODEL_HELP + ": the joints"
                           " (actuated, actuator order) and the default inertia and friction",
                           read_only=True, check=model_error),
             ParameterSpec("control_period", "double", 1e-3, "sample time T of the measurements"

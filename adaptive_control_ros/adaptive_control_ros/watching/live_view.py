@@ -48,7 +48,7 @@ from msgs_schema.layouts import SchemaError
 from msgs_schema.parameters import ParameterSet, ParameterSpec
 from msgs_schema.runtime import run_node
 from msgs_schema.validation import DROP_REPORT_S, DropCounter
-from msgs_schema.robot_descriptions import model_error
+from msgs_schema.robot_descriptions import MODEL_HELP, model_error
 
 from .live_scene import PathTrail, RobotScene, frame_transforms, scene_update
 from .live_schemas import RELAYED, to_json_bytes
@@ -116,8 +116,8 @@ SPECS = (
                   low=0.1, high=1000.0, read_only=True),
     ParameterSpec("scene", "bool", True, "publish the robot as a 3-D scene on /scene (posed by"
                   " the relayed /joint_states)", read_only=True),
-    ParameterSpec("model", "string", "tr_robot", "MJCF model drawn in the scene (the plant's"
-                  " model parameter: a name or a path)", read_only=True, check=model_error),
+    ParameterSpec("model", "string", "tr_robot", "the model drawn in the scene, the "
+                  "plant's: " + MODEL_HELP, read_only=True, check=model_error),
 )
 
 
