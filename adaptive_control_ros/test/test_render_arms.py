@@ -1,46 +1,57 @@
 """render.sh's renderer and live_view's scene on the URDF arms: the meshes are drawn and move
 with the joints (the pixels of a frame change where the arm moved)."""
+import json
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
-from adaptive_control_ros.watching import render
 from adaptive_control_ros.watching.live_scene import RobotScene
-from msgs_schema.mujoco_model import mujoco_model
 
 START = {"ur5": [0.0, -1.2, 1.4, -1.8, -1.57, 0.0],
          "panda": [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]}
 
 
-def _recording(arm):
-    m = mujoco_model(arm)
-    names = tuple(m.joint(i).name for i in range(m.njnt))
-    t = np.linspace(0.0, 2.0, 21)
-    q = np.array(START[arm]) + np.outer(np.sin(t), np.full(len(names), 0.6))
-    return render.Recording(arm, names, t, q, np.zeros(0), np.zeros((0, 0)))
+FRAMES = """
+import json, sys
+import numpy as np
+from adaptive_control_ros.watching import render
+from msgs_schema.mujoco_model import mujoco_model
+arm, start = sys.argv[1], json.loads(sys.argv[2])
+m = mujoco_model(arm)
+names = tuple(m.joint(i).name for i in range(m.njnt))
+t = np.linspace(0.0, 2.0, 21)
+q = np.array(start) + np.outer(np.sin(t), np.full(len(names), 0.6))
+renderer = render.RunRenderer(render.Recording(arm, names, t, q, np.zeros(0), np.zeros((0, 0))),
+                              160, 120, paths=False)
+first, later = renderer.frame(q[0], 0.0), renderer.frame(q[15], 1.5)
+arm_geoms = renderer.model.geom_bodyid > 0  # hidden: the floor the arm is drawn on
+renderer.model.geom_matid[arm_geoms] = -1
+renderer.model.geom_rgba[arm_geoms, 3] = 0.0
+empty = renderer.frame(q[0], 0.0)
+print(json.dumps({"covered": float(np.any(first != empty, axis=2).mean()),
+                  "moved": float(np.any(np.abs(first.astype(int) - later.astype(int)) > 30,
+                                        axis=2).mean())}))
+"""
 
 
+@pytest.mark.processes
 @pytest.mark.parametrize("arm", ["ur5", "panda"])
 def test_video_frames_show_the_arm_moving(arm):
-    try:
-        renderer = render.RunRenderer(_recording(arm), 160, 120, paths=False)
-    except render.RenderError as err:
-        pytest.skip(f"no offscreen OpenGL here: {err}")
-    rec = renderer.recording
-    first, later = renderer.frame(rec.position[0], 0.0), renderer.frame(rec.position[15], 1.5)
-    # the empty scene (every geom hidden) is the background the arm is drawn on
-    renderer.renderer.scene.flags[mujoco_flag()] = 0
-    renderer.model.geom_rgba[:, 3] = 0.0
-    renderer.model.mat_rgba[:, 3] = 0.0
-    empty = renderer.frame(rec.position[0], 0.0)
-    covered = np.any(first != empty, axis=2).mean()
-    moved = np.any(np.abs(first.astype(int) - later.astype(int)) > 30, axis=2).mean()
-    print(f"{arm}: arm covers {covered:.1%} of the frame, {moved:.1%} of the pixels change")
-    assert covered > 0.03 and moved > 0.01
-
-
-def mujoco_flag():
-    import mujoco
-    return mujoco.mjtRndFlag.mjRND_SKYBOX
+    """Rendered in a process of its own with MUJOCO_GL=egl, as render.sh renders (MuJoCo picks
+    its OpenGL back end once per process, at its first import)."""
+    done = subprocess.run([sys.executable, "-c", FRAMES, arm, json.dumps(START[arm])],
+                          capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "MUJOCO_GL": "egl"})
+    if done.returncode != 0 and "no OpenGL context" in done.stderr:
+        pytest.skip(f"no offscreen OpenGL here: {done.stderr.strip().splitlines()[-1]}")
+    assert done.returncode == 0, done.stderr
+    seen = json.loads(done.stdout.strip().splitlines()[-1])
+    print(f"{arm}: the arm covers {seen['covered']:.1%} of the frame, {seen['moved']:.1%} of "
+          "the pixels change")
+    assert seen["covered"] > 0.03 and seen["moved"] > 0.01
 
 
 @pytest.mark.parametrize("arm", ["ur5", "panda"])
