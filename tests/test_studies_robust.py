@@ -246,3 +246,24 @@ def test_killed_robust_study_resumes_every_trial_and_condition_once(tmp_path, en
     study = optuna.load_study(study_name="tiny_robust", storage=JournalStorage(
         JournalFileBackend(str(out / "optuna.journal"))))
     assert len(study.trials) == 12 and all(t.state.is_finished() for t in study.trials)
+
+
+@pytest.mark.processes
+def test_clamp_warning_in_the_reason_column(tmp_path, engine):
+    """arm3's fixed PID with K = 1500 (beyond the 1 ms sampled-data limit) and limit_action
+    clamp runs clamped: its point is ok, with the law's warning in trials.csv's reason; the
+    point within the limit has none."""
+    import csv
+
+    spec = {"name": "clamped", "plant": {"file": "plant_sim_ros/config/arm3_choi.yaml"},
+            "reference": {"file": "trajectory_ros/config/arm_lines.yaml"}, "duration": 0.2,
+            "metric": {"window": [0.0, 0.2], "diverged_above": 3.0},
+            "sweep": {"laws": [{"name": "pid", "file": "adaptive_control_ros/config/arm3_pid.yaml",
+                                "set": {"limit_action": "clamp"}}],
+                      "grid": {"K": [157.0, 1500.0]}}}
+    summary = run_study(load_spec(write(tmp_path, "clamp", spec)), tmp_path / "out", engine=engine)
+    assert summary["status"] == {"ok": 2}
+    with (tmp_path / "out" / "trials.csv").open() as f:
+        rows = {float(r["K"]): r for r in csv.DictReader(f)}
+    assert rows[157.0]["reason"] == ""
+    assert "clamped" in rows[1500.0]["reason"], rows[1500.0]

@@ -1,5 +1,6 @@
-"""tables.py [--results DIR]: markdown tables of the three studies' outputs (DIR/<study>/
-summary.json and trials.jsonl, default results/studies), as docs/studies.md quotes them."""
+"""tables.py [--results DIR]: markdown tables of the studies' outputs (DIR/<study>/summary.json
+and trials.jsonl, default results/studies), as docs/studies.md quotes them; a robust tune's
+table of every run at every condition."""
 from __future__ import annotations
 
 import argparse
@@ -10,7 +11,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def records(d: Path) -> list[dict]:
-    return [json.loads(line) for line in (d / "trials.jsonl").read_text().splitlines() if line]
+    """The trial (or point) records, a tune's cases left out."""
+    rows = [json.loads(line) for line in (d / "trials.jsonl").read_text().splitlines() if line]
+    return [r for r in rows if r.get("kind") != "case"]
 
 
 def fmt(v, digits: int = 3) -> str:
@@ -25,12 +28,15 @@ def tune_table(d: Path) -> list[str]:
     out = [f"### {s['name']}\n",
            f"{s['trials_recorded']} trials ({', '.join(f'{k}: {v}' for k, v in s['status'].items())}, "
            f"baseline and compared laws included); trial wall time {min(walls):.1f}-"
-           f"{max(walls):.1f} s on {len({r['worker'] for r in rows if r['worker']})} workers.\n",
+           f"{max(walls):.1f} s on {len({w for r in rows for w in r['worker'].split()})} workers.\n",
            "| run | " + " | ".join(keys) + " | RMS e (window) | max e (window) | RMS effort | settling | objective |",
            "|---" * (len(keys) + 6) + "|"]
     entries = [("baseline (spec gains)", s["baseline"]), (f"best (trial {s['best']['trial']})", s["best"])]
     entries += [(f"{k} (compared)", v) for k, v in s.get("compare", {}).items()]
     for label, e in entries:
+        if e["status"] != "ok":
+            out.append(f"| {label} | {e['status']}: {e['reason']} |")
+            continue
         vals = [fmt(e["values"].get(k), 4) for k in keys]
         out.append(f"| {label} | " + " | ".join(vals) + f" | {fmt(e['rms_position_error'])} | "
                    f"{fmt(e['max_position_error'])} | {fmt(e['rms_effort'])} | "
@@ -38,10 +44,24 @@ def tune_table(d: Path) -> list[str]:
     if "best_over_baseline" in s:
         out.append(f"\nbest / baseline objective: {s['best_over_baseline']:.3g}")
     c = s.get("confirmation")
-    if c:
-        out.append(f"\nConfirmation through the ROS lockstep graph: largest metric difference "
-                   f"bag vs trial {c.get('largest_difference', float('nan')):.2e} "
-                   f"(tolerance {c.get('tolerance')}): {'ok' if c['ok'] else 'NOT ok: ' + c.get('reason', '')}")
+    for case in ("nominal", "worst"):
+        if c and case in c:
+            e = c[case]
+            out.append(f"\nConfirmation through the ROS lockstep graph at the {case} case"
+                       f"{' ' + str(e['condition']) if 'condition' in e else ''}: largest metric "
+                       f"difference bag vs in-process {e.get('largest_difference', float('nan')):.2e} "
+                       f"(tolerance {e.get('tolerance')}): "
+                       f"{'ok' if e['ok'] else 'NOT ok: ' + e.get('reason', '')}")
+    if s.get("note"):
+        out.append(f"\n{s['note']}")
+    if "at_conditions" in s:
+        out += ["", f"Objective at each condition ({s['reduce']} over them):", "",
+                "| condition | " + " | ".join(s["at_conditions"]) + " |",
+                "|---" * (1 + len(s["at_conditions"])) + "|"]
+        for i, cond in enumerate(s["conditions"]):
+            cells = [fmt(v[i]) if v[i] is not None else "failed" for v in s["at_conditions"].values()]
+            out.append(f"| {', '.join(f'{k} = {v:g}' for k, v in cond.items())} | "
+                       + " | ".join(cells) + " |")
     refused = sorted({r["reason"].split(":")[0] for r in rows if r["status"] == "refused"})
     if refused:
         out.append(f"\nRefused (never run) on: {', '.join(refused)}.")
@@ -85,7 +105,7 @@ def main() -> None:
     p.add_argument("--results", type=Path, default=ROOT / "results" / "studies")
     a = p.parse_args()
     for name, make in (("tune_tr_composite", tune_table), ("tr_damping_robustness", sweep_table),
-                       ("arm3_pid_vs_autotuning", tune_table)):
+                       ("arm3_pid_vs_autotuning", tune_table), ("tr_composite_robust", tune_table)):
         d = a.results / name
         if (d / "summary.json").is_file():
             print("\n".join(make(d)) + "\n")

@@ -250,11 +250,16 @@ def _conditions_figure(spec: Spec, records: dict, best: dict, out: Path) -> str:
     runs = [("baseline", records.get("baseline")), (f"best (trial {best['trial']})", best)]
     runs += [(r["law"], r) for r in ordered(records) if str(r["trial"]).startswith("compare:")]
     x = np.arange(len(spec.conditions))
+    failed = []
     for label, r in runs:
         cases = cases_of(records, r["trial"]) if r else []
         if len(cases) == len(x):
-            ax.semilogy(x, [c["objective"] if c.get("objective") is not None else np.nan
-                            for c in cases], "-o", ms=3, label=label)
+            line, = ax.semilogy(x, [c["objective"] if c.get("objective") is not None else np.nan
+                                    for c in cases], "-o", ms=3, label=label)
+            failed += [(c["condition"], line.get_color()) for c in cases if c["status"] != "ok"]
+    for i, (condition, color) in enumerate(failed):  # at the top, the colour of its run
+        ax.plot(condition, ax.get_ylim()[1], "x", ms=9, mew=2, color=color, clip_on=False,
+                label="failed (diverged)" if i == 0 else None)
     ax.set_xticks(x, [", ".join(f"{v:g}" for v in c.values()) for c in spec.conditions],
                   rotation=60, fontsize=7)
     ax.set_xlabel(", ".join(spec.dimensions))

@@ -1,7 +1,8 @@
 """One trial: one in-process closed-loop run (adaptive_control_ros.runner) of node parameters,
 on whichever Dask worker the scheduler gives it (or in this process).
 
-Status: ``ok`` (metrics and objective), ``refused`` (the law's ``validate_gains`` or a gain's
+Status: ``ok`` (metrics and objective; ``reason`` the law's warning where it clamped the gains
+to the sampled-data limit, ``limit_action: clamp``), ``refused`` (the law's ``validate_gains`` or a gain's
 range refused the gains: never run), ``failed`` (MuJoCo diverged, the law gave a non-finite
 effort, or |e_j| passed the spec's ``diverged_above``). Neither raises: a study goes on.
 """
@@ -55,6 +56,7 @@ def run_case(case: Case, keep_log: bool = False) -> dict:
     except (RuntimeError, ValueError, FloatingPointError) as err:  # SimulationDiverged, NaN effort
         record.update(status="failed", reason=f"{type(err).__name__}: {err}")
     if log is not None:
+        record["reason"] = law.warning or ""
         values = metrics_of_log(log, case.metric, case.duration, plant.control_period)
         record.update(values)
         worst = float(np.abs(log.position_error).max())
