@@ -194,11 +194,17 @@ def require_namespace() -> None:
 
 # -- in-process closed loops (no ROS) -----------------------------------------------------------
 ROBOT_CASES = {
-    # robot: (plant config, trajectory config, controller config prefix)
+    # robot: (plant config, trajectory config, controller config prefix); a missing plant
+    # config is the model alone (``plant_values``), a missing controller config the law's
+    # defaults with BENCH_GAINS (``law_values``)
     "arm3": ("arm3_choi", "arm_lines", "arm3"),
     "tr_robot": ("tr_robot", "tr_circle", "tr"),
     "xy_table": ("xy_table", "xy_circle", "xy"),
+    "ur5": ("ur5", "ur5_fourier", "ur5"),
+    "panda": ("panda", "panda_fourier", "panda"),
 }
+SCALE_ROBOTS = ("tr_robot", "arm3", "ur5", "panda")
+"""The cost at scale (issue 25): 2, 3, 6 and 7 joints; 3, 16, 36 and 50 parameters."""
 BENCH_GAINS = {
     # Gains of the (law, robot) pairs without a package config file whose default gains the
     # law refuses at T = 1 ms: the PID family's own "clamp" to the sampled-data limit, and on
@@ -236,14 +242,59 @@ def law_gains(law: str, robot: str):
     return type(built), built.gains, source
 
 
-def closed_loop_case(robot: str):
-    """(plant, reference) of the robot's package configs built as plant_node and
-    trajectory_node build them (``build_plant``, ``build_reference``); the plant starts on the
-    reference where its config gives no initial position."""
-    from adaptive_control_ros.build import build_plant, build_reference
+def plant_values(robot: str) -> dict:
+    """plant_node parameter values of the robot's case: its package config, else the model
+    alone (``model: robot``); the plant starts on the reference where they give no initial
+    position."""
+    from adaptive_control_ros.build import build_reference
     plant_cfg, traj_cfg, _ = ROBOT_CASES[robot]
-    p = ros_parameters(config("plant", plant_cfg))
-    reference = build_reference(ros_parameters(config("trajectory", traj_cfg)))
-    initial = p.get("initial_position") or list(reference(0.0)[0])
-    plant = build_plant({**p, "initial_position": initial})
-    return plant, reference
+    path = CONFIG["plant"] / f"{plant_cfg}.yaml"
+    values = ros_parameters(path) if path.is_file() else {"model": robot}
+    if not values.get("initial_position"):
+        reference = build_reference(ros_parameters(config("trajectory", traj_cfg)))
+        values["initial_position"] = [float(x) for x in reference(0.0)[0]]
+    return values
+
+
+def closed_loop_case(robot: str):
+    """(plant, reference) of the robot's case (``plant_values``, its trajectory config) built
+    as plant_node and trajectory_node build them (``build_plant``, ``build_reference``)."""
+    from adaptive_control_ros.build import build_plant, build_reference
+    reference = build_reference(ros_parameters(config("trajectory", ROBOT_CASES[robot][1])))
+    return build_plant(plant_values(robot)), reference
+
+
+def write_params(path: Path, values: dict) -> Path:
+    """A params file of one node's ``values`` (for every node: ``/**``), for a graph run of
+    a case without a package config file."""
+    import yaml
+    path.parent.mkdir(parents=True, exist_ok=True)
+    plain = {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}
+    path.write_text(yaml.safe_dump({"/**": {"ros__parameters": plain}}))
+    return path
+
+
+def case_files(robot: str, law: str, directory: Path) -> dict[str, Path]:
+    """The params files of a graph run of ``law`` on ``robot``'s case: plant, trajectory,
+    controller; the package config where there is one, else ``plant_values`` or
+    ``law_values`` written into ``directory``."""
+    plant_cfg, traj_cfg, prefix = ROBOT_CASES[robot]
+    files = {"trajectory": config("trajectory", traj_cfg)}
+    path = CONFIG["plant"] / f"{plant_cfg}.yaml"
+    files["plant"] = path if path.is_file() else write_params(directory / "plant.yaml",
+                                                               plant_values(robot))
+    path = CONFIG["controller"] / f"{prefix}_{law}.yaml"
+    files["controller"] = path if path.is_file() else write_params(
+        directory / f"controller_{law}.yaml", law_values(law, robot)[0])
+    return files
+
+
+def rss_kib(pid: int) -> Optional[int]:
+    """Resident set size of a live process in KiB (/proc/PID/status VmRSS; None once gone)."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1])
+    except OSError:
+        pass
+    return None

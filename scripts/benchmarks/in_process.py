@@ -1,7 +1,9 @@
 """The in-process runner's real-time factor (adaptive_control_ros.runner.run_closed_loop, no
 ROS) on the TR-robot with the composite law of tr_composite.yaml, the tr_circle reference and
-the plant of tr_robot.yaml (the fastest of ``--repeats`` runs, and their median); and where one step's time goes (law, MuJoCo plant, reference,
-the runner's logging), each timed alone on the same run.
+the plant of tr_robot.yaml (the fastest of ``--repeats`` runs, and their median), the same on
+arm3 and, with ``--scale``, on every robot of benchlib.SCALE_ROBOTS (the cost at scale, issue 25:
+the composite law of each robot's case); and where one step's time goes (law, MuJoCo plant,
+reference, the runner's logging), each timed alone on the same run.
 
 ``--save FILE.npz`` stores the trajectories of every law (adaptive and PID family) on every
 robot it applies to (2 s each); ``--compare FILE.npz`` runs them again and reports, per run, the
@@ -16,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchlib import ROBOT_CASES, closed_loop_case, emit, law_gains, law_values, log, stats_us
+from benchlib import (ROBOT_CASES, SCALE_ROBOTS, closed_loop_case, emit, law_gains, law_values,
+                      log, stats_us)
 
 DT = 1e-3
 
@@ -33,7 +36,7 @@ def real_time_factor(duration: float, repeats: int, robot: str = "tr_robot") -> 
         run_closed_loop(plant, law, reference, duration)
         walls.append(time.perf_counter() - t0)
     best, median = min(walls), float(np.median(walls))
-    return {"duration_sim_s": duration, "gains": source, "wall_s": walls,
+    return {"robot": robot, "duration_sim_s": duration, "gains": source, "wall_s": walls,
             "real_time_factor": duration / best, "real_time_factor_median": duration / median,
             "us_per_step": best / duration * DT * 1e6}
 
@@ -142,7 +145,18 @@ def main() -> None:
     parser.add_argument("--save", type=Path, help="store the trajectories of every law on every robot")
     parser.add_argument("--compare", type=Path, help="compare with stored trajectories")
     parser.add_argument("--check-duration", type=float, default=2.0)
+    parser.add_argument("--scale", action="store_true",
+                        help="only the real-time factor of the composite law on each robot of "
+                             f"{', '.join(SCALE_ROBOTS)}")
     args = parser.parse_args()
+    if args.scale:
+        rows = []
+        for robot in SCALE_ROBOTS:
+            rows.append(real_time_factor(args.duration, args.repeats, robot))
+            log(f"  in-process {robot} composite: {rows[-1]['real_time_factor']:.2f}x real time, "
+                f"{rows[-1]['us_per_step']:.0f} us per step")
+        emit({"rtf": rows})
+        return
     if args.save:
         np.savez(args.save, **trajectories(args.check_duration))
         log(f"trajectories stored in {args.save}")

@@ -1,8 +1,9 @@
 """Controller step time (``law.compute``, the core law object, no ROS) per controller type
-(every law of controller_node.LAWS) and robot (arm3, tr_robot, xy_table), median and p99.
+(every law of controller_node.LAWS) and robot (arm3, tr_robot, xy_table and the URDF arms
+ur5, panda; ``--robots``), median and p99.
 
 Each law runs in closed loop with the MuJoCo plant on the robot's package reference (arm3:
-arm_lines, tr_robot: tr_circle, xy_table: xy_circle) for ``--duration`` sim seconds; only the
+arm_lines, tr_robot: tr_circle, xy_table: xy_circle, ur5 and panda: their fourier paths) for ``--duration`` sim seconds; only the
 calls of ``compute`` are timed, the first 100 left out. The law is then reset and fed the same
 states ``--repeats`` - 1 more times (it computes the same steps again); the repeat with the
 lowest median is reported, which keeps out most of what other work on the machine adds. Gains: the package config file of the law
@@ -40,12 +41,12 @@ class TimedLaw:
         return u
 
 
-def step_times(duration: float, repeats: int) -> list[dict]:
+def step_times(duration: float, repeats: int, robots=tuple(ROBOT_CASES)) -> list[dict]:
     from adaptive_control_ros.build import LAWS
     from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     rows = []
-    for robot in ROBOT_CASES:
+    for robot in robots:
         model = RobotModel(robot)
         for name in LAWS:
             law_type, gains, source = law_gains(name, robot)
@@ -62,7 +63,7 @@ def step_times(duration: float, repeats: int) -> list[dict]:
                 again = stats_us(law.times[100:])
                 if again["median_us"] < best["median_us"]:
                     best = again
-            rows.append({"robot": robot, "law": name, "gains": source,
+            rows.append({"robot": robot, "law": name, "gains": source, "joints": model.n,
                          "parameters": int(law.parameter_estimate.size), "finite": finite,
                          "repeats": repeats, **best})
             log(f"  {robot:9s} {name:16s} median {rows[-1]['median_us']:6.1f} us  "
@@ -287,10 +288,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=2.0, help="sim seconds per law")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--robots", nargs="+", choices=tuple(ROBOT_CASES), default=tuple(ROBOT_CASES))
     parser.add_argument("--breakdown", action="store_true")
     args = parser.parse_args()
     log("controller step times (law.compute, in closed loop)")
-    result = {"steps": step_times(args.duration, args.repeats)}
+    result = {"steps": step_times(args.duration, args.repeats, args.robots)}
     if args.breakdown:
         result["composite_breakdown"] = [composite_breakdown(r) for r in ("arm3", "tr_robot")]
         result["call_costs"] = call_costs()

@@ -1,7 +1,8 @@
 """Lockstep cycles per wall second of the full graph: bag_recorder (every project topic),
 trajectory_node, controller_node, plant_node and, with ``--observer``, observer_node between the
 plant and the controller; started as scripts/experiments/lib.sh starts a case, with the
-package config files of the TR-robot (or ``--robot``) and the ``--law``.
+package config files of the TR-robot (or ``--robot``: any case of benchlib.ROBOT_CASES, whose
+missing configs ``benchlib.case_files`` writes) and the ``--law``.
 
 The rate comes from the bag: the recorder stamps each /joint_states with its arrival time
 (the middleware's receive time), so cycles per second = new stamps / wall time between the first
@@ -32,13 +33,7 @@ from typing import Optional
 
 import numpy as np
 
-from benchlib import Graph, config, emit, log, require_namespace, stats_us
-
-ROBOTS = {
-    # robot: (plant config, trajectory config, controller config prefix)
-    "tr_robot": ("tr_robot", "tr_circle", "tr"),
-    "xy_table": ("xy_table", "xy_circle", "xy"),
-}
+from benchlib import ROBOT_CASES, Graph, case_files, emit, log, require_namespace, stats_us
 
 
 def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Path,
@@ -46,7 +41,7 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
               publish_ahead: bool = True, live_view: bool = False,
               composed: bool = False, loop_env: Optional[dict] = None,
               recorder_env: Optional[dict] = None) -> dict:
-    plant_cfg, traj_cfg, prefix = ROBOTS[robot]
+    files = case_files(robot, law, workdir / "params")
     bag = workdir / "bag"
     shutil.rmtree(bag, ignore_errors=True)  # this benchmark's own bag of an earlier run
     graph = Graph(workdir / "logs")
@@ -57,7 +52,7 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
                         ["-p", f"output:={bag}"], env=recorder_env)
         viewer = _start_live_view(graph, robot) if live_view else None
         time.sleep(1.0)
-        controller_args = ["--params-file", str(config("controller", f"{prefix}_{law}"))]
+        controller_args = ["--params-file", str(files["controller"])]
         nodes = []  # (label, package, executable, arguments after --ros-args)
         if observer:
             nodes.append(("observer", "adaptive_control_ros", "observer_node",
@@ -65,12 +60,12 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
                            "-p", "use_measured_velocity:=true"]))
             controller_args += ["-r", "/joint_states:=/observer/joint_states"]
         nodes.append(("trajectory", "trajectory_ros", "trajectory_node",
-                      ["--params-file", str(config("trajectory", traj_cfg)),
+                      ["--params-file", str(files["trajectory"]),
                        "-p", f"use_sim_time:={str(trajectory_sim_time).lower()}",
                        "-p", f"publish_ahead:={str(publish_ahead).lower()}"]))
         nodes.append(("controller", "adaptive_control_ros", "controller_node", controller_args))
         nodes.append(("plant", "plant_sim_ros", "plant_node",
-                      ["--params-file", str(config("plant", plant_cfg)),
+                      ["--params-file", str(files["plant"]),
                        "-p", f"stop_after:={duration}", "-p", "wait_for_subscribers:=3"]))
         if composed:  # one container process (it ends with the plant)
             segments = []
@@ -289,7 +284,7 @@ def _profile_summary(profilers: dict) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--robot", default="tr_robot", choices=tuple(ROBOTS))
+    parser.add_argument("--robot", default="tr_robot", choices=tuple(ROBOT_CASES))
     parser.add_argument("--law", default="composite")
     parser.add_argument("--duration", type=float, default=8.0, help="sim seconds")
     parser.add_argument("--observer", action="store_true")

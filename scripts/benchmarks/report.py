@@ -9,6 +9,8 @@ import json
 from pathlib import Path
 from typing import Optional
 
+import report_scale
+
 TARGETS = {
     "lockstep": 1000.0,  # cycles per wall second (real-time factor 1 at 1 kHz)
     "composed_ratio": 1.8,  # issue 13: composed over separate processes, same run
@@ -159,7 +161,8 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add(f"| controller step, composite on arm3, median | <= {TARGETS['composite_arm3']:.0f} us | "
         f"{_ba(comp['median_us'], _get(_step(b, 'arm3', 'composite'), 'median_us'), 1, ' us')} | "
         f"{_met(comp['median_us'] <= TARGETS['composite_arm3'])} |")
-    steps = r["law_steps"]["steps"]
+    # issue 14's robots (the URDF arms have issue 25's targets, report_scale)
+    steps = [row for row in r["law_steps"]["steps"] if row["robot"] in ("arm3", "tr_robot", "xy_table")]
     worst = max(steps, key=lambda row: row["median_us"])
     indirect = _step(r, "arm3", "indirect")
     add(f"| controller step, indirect on arm3, median (issue 14) | <= {TARGETS['every_law']:.0f} us | "
@@ -202,6 +205,7 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
             f"{'1 ms' if row['rate_hz'] >= 1000 else '0.5 ms'} | {row['achieved_rate_hz']:.1f} Hz, "
             f"{row['jitter_p99_us']:.0f} us | "
             f"{_met(row['achieved_rate_hz'] >= 0.99 * row['rate_hz'] and row['jitter_p99_us'] < (1000 if row['rate_hz'] >= 1000 else 500))} |")
+    L.extend(report_scale.target_rows(r, b))
     live = r.get("live_view")
     if live:
         add(f"| live_view beside the lockstep graph (a viewer on every channel, 30 Hz each): "
@@ -298,11 +302,13 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     # -- law steps ----------------------------------------------------------------------------
     add("## 3. Controller step time (law.compute, core objects, no ROS)\n")
     add("`law_steps.py`: each law in closed loop with the MuJoCo plant (arm3: arm_lines, "
-        "tr_robot: tr_circle, xy_table: xy_circle), T = 1 ms; only `compute` timed. Gains: the "
+        "tr_robot: tr_circle, xy_table: xy_circle, ur5 and panda: their fourier paths), "
+        "T = 1 ms; only `compute` timed. Gains: the "
         "package config of the law and robot, else the defaults (benchlib.BENCH_GAINS lists the "
         "few changed to pass the laws' sampled-data checks). The same states are computed again "
         "twice and the repeat with the lowest median kept. Median / p99 in us.\n")
-    robots = ["arm3", "tr_robot", "xy_table"]
+    robots = [robot for robot in ("arm3", "tr_robot", "xy_table", "ur5", "panda")
+              if any(row["robot"] == robot for row in r["law_steps"]["steps"])]
     laws = list(dict.fromkeys(row["law"] for row in r["law_steps"]["steps"]))
     add("| law | " + " | ".join(robots) + " |")
     add("|---|" + "---|" * len(robots))
@@ -330,6 +336,8 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         for part, v in bd["parts_median_us"].items():
             add(f"| {part} | {_ba(v, _get(bbd, 'parts_median_us', part), 1)} |")
         add("")
+
+    L.extend(report_scale.section(r, b))
 
     # -- in-process ---------------------------------------------------------------------------
     ip = r["in_process"]

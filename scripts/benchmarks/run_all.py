@@ -1,8 +1,16 @@
 """Every benchmark of scripts/benchmarks in one run (what scripts/bench.sh starts inside the
 loopback-only namespace): ping-pong and ring round trips, the lockstep graph (with and without
 the observer, and a py-spy profile), controller step times, the in-process runner, realtime
-mode, live_view's cost to the lockstep loop, study throughput on the embedded Dask cluster.
-Writes OUT/results.json and, unless --no-doc, docs/performance.md (report.py).
+mode, live_view's cost to the lockstep loop, study throughput on the embedded Dask cluster,
+and the cost at scale (issue 25: the in-process runner, the lockstep graph separate and
+composed, and realtime composed at 1 kHz on the TR-robot, arm3, UR5 and Panda composite cases;
+their law steps are in the laws group). Writes OUT/results.json and, unless --no-doc,
+docs/performance.md (report.py).
+
+``--soak [MINUTES]`` (default 30) runs only the soak instead: realtime composed at 1 kHz on the
+UR5 composite case for MINUTES wall minutes (missed commands, rate and p99 jitter per minute, the
+loop process's RSS at the start and the end), into OUT/soak.json; the doc takes it from there
+(a full run's doc includes the last soak of OUT; a soak rewrites the doc of OUT/results.json).
 
 ``--source DIR`` runs the benchmarks on another source tree (DIR/<package>/<package>, e.g. a
 ``git archive`` of an older commit; put first on PYTHONPATH), for a before/after comparison;
@@ -20,12 +28,13 @@ import sys
 import time
 from pathlib import Path
 
-from benchlib import ROOT, log, machine, require_namespace
+from benchlib import ROOT, SCALE_ROBOTS, log, machine, require_namespace
 
 HERE = Path(__file__).resolve().parent
 PACKAGES = ("adaptive_control_ros", "trajectory_ros", "plant_sim_ros", "msgs_schema")
 GROUPS = ("ping", "lockstep", "variants", "profile", "laws", "inprocess", "startup", "realtime",
-          "live_view", "study")
+          "live_view", "study", "scale")
+SOAK_ROBOT, SOAK_RATE_HZ = "ur5", 1000.0
 
 
 def _jiffies() -> tuple[int, int, int]:
@@ -80,6 +89,9 @@ def main() -> None:
                         help="the lockstep repeat and variants with the loop nodes in one "
                              "container process (the rows and profiles of both kinds of graph, "
                              "side by side, are always run)")
+    parser.add_argument("--soak", type=float, nargs="?", const=30.0, metavar="MINUTES",
+                        help="only the soak: realtime composed at 1 kHz on the UR5 composite "
+                             "case for MINUTES (default 30)")
     parser.add_argument("--no-doc", action="store_true")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "performance.md")
     args = parser.parse_args()
@@ -97,6 +109,9 @@ def main() -> None:
                "composed": args.composed}
     composed = ["--composed"] if args.composed else []
     log(f"benchmarks of {results['source']} -> {out}")
+    if args.soak is not None:
+        soak(runner, args, results, out)
+        return
     only = set(args.only)
     if "ping" in only:
         results["ping_pong"] = [runner.run(f"ring{n}_{e}", "ping_pong.py", "--processes", str(n),
@@ -160,6 +175,8 @@ def main() -> None:
             results[name] = runner.run(
                 name, "realtime.py", "--composed", "--wait", wait, "--duration",
                 "3" if q else "30", "--workdir", str(out / name))
+    if "scale" in only:  # issue 25: the cost against joints and parameters
+        results["scale"] = scale(runner, out, q)
     if "live_view" in only:
         results["live_view"] = runner.run("live_view", "live_view_overhead.py", "--duration",
                                           "3" if q else "5", "--pairs", "2" if q else "4",
@@ -173,10 +190,56 @@ def main() -> None:
     (out / "results.json").write_text(json.dumps(results, indent=1))
     log(f"results in {out / 'results.json'}")
     if not args.no_doc and only == set(GROUPS):
-        before = json.loads(args.before.read_text()) if args.before else None
-        from report import write_report
-        write_report(results, before, args.doc)
-        log(f"report in {args.doc}")
+        _write_doc(results, args, out)
+
+
+def _write_doc(results: dict, args, out: Path) -> None:
+    """docs/performance.md from ``results`` (and the last soak of OUT, if any)."""
+    before = json.loads(args.before.read_text()) if args.before else None
+    if (out / "soak.json").is_file():
+        results = {**results, "soak": json.loads((out / "soak.json").read_text())}
+    from report import write_report
+    write_report(results, before, args.doc)
+    log(f"report in {args.doc}")
+
+
+def scale(runner: Runner, out: Path, quick: bool) -> dict:
+    """The composite law of each robot of SCALE_ROBOTS: the in-process runner's real-time
+    factor, the lockstep graph (with the recorder) in separate processes and composed, and
+    realtime composed at 1 kHz."""
+    duration = "2" if quick else "6"
+    rows = {"in_process": runner.run("scale_in_process", "in_process.py", "--scale",
+                                     "--duration", duration, "--repeats", "1" if quick else "3"),
+            "lockstep": [], "realtime": []}
+    for robot in SCALE_ROBOTS:
+        for composed in (False, True):
+            name = f"scale_lockstep_{robot}" + ("_composed" if composed else "")
+            rows["lockstep"].append(runner.run(
+                name, "lockstep_graph.py", "--robot", robot, "--duration", "3" if quick else "8",
+                *(["--composed"] if composed else []), "--workdir", str(out / name)))
+        name = f"scale_realtime_{robot}"
+        rows["realtime"].append(runner.run(
+            name, "realtime.py", "--robot", robot, "--composed", "--rates", "1000",
+            "--duration", "3" if quick else "10", "--workdir", str(out / name)))
+    return rows
+
+
+def soak(runner: Runner, args, results: dict, out: Path) -> None:
+    """The soak row alone (``--soak MINUTES``): OUT/soak.json, and the doc rewritten from
+    OUT/results.json when a full run left one."""
+    minutes = args.soak
+    if minutes <= 0:
+        raise SystemExit(f"--soak: {minutes:g} minutes; a positive number expected")
+    log(f"soak: realtime composed {SOAK_RATE_HZ:g} Hz, {SOAK_ROBOT} composite, {minutes:g} min")
+    run = runner.run("soak", "realtime.py", "--robot", SOAK_ROBOT, "--composed", "--rates",
+                     str(SOAK_RATE_HZ), "--duration", str(minutes * 60.0), "--per-minute",
+                     "--workdir", str(out / "soak"))
+    soak_result = {"machine": {**results["machine"], "loadavg_end": list(os.getloadavg())},
+                   "minutes": minutes, "load": runner.load["soak"], **run["runs"][0]}
+    (out / "soak.json").write_text(json.dumps(soak_result, indent=1))
+    log(f"soak results in {out / 'soak.json'}")
+    if not args.no_doc and (out / "results.json").is_file():
+        _write_doc(json.loads((out / "results.json").read_text()), args, out)
 
 
 if __name__ == "__main__":
