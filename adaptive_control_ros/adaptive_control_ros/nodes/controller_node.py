@@ -37,6 +37,7 @@ once per ``DROP_REPORT_S`` (a log line costs more than the check).
 """
 from __future__ import annotations
 
+import re
 import sys
 from typing import Optional
 
@@ -84,6 +85,19 @@ def gain_specs(gains_type, n: int) -> list[ParameterSpec]:
     return [ParameterSpec(f.name, f.kind, f.default, f.description, low=f.low, high=f.high,
                           read_only=f.read_only, choices=f.choices)
             for f in gain_fields(gains_type, n)]
+
+
+def parameter_summary(names, reference: str) -> str:
+    """The start-up line of the parameters a: their number, where they come from, and each one
+    numbered in the order ``a0``, ``p0``, ``gamma``, ``lower`` and ``upper`` take them, a
+    combination of standard parameters by its first term and the count of the others
+    (``1 Izz_shoulder_pan_joint +11``; the whole sums are ``law.parameter_names``)."""
+    def compact(name: str) -> str:
+        terms = re.split(r" [+-] ", name)
+        return terms[0] + (f" +{len(terms) - 1}" if len(terms) > 1 else "")
+
+    listed = ", ".join(f"{i} {compact(name)}" for i, name in enumerate(names, 1))
+    return f"{len(names)} parameters a ({reference}): {listed}"
 
 
 class ControllerNode(Node):
@@ -156,8 +170,8 @@ class ControllerNode(Node):
             f"commands to {', '.join(self._transmission.joints)}, gear "
             f"{self._transmission.gear.tolist()}) "
             f"at T = {self.dt} s" + ("" if regressor is None else
-                                     f"; parameters a ({regressor.structure.reference}) = "
-                                     f"[{'; '.join(regressor.names)}]")
+                                     "; " + parameter_summary(regressor.names,
+                                                              regressor.structure.reference))
         )
 
     # -- parameters --------------------------------------------------------------------------
