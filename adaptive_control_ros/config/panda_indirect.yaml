@@ -1,0 +1,25 @@
+# Indirect adaptive control of the Franka Panda with the BGF estimator: a^' = -k1 P W^T e (report
+# eq. 3.12), e = W a^ - y the prediction error of the filtered model, over the 50 base
+# parameters of panda.urdf, starting 30 % low; the control law is Slotine-Li's with a^.
+# Pair with plant_sim_ros/config/panda.yaml (at rest at the path's start) and
+# trajectory_ros/config/panda_fourier.yaml (Fourier excitation path, one period: 13.3 s).
+# Measured in process over the path (13.3 s): RMS |q - q_d| 1.3e-03 rad, last 20 % 9.9e-05 rad,
+# largest |q_i - q_d,i| 3.7e-02 rad (adaptive_control_ros/test/test_arm_laws.py runs the first 3 s).
+/**:
+  ros__parameters:
+    controller: indirect
+    model: panda
+    # KD [N m s/rad]: joint 3's M_33 falls to 0.07 kg m^2 and the wrist's M_ii to 0.007-0.06,
+    # and they couple: T rho(M^-1 KD) = 1.43 against the sampled-data limit 1.8 (50 1/s x the
+    # largest M_ii, [180, 180, 75, 50, 3, 3, 0.35], gives 7.8)
+    kd: [40.0, 40.0, 10.0, 40.0, 2.0, 2.0, 2.0]
+    lam: [20.0]                                 # Lambda [1/s]: on s = 0, q~ decays in 50 ms
+    a0_model_scale: 0.7                         # a^(0) = 0.7 x the URDF's base parameters (30 %
+                                                # low; a0 = 0)
+    estimator: bgf                              # BGF (bounded-gain forgetting, eq. 2.20, 2.21)
+    p0: [1.0]                                   # P(0) = I
+    lambda_f: 10.0                              # prediction filter lambda_f / (p + lambda_f)
+                                                # [1/s] (report eq. 2.10)
+    k1: 10.0                                    # scale of the adaptation law (eq. 3.11, 3.12)
+    lambda0: 100.0                              # BGF's largest forgetting rate [1/s]
+    k0: 10.0                                    # BGF bound ||P|| <= k0

@@ -1,0 +1,21 @@
+# Direct (Slotine-Li) adaptive control of the UR5: a^' = -Gamma Y^T s (report eq. 2.4)
+# over the 36 base parameters of ur5_robot.urdf, starting 30 % low.
+# Pair with plant_sim_ros/config/ur5.yaml (at rest at the path's start) and
+# trajectory_ros/config/ur5_fourier.yaml (Fourier excitation path, one period: 13.3 s).
+# Measured in process over the path (13.3 s): RMS |q - q_d| 1.6e-04 rad, last 20 % 4.7e-05 rad,
+# largest |q_i - q_d,i| 2.6e-03 rad (adaptive_control_ros/test/test_arm_laws.py runs the first 3 s).
+/**:
+  ros__parameters:
+    controller: direct
+    model: ur5
+    kd: [200.0, 200.0, 50.0, 15.0, 15.0, 15.0]  # KD [N m s/rad]: about 50 1/s x the largest M_ii
+                                                # over the workspace on the shoulder and elbow
+                                                # (4.2, 4.0, 0.87 kg m^2), 15 on the wrist (M_ii
+                                                # 0.017-0.26 kg m^2): T rho(M^-1 KD) = 1.10, within
+                                                # the sampled-data limit 1.8
+    lam: [20.0]                                 # Lambda [1/s]: on s = 0, q~ decays in 50 ms
+    a0_model_scale: 0.7                         # a^(0) = 0.7 x the URDF's base parameters (30 %
+                                                # low; a0 = 0)
+    gamma: [10.0]                               # Gamma = 10 I: with 1 the 30 % error is undone
+                                                # slowly (RMS 6.1e-4 rad over the path), 100
+                                                # diverges
