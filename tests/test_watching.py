@@ -1,9 +1,12 @@
 """Watching a run (docs/watching.md), on one short TR-robot case of scripts/experiments/lib.sh:
 while it runs, ``topic.sh echo /controller/state --once`` prints one message by its labels (the
-values equal the bag's message of that stamp), the case prints plain status lines, and ``topic.sh hz /joint_states`` reports the
-rate the bag's receive times give over the same messages (within 10 %); afterwards
-``render.sh`` makes a video with duration x fps frames whose first frame is a direct MuJoCo
-render of the bag's first state and in which the payload moves."""
+values equal the bag's message of that stamp), the case prints plain status lines, and
+``topic.sh hz /joint_states`` reports the rate the bag's receive times give over the same
+messages (within 10 %); afterwards ``bag.sh info`` lists its topics with their counts,
+``bag.sh play`` publishes the states again at the recorded rate (``topic.sh hz`` within 10 % of
+the bag's; Ctrl-C ends it with exit 0), and ``render.sh`` makes a video with duration x fps
+frames whose first frame is a direct MuJoCo render of the bag's first state and in which the
+payload moves."""
 import os
 import re
 import subprocess
@@ -64,8 +67,8 @@ def run(tmp_path_factory):
     while not plant_log.exists() and case.poll() is None and time.monotonic() < deadline:
         time.sleep(0.1)
     assert plant_log.exists(), "the case never started its plant: " + (case.communicate()[0] or "")
-    tool = lambda *a: subprocess.Popen([str(ROOT / "scripts" / "topic.sh"), *a],  # noqa: E731
-                                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    # stdout only: a tool started before the loop says on stderr that nobody publishes yet
+    tool = lambda *a: _script("topic.sh", *a, stderr=subprocess.DEVNULL)  # noqa: E731
     echo = tool("echo", topics.CONTROLLER_STATE, "--once", "--wait", "120")
     hz = tool("hz", topics.JOINT_STATES, "--count", str(HZ_COUNT), "--wait", "120")
     echoed = _finish(echo, "topic.sh echo", TIMEOUT)
@@ -110,6 +113,50 @@ def test_hz_reports_the_rate_of_the_bags_receive_times(run):
     print(f"hz: {float(rate):.1f} Hz, the bag's receive times: {bag_rate:.1f} Hz over "
           f"{inside.size} states")
     assert float(rate) == pytest.approx(bag_rate, rel=0.10), (rate, bag_rate, inside.size)
+
+
+def _script(name, *args, stderr=subprocess.STDOUT) -> subprocess.Popen:
+    return subprocess.Popen([str(ROOT / "scripts" / name), *map(str, args)], text=True,
+                            stdout=subprocess.PIPE, stderr=stderr)
+
+
+def test_bag_info_lists_every_topic_with_its_count(run):
+    info = _finish(_script("bag.sh", "info", run["bag"]), "bag.sh info", TIMEOUT)
+    bag = read_bag(run["bag"])
+    states = bag.joint_states()
+    assert f"Sim time:          0.000000 .. {DURATION:.6f} s (/joint_states stamps)" in info
+    listed = dict(re.findall(r"^  (\S+) \| \S+ \| (\d+) messages", info, re.M))
+    assert int(listed[topics.JOINT_STATES]) == states.t.size
+    assert int(listed[topics.CONTROLLER_STATE]) == bag.arrays(topics.CONTROLLER_STATE).t.size
+    assert sum(map(int, listed.values())) == int(re.search(r"^Messages: +(\d+)$", info, re.M)[1])
+
+
+def test_bag_play_is_seen_by_hz_at_the_recorded_rate(run):
+    """The run's joint states played back (as recorded, rate 1) and measured by topic.sh hz
+    over all of them: the rate of the bag's own receive times, within 10 %."""
+    log_time = read_bag(run["bag"]).joint_states().log_time
+    recorded = (log_time.size - 1) / ((log_time[-1] - log_time[0]) * 1e-9)
+    hz = _script("topic.sh", "hz", topics.JOINT_STATES, "--count", log_time.size, "--wait", 120)
+    play = _script("bag.sh", "play", run["bag"], "--topics", topics.JOINT_STATES,
+                   "--wait-for-subscribers", 1)
+    played = _finish(play, "bag.sh play", TIMEOUT)
+    assert f"bag_tool: played {log_time.size} messages" in played
+    reports = re.findall(r"average rate: ([\d.]+) Hz\n.*window: (\d+)",
+                         _finish(hz, "topic.sh hz", TIMEOUT))
+    rate, window = reports[-1]
+    print(f"hz of the played bag: {float(rate):.1f} Hz; recorded: {recorded:.1f} Hz")
+    assert int(window) == log_time.size
+    assert float(rate) == pytest.approx(recorded, rel=0.10)
+
+
+def test_bag_play_ctrl_c_ends_quietly(run):
+    import signal
+
+    play = _script("bag.sh", "play", run["bag"], "--rate", "0.01", stderr=subprocess.PIPE)
+    assert play.stdout.readline().startswith(f"bag_tool: playing {run['bag']} at rate 0.01")
+    play.send_signal(signal.SIGINT)
+    out, err = play.communicate(timeout=TIMEOUT)
+    assert play.returncode == 0 and "stopped after" in out and err == "", (out, err)
 
 
 def _render(run, out, *args):
