@@ -86,6 +86,7 @@ class Recorder:
     def __init__(self, law):
         self.law, self.s = law, []
         self.parameter_estimate, self.gain = law.parameter_estimate, law.gain
+        self.warning = law.warning
 
     def compute(self, *args):
         u = self.law.compute(*args)
