@@ -229,6 +229,32 @@ def test_render_mp4_frames_first_frame_and_moving_payload(run):
     assert moved > 10, f"the payload moved {moved:.1f} pixels"
 
 
+def test_render_shows_frames_and_eta_on_a_terminal(run, tmp_path):
+    """stderr a terminal (a pty): the progress line reaches the last frame; stdout stays the
+    one summary line."""
+    import pty
+
+    master, slave = pty.openpty()
+    done = subprocess.run([str(ROOT / "scripts" / "render.sh"), str(run["bag"]),
+                           str(tmp_path / "run.gif"), "--fps", "5", "--size", "64x48"],
+                          stdout=subprocess.PIPE, stderr=slave, text=True, timeout=TIMEOUT)
+    os.close(slave)
+    shown = b""
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:  # the pty is closed once the process and our slave end are gone
+            break
+        if not chunk:
+            break
+        shown += chunk
+    os.close(master)
+    assert done.returncode == 0, shown
+    frames = round(DURATION * 5)
+    assert f"render: {frames}/{frames} frames (100 %)  ETA 0 s".encode() in shown, shown
+    assert done.stdout.count("\n") == 1 and f"{frames} frames at 5 fps" in done.stdout
+
+
 def test_render_gif_and_refusals_that_lose_nothing(run, tmp_path):
     from PIL import Image
 

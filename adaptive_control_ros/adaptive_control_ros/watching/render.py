@@ -12,12 +12,14 @@ y = ry phi3 cos(theta), theta = rx (phi1 - phi2) / b, b = 1 m), marked by a yell
 ``MUJOCO_GL`` selects MuJoCo's OpenGL back end when mujoco is first imported: this module sets
 ``egl`` (headless) unless the caller chose another. MP4 is H.264 (yuv420p) through the ffmpeg
 binary that imageio-ffmpeg ships; GIF is written by Pillow (frame delays in 10 ms units).
+On a terminal the frames done and the ETA are shown on one line of stderr as they are rendered.
 """
 from __future__ import annotations
 
 import argparse
 import os
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterator, Optional, Sequence
@@ -287,6 +289,31 @@ def frames(recording: Recording, fps: float = 30.0, width: int = 640, height: in
         view.close()
 
 
+def progress_text(done: int, total: int, elapsed: float) -> str:
+    """``render: 120/1800 frames (7 %)  ETA 85 s``: ETA = elapsed / done x (total - done)."""
+    eta = f"{elapsed / done * (total - done):.0f} s" if done else "-"
+    return f"render: {done}/{total} frames ({100 * done // max(total, 1)} %)  ETA {eta}"
+
+
+def with_progress(images: Iterator[np.ndarray], total: int, stream,
+                  clock: Callable[[], float] = time.monotonic,
+                  every: float = 0.5) -> Iterator[np.ndarray]:
+    """``images``, rewriting one ``progress_text`` line on ``stream`` (a terminal) at most every
+    ``every`` wall seconds and after the last frame."""
+    start = last = clock()
+    done = 0
+    for image in images:
+        yield image
+        done += 1
+        now = clock()
+        if now - last >= every or done == total:
+            last = now
+            stream.write("\r" + progress_text(done, total, now - start) + "\x1b[K")
+            stream.flush()
+    stream.write("\n")
+    stream.flush()
+
+
 def write_video(images: Iterator[np.ndarray], out: Path, fps: float, width: int, height: int) -> int:
     """Write mp4 (streamed to ffmpeg) or GIF; returns the number of frames written."""
     count = 0
@@ -352,8 +379,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     # written beside OUT and renamed at the end: a failed render leaves an existing OUT as it was
     partial = args.out.with_name(f".{args.out.stem}.partial{args.out.suffix}")
     try:
-        count = write_video(frames(recording, args.fps, width, height, not args.no_paths),
-                            partial, args.fps, width, height)
+        images = frames(recording, args.fps, width, height, not args.no_paths)
+        if sys.stderr.isatty():  # frames done and ETA, on one line
+            images = with_progress(images, len(frame_times(recording, args.fps)), sys.stderr)
+        count = write_video(images, partial, args.fps, width, height)
         partial.replace(args.out)
     except RenderError as err:
         print(f"render: {err}", file=sys.stderr)
