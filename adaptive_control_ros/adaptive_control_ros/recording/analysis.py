@@ -194,16 +194,35 @@ def summarize(
     return out
 
 
+LINE_STYLES = ("-", "--", ":", "-.")
+MARKERS = ("o", "s", "^", "D", "v", "x")
+MARKS_PER_LINE = 12
+
+
+def run_styles(count: int, samples: int) -> list[dict]:
+    """Plot keywords of ``count`` overlaid runs of ``samples`` points each, so that every run
+    stays visible where the lines coincide (the demo's indirect and composite errors): the
+    first run widest and solid, each next one thinner and in another dash pattern on top, and
+    each with its own marker, the runs' markers staggered along the line."""
+    step = max(1, samples // MARKS_PER_LINE)
+    return [{"linestyle": LINE_STYLES[i % len(LINE_STYLES)], "linewidth": max(0.9, 2.8 - 1.4 * i),
+             "marker": MARKERS[i % len(MARKERS)], "markersize": 4.0, "markerfacecolor": "none",
+             "markevery": (i * step // max(count, 1), step), "zorder": 2 + i}
+            for i in range(count)]
+
+
 def _figure(runs: list[Run], series, rows: Sequence[str], title: str, path: Path,
             truth: Optional[Sequence[float]] = None) -> None:
-    """One subplot per row, every run overlaid; ``series(run)`` gives (t, values)."""
+    """One subplot per row, every run overlaid (``run_styles``); ``series(run)`` gives
+    (t, values)."""
     fig, axes = plt.subplots(len(rows), 1, sharex=True, squeeze=False,
                              figsize=(8, 1.0 + 2.2 * len(rows)))
-    for run in runs:
-        t, values = series(run)
+    data = [series(run) for run in runs]
+    styles = run_styles(len(runs), max((t.size for t, _ in data), default=1))
+    for run, (t, values), style in zip(runs, data, styles):
         for k, ax in enumerate(axes[:, 0]):
             if k < values.shape[1]:
-                ax.plot(t, values[:, k], label=run.label, linewidth=1.0)
+                ax.plot(t, values[:, k], label=run.label, **style)
     for k, (ax, name) in enumerate(zip(axes[:, 0], rows)):
         if truth is not None:
             ax.axhline(truth[k], color="k", linestyle="--", linewidth=0.8, label="true")
