@@ -41,7 +41,8 @@ def test_a_late_command_is_info_and_loses_nothing(ros, tmp_path):
         with plant:
             answered = 0
             while answered < ANSWERED:  # answer each new state with a zero effort
-                assert spin_until(node, lambda: len(set(stamps)) > answered, TIMEOUT), log.read_text()
+                assert spin_until(node, lambda: len(set(stamps)) > answered, TIMEOUT), \
+                    log.read_text()
                 answered = len(set(stamps))
                 commands.publish(Float64MultiArray(data=[0.0, 0.0]))
             # the last command answered the newest state: the plant publishes the next one

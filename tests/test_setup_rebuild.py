@@ -15,8 +15,8 @@ pytestmark = pytest.mark.processes
 
 def _clone(tmp: Path) -> Path:
     """The files setup.sh hashes, as a fresh clone has them (tracked files only)."""
-    tracked = subprocess.run(["git", "ls-files", "scripts/setup.sh", "requirements.lock", *PACKAGES],
-                             cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    tracked = subprocess.run(["git", "ls-files", "scripts/setup.sh", "requirements.lock",
+                              *PACKAGES], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
     for name in tracked:
         (tmp / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(ROOT / name, tmp / name)

@@ -48,7 +48,8 @@ class Tool:
         self.lines = {"out": queue.Queue(), "err": queue.Queue()}
         self.seen = {"out": [], "err": []}
         for name, stream in (("out", self.proc.stdout), ("err", self.proc.stderr)):
-            threading.Thread(target=self._read, args=(stream, self.lines[name]), daemon=True).start()
+            threading.Thread(target=self._read, args=(stream, self.lines[name]),
+                             daemon=True).start()
 
     @staticmethod
     def _read(stream, lines) -> None:

@@ -33,4 +33,5 @@ def test_styles_differ_and_markers_are_staggered():
     styles = run_styles(3, 1200)
     assert len({(s["linestyle"], s["marker"]) for s in styles}) == 3
     assert [s["markevery"] for s in styles] == [(0, 100), (33, 100), (66, 100)]
-    assert [s["linewidth"] for s in styles] == sorted((s["linewidth"] for s in styles), reverse=True)
+    widths = [s["linewidth"] for s in styles]
+    assert widths == sorted(widths, reverse=True)

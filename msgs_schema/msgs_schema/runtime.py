@@ -6,16 +6,17 @@ that refuses its start-up parameters (ValueError, FileNotFoundError or an rclpy
 ParameterException; an error with an ``exit_code`` attribute exits with that code) exits with
 code 2 and the reason on stderr; so does one given a parameter it does not declare where that
 was meant for it alone (``parameters.check_undeclared``: ``-p``, its own params-file section;
-one under ``/**`` is logged as a warning). Otherwise it spins on rclpy's EventsExecutor (measured here: a 4-process ring cycles in about
-0.7 ms against 1 ms with the default executor) until SIGINT or SIGTERM (taken between two
-callbacks, ``_stop_on_signals``), external shutdown or the node's own ``finished`` flag, and
-exits 0. The EventsExecutor dispatches nothing unless every spin call has
-a finite timeout, so it is always spun with one. A node with ``deadline_tickers``
-(``deadlines.DeadlineTicker``: the realtime plant with ``realtime_wait: spin``) makes the loop
-poll instead (``_spin_ticking``): ``spin_once`` with timeout 0 and the steady clock, the last
-``POLL_CALL_S`` before a deadline on the clock alone. A node's ``on_stop(executor)``, where it
-has one, runs once the loop has ended, before the node is destroyed (the bag recorder takes
-what has arrived and closes its bag there).
+one under ``/**`` is logged as a warning). Otherwise it spins on rclpy's EventsExecutor
+(measured here: a 4-process ring cycles in about 0.7 ms against 1 ms with the default executor)
+until SIGINT or SIGTERM (taken between two callbacks, ``_stop_on_signals``), external shutdown
+or the node's own ``finished`` flag, and exits 0. The EventsExecutor dispatches nothing unless
+every spin call has a finite timeout, so it is always spun with one. A node with
+``deadline_tickers`` (``deadlines.DeadlineTicker``: the realtime plant with ``realtime_wait:
+spin``) makes the loop poll instead (``_spin_ticking``): ``spin_once`` with timeout 0 and the
+steady clock, the last ``POLL_CALL_S`` before a deadline on the clock alone. A node's
+``on_stop(executor)``, where it has one, runs once the loop has ended, before the node is
+destroyed (the bag recorder takes what has arrived and closes its bag there). Command-line
+tools take the same signal handling through ``init_tool``.
 """
 from __future__ import annotations
 
@@ -136,9 +137,7 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
         if missing is not None:
             print(f"{name_of(factory)}: no params file {missing}", file=sys.stderr)
             return 2
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop: list = []
-    _stop_on_signals(stop)
+    stop = init_tool(args)
     nodes = []
     try:
         for factory in factories:

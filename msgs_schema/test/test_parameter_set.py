@@ -118,8 +118,9 @@ def test_wrong_type_at_start_up_says_what_is_accepted():
     rclpy.init()
     try:
         n = Node("wrong_type", parameter_overrides=[Parameter("kv", Parameter.Type.STRING, "x")])
-        with pytest.raises(ValueError, match=r"kv: 'x' \(string\) is not accepted: kv takes one "
-                                             r"number \(for all\) or a list of numbers in \[0, 10000\]"):
+        with pytest.raises(ValueError, match=r"kv: 'x' \(string\) is not accepted: kv takes "
+                                             r"one number \(for all\) or a list of numbers "
+                                             r"in \[0, 10000\]"):
             ParameterSet(n, gain_specs())
     finally:
         rclpy.shutdown()

@@ -4,8 +4,8 @@ recorded, without rclpy (``bag_tool`` prints and plays them).
 ``info_text(bag)``: ``ros2 bag info``'s summary: files, size, storage, the receive-time span,
 the message count, and per topic its type, count and the recorded QoS (reliability,
 durability); the sim-time span of /joint_states where the bag has it.
-``connections(bag, topics)``: the connections to play; ``recorded(bag, topics)``: (connection, offset in s from the first message, raw CDR) of every
-message of ``topics`` (all when empty), in receive-time order.
+``connections(bag, topics)``: the connections to play; ``recorded(bag, topics)``: (connection,
+offset in s from the first message, raw CDR) of every message of ``topics`` (all when empty), in receive-time order.
 """
 from __future__ import annotations
 
@@ -48,10 +48,11 @@ def info_text(bag: Path | str) -> str:
     path = Path(bag)
     if not (path / "metadata.yaml").is_file():
         raise FileNotFoundError(f"{path}: no rosbag2 directory (no metadata.yaml)")
+    files = sorted(p.name for p in path.iterdir() if p.name != "metadata.yaml")
     with Reader(path) as reader:
         start, end = reader.start_time, reader.end_time
         lines = [
-            f"Files:             {', '.join(sorted(p.name for p in path.iterdir() if p.name != 'metadata.yaml'))}",
+            f"Files:             {', '.join(files)}",
             f"Bag size:          {_size(path)}",
             f"Storage id:        {'mcap' if any(path.glob('*.mcap')) else 'sqlite3'}",
             f"Duration:          {(end - start) * 1e-9 if reader.message_count else 0.0:.6f} s "
@@ -79,7 +80,8 @@ def connections(bag: Path | str, topics: Sequence[str] = ()) -> list:
         held = {c.topic for c in reader.connections}
         missing = [t for t in topics if t not in held]
         if missing:
-            raise ValueError(f"{bag} holds no {', '.join(missing)} (topics: {', '.join(sorted(held))})")
+            raise ValueError(f"{bag} holds no {', '.join(missing)} "
+                             f"(topics: {', '.join(sorted(held))})")
         return [c for c in reader.connections if not topics or c.topic in topics]
 
 

@@ -63,8 +63,11 @@ def play(args, argv: Sequence[str]) -> int:
                   for c in played}
     sent = 0
     try:
-        while args.wait_for_subscribers and not stop and any(
-                p.get_subscription_count() < args.wait_for_subscribers for p in publishers.values()):
+        def short_of_readers() -> bool:
+            return any(p.get_subscription_count() < args.wait_for_subscribers
+                       for p in publishers.values())
+
+        while args.wait_for_subscribers and not stop and short_of_readers():
             rclpy.spin_once(node, timeout_sec=0.05)
         print(f"{NAME}: playing {args.bag} at rate {args.rate:g} ({', '.join(sorted(publishers))})",
               flush=True)

@@ -64,13 +64,12 @@ def cmd_info(node, args) -> int:
     namespace = namespace or "/"
 
     def lines() -> list[str]:
-        return [fqn,
-                *_section("Subscribers", node.get_subscriber_names_and_types_by_node(name, namespace)),
-                *_section("Publishers", node.get_publisher_names_and_types_by_node(name, namespace)),
-                *_section("Service Servers",
-                          node.get_service_names_and_types_by_node(name, namespace)),
-                *_section("Service Clients",
-                          node.get_client_names_and_types_by_node(name, namespace))]
+        sections = (("Subscribers", node.get_subscriber_names_and_types_by_node),
+                    ("Publishers", node.get_publisher_names_and_types_by_node),
+                    ("Service Servers", node.get_service_names_and_types_by_node),
+                    ("Service Clients", node.get_client_names_and_types_by_node))
+        return [fqn, *(line for title, look_up in sections
+                       for line in _section(title, look_up(name, namespace)))]
 
     # a node is seen before all its endpoints are: wait until one announcement period passes
     # without a new one (the project's Fast DDS profile announces every 0.5 s)
