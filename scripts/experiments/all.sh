@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# all.sh [--out DIR] [--no-isolation] [--composed]: every experiment of the seeds, one after the other, into
+# all.sh [--out DIR] [--no-isolation] [--composed]: every experiment (the seeds' and issue 25's), one after the other, into
 # DIR/<experiment>/ (default results/), then the results page docs/results.md generated from
 # their summaries and bags by claims.py.
 set -euo pipefail
@@ -15,7 +15,7 @@ while [ $# -gt 0 ]; do
 done
 experiments=(report_tr_equivalent report_tr_damping report_tr_time_varying report_tr_gamma_sweep
              ctc_baseline report_xy_table report_xy_flexible report_xy_observer choi_autotuning
-             nicosia_robust nicosia_self_tuning retune_live)
+             nicosia_robust nicosia_self_tuning retune_live ur5_payload panda_wrong_inertials)
 for e in "${experiments[@]}"; do
   if [ -e "$out/$e/summary.json" ]; then echo "all: $e done already ($out/$e)"; continue; fi
   rm -rf "${out:?}/$e"

@@ -2,12 +2,14 @@
 """The seeds' claims next to what the experiments measured here.
 
 Reads only ``RESULTS/<experiment>/summary.json`` (written by ``analyze``) and, for quantities the
-summary does not hold (a time-varying true parameter, the total variation of an estimate), the
-bags next to it. Prints a table, and with ``--markdown FILE`` writes the results page
-(docs/results.md): each claim, the figure measured, whether it holds, and the plots. A claim
-that does not hold is reported as not holding, with its numbers; nothing here tunes a run.
+summary does not hold (a time-varying true parameter, the total variation of an estimate, the
+tool position error of the URDF arms, the payload mass an estimate implies), the bags next to it
+and the robot models their settings name. Prints a table, and with ``--markdown FILE`` writes
+the results page (docs/results.md): each claim, the figure measured, whether it holds, and the
+plots; with ``--update`` only the sections of ``--experiments``, the rest of the page kept. A
+claim that does not hold is reported as not holding, with its numbers; nothing here tunes a run.
 
-usage: claims.py [--results DIR] [--experiments NAME ...] [--markdown FILE]
+usage: claims.py [--results DIR] [--experiments NAME ...] [--markdown FILE [--update]]
 """
 from __future__ import annotations
 
@@ -17,12 +19,14 @@ import os
 import shutil
 import sys
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Callable, Optional
 
 import numpy as np
+import pinocchio as pin
 
-from adaptive_control_ros.recording.bag_reader import read_bag
+from adaptive_control_ros.recording.bag_reader import pair_by_stamp, read_bag
 from msgs_schema import topics
 
 
@@ -224,6 +228,240 @@ def _retune(r: Results):
             f"{before:.3g} m, 0.5-1.5 s after {after:.3g} m", after < before)
 
 
+# -- issue 25: a payload picked up, wrong inertials (URDF arms) --------------------------------
+TRAILING_WINDOW = 0.25
+"""s: the tool error's RMS over the trailing quarter second is the "RMSE" that must come back
+under RECOVERED (short against the 2 s target, long against the 1 ms step)."""
+RECOVERED = 1e-3
+"""m: "back under 1 mm"."""
+PAYLOAD_DEADLINE = 2.0
+"""s after the pick-up: the composite's target for tracking and for its mass estimate."""
+ANCHOR = {"repo": "ZheminHuang/ros2_neuro_adaptive_control",
+          "file": "docs/assets/payload_benchmark_metrics.json (v0.3.0)",
+          "adaptive_mm": 6.50, "frozen_mm": 13.78}
+"""The anchor's aggregate gate: median loaded TCP position RMSE over its three payloads."""
+
+
+@lru_cache(maxsize=16)
+def _arm_run(directory: Path, run: str) -> dict:
+    """One case's bag read once: the tool position error |p(q) - p(q_d)| at every state
+    (forward kinematics of the plant's model at its tool frame), the estimates, the settings."""
+    from adaptive_control_ros.model.regressor import Regressor
+    from adaptive_control_ros.model.robot_model import RobotModel
+
+    summary = json.loads((directory / "summary.json").read_text())
+    params = summary["runs"][run]["initial_parameters"]
+    bag = read_bag(directory / run / "bag")
+    robot = RobotModel(params["/plant"]["model"])
+    js, ref = bag.joint_states(), bag.arrays(topics.REFERENCE)
+    i, j = pair_by_stamp(js.t, ref.t)
+    columns = [js.names.index(name) for name in robot.joint_names]
+    q, q_d = js.position[i][:, columns], ref.fields["position"][j]
+    frame = robot.model.getFrameId(robot.description.tool_frame)
+    model, data = robot.model, robot.model.createData()
+
+    def tool(qs):
+        out = np.empty((len(qs), 3))
+        for k, x in enumerate(qs):
+            pin.framesForwardKinematics(model, data, x)
+            out[k] = data.oMf[frame].translation
+        return out
+
+    state = bag.arrays(topics.CONTROLLER_STATE)
+    _, first = np.unique(state.t, return_index=True)  # a re-announced state once
+    return {"t": js.t[i], "tool_error": np.linalg.norm(tool(q) - tool(q_d), axis=1),
+            "joint_error": q - q_d, "t_estimate": state.t[first],
+            "estimate": state.fields["parameter_estimate"][first], "robot": robot,
+            "true_parameters": Regressor(robot).model_parameters(), "params": params}
+
+
+def _rms(x) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def _trailing_rms(t: np.ndarray, e: np.ndarray, window: float) -> np.ndarray:
+    """RMS of e over (t - window, t] at each sample (t in increasing order)."""
+    c = np.concatenate([[0.0], np.cumsum(e ** 2)])
+    start = np.searchsorted(t, t - window, side="right")
+    end = np.arange(1, len(t) + 1)
+    return np.sqrt((c[end] - c[start]) / (end - start))
+
+
+def _back_under(t: np.ndarray, e: np.ndarray, since: float) -> float:
+    """Time after ``since`` from which the trailing RMS stays under RECOVERED to the end
+    (0: it never rose above it; inf: it is above it at the end)."""
+    after = t >= since
+    trailing = _trailing_rms(t, e, TRAILING_WINDOW)[after]
+    above = np.flatnonzero(trailing > RECOVERED)
+    if len(above) == 0:
+        return 0.0
+    if above[-1] == len(trailing) - 1:
+        return float("inf")
+    return float(t[after][above[-1] + 1] - since)
+
+
+def _payload(r: Results, run: str):
+    """(pick-up time, true mass, d_beta, beta_0) from the plant's settings in the bag."""
+    from adaptive_control_ros.model.payload_map import payload_base_change
+    from plant_sim_ros.payload import inertia_matrix
+
+    a = _arm_run(r.dir, run)
+    plant = a["params"]["/plant"]
+    mass = float(plant["payload_mass"])
+    d_beta = payload_base_change(a["robot"], mass, plant["payload_com"],
+                                 inertia_matrix(plant["payload_inertia"]), plant.get("payload_frame", ""))
+    return float(plant["payload_attach_time"]), mass, d_beta, a["true_parameters"]
+
+
+def _payload_figures(r: Results, run: str) -> dict:
+    from adaptive_control_ros.model.payload_map import implied_mass, orthogonal_fraction
+
+    a = _arm_run(r.dir, run)
+    t_pick, mass, d_beta, beta0 = _payload(r, run)
+    t, e = a["t"], a["tool_error"]
+    m_hat = implied_mass(a["estimate"], beta0, d_beta, mass)
+    at = int(np.searchsorted(a["t_estimate"], t_pick + PAYLOAD_DEADLINE - 1e-9))
+    return {"before": _rms(e[t < t_pick]), "after": _rms(e[t >= t_pick]),
+            "back_under": _back_under(t, e, t_pick), "t_pick": t_pick, "mass": mass,
+            "m_deadline": float(m_hat[min(at, len(m_hat) - 1)]), "m_final": float(m_hat[-1]),
+            "t_final": float(a["t_estimate"][-1]),
+            "across": orthogonal_fraction(a["estimate"][-1], beta0, d_beta)}
+
+
+PAYLOAD_LAWS = ("computed_torque", "direct", "indirect", "composite")
+
+
+def _under_text(f: dict) -> str:
+    if not np.isfinite(f["back_under"]):
+        return f"trailing {TRAILING_WINDOW:g} s RMSE not back under 1 mm by the end of the run"
+    return f"trailing {TRAILING_WINDOW:g} s RMSE under 1 mm from {f['back_under']:.3g} s after it"
+
+
+def _payload_law(law: str):
+    def measure(r: Results):
+        f = _payload_figures(r, law)
+        text = (f"tool position RMSE {f['before'] * 1e3:.3g} mm before the pick-up (t < "
+                f"{f['t_pick']:g} s), {f['after'] * 1e3:.3g} mm after; {_under_text(f)}")
+        if law != "computed_torque":
+            text += (f"; implied payload mass {f['m_deadline']:.3g} kg {PAYLOAD_DEADLINE:g} s after "
+                     f"the pick-up, {f['m_final']:.3g} kg at t = {f['t_final']:.3g} s (true "
+                     f"{f['mass']:g} kg; {f['across']:.0%} of the estimate's change lies across "
+                     "the payload's direction)")
+        return text, None
+    return measure
+
+
+def _composite_back_under(r: Results):
+    f = _payload_figures(r, "composite")
+    return _under_text(f).replace("after it", "after the pick-up"), f["back_under"] <= PAYLOAD_DEADLINE
+
+
+def _composite_vs_frozen(r: Results):
+    c, ct = _payload_figures(r, "composite"), _payload_figures(r, "computed_torque")
+    ratio = ct["after"] / c["after"]
+    return (f"tool RMSE after the pick-up: composite {c['after'] * 1e3:.3g} mm, frozen computed "
+            f"torque {ct['after'] * 1e3:.3g} mm: {ratio:.3g}x", ratio >= 5.0)
+
+
+def _composite_mass(r: Results):
+    f = _payload_figures(r, "composite")
+    error = (f["m_deadline"] - f["mass"]) / f["mass"]
+    return (f"implied mass {f['m_deadline']:.3g} kg at {PAYLOAD_DEADLINE:g} s after the pick-up "
+            f"({error:+.1%} of {f['mass']:g} kg); {f['m_final']:.3g} kg at t = {f['t_final']:.3g} s",
+            abs(error) <= 0.05)
+
+
+def _payload_anchor(r: Results):
+    c, ct = _payload_figures(r, "composite"), _payload_figures(r, "computed_torque")
+    return (f"anchor: {ANCHOR['adaptive_mm']:.3g} mm adaptive vs {ANCHOR['frozen_mm']:.3g} mm "
+            f"frozen ({ANCHOR['frozen_mm'] / ANCHOR['adaptive_mm']:.2g}x); here: "
+            f"{c['after'] * 1e3:.3g} mm composite vs {ct['after'] * 1e3:.3g} mm frozen computed "
+            f"torque ({ct['after'] / c['after']:.2g}x); set-ups compared below the table", None)
+
+
+def _payload_notes(r: Results) -> list[str]:
+    rows = {law: _payload_figures(r, law) for law in PAYLOAD_LAWS}
+    f = rows["composite"]
+    lines = ["", "Beside the anchor ([ZheminHuang/ros2_neuro_adaptive_control]"
+             "(https://github.com/ZheminHuang/ros2_neuro_adaptive_control), "
+             f"{ANCHOR['file']}):", "",
+             "| | anchor: neuro-adaptive | anchor: frozen at pick-up | here: " +
+             " | here: ".join(PAYLOAD_LAWS) + " |", "|---" * (3 + len(PAYLOAD_LAWS)) + "|",
+             f"| tool position RMSE after the pick-up [mm] | {ANCHOR['adaptive_mm']:.2f} | "
+             f"{ANCHOR['frozen_mm']:.2f} | " + " | ".join(f"{rows[k]['after'] * 1e3:.3g}" for k in PAYLOAD_LAWS) + " |",
+             "| before the pick-up [mm] | 16.6 (its unloaded phase, heavy case) | 16.6 | "
+             + " | ".join(f"{rows[k]['before'] * 1e3:.3g}" for k in PAYLOAD_LAWS) + " |", "",
+             "Where the two set-ups differ: the anchor simulates a UR5e with an articulated "
+             "Robotiq 2F-85 gripper that grasps a free object (0.24, 0.31 and 0.36 kg, the "
+             "numbers above the median over the three) through contact, at 500 Hz control on "
+             "a 0.5 ms MuJoCo step; its adaptive controller is a two-layer neural network in an "
+             "impedance loop, and 'frozen' holds that network's weights at the pick-up. Here "
+             f"the UR5 of example-robot-data carries a {f['mass']:g} kg payload (5-8 times "
+             "heavier) welded to tool0 at t = "
+             f"{f['t_pick']:g} s without contact, 1 kHz lockstep control on a 1 ms step, along "
+             "the Fourier excitation path; the adaptive laws estimate the 36 base parameters "
+             "of the URDF's rigid-body model, and 'frozen' is computed torque with the URDF's "
+             "parameters. Both errors are the tool centre point's position error in the "
+             "loaded phase (here: from the pick-up to the end of the run).", "",
+             "The payload's mass from an estimate: a payload welded to the tool changes only "
+             "the standard parameters of wrist_3 (`Model.appendBodyToJoint` at tool0), hence "
+             "the base parameters by d_beta = B d_pi, 18 of the 36 "
+             "(`adaptive_control_ros.model.payload_map`); for a payload of this shape d_beta "
+             "is proportional to its mass, and the mass an estimate implies is its change "
+             "from the URDF's base parameters read along d_beta, "
+             "m^ = m (a^ - beta_0) . d_beta / |d_beta|^2. The table's last figure per law says "
+             "how much of the estimate's change lies across that direction (left out of m^).", ""]
+    return lines
+
+
+def _panda_figures(r: Results, run: str, since: float = 2.0) -> dict:
+    a = _arm_run(r.dir, run)
+    t, truth = a["t"], a["true_parameters"]
+    keep = t >= since
+    est = a["estimate"]
+    scale = np.linalg.norm(truth)
+    return {"joint": _rms(a["joint_error"][keep]), "tool": _rms(a["tool_error"][keep]),
+            "start": float(np.linalg.norm(est[0] - truth) / scale),
+            "end": float(np.linalg.norm(est[-1] - truth) / scale), "t_end": float(a["t_estimate"][-1]),
+            "since": since}
+
+
+def _panda_law(law: str):
+    def measure(r: Results):
+        f = _panda_figures(r, law)
+        return (f"RMS joint error {f['joint']:.3g} rad, tool position RMSE {f['tool'] * 1e3:.3g} mm "
+                f"(t >= {f['since']:g} s); |a^ - beta| / |beta| {f['start']:.1%} at the start, "
+                f"{f['end']:.2%} at t = {f['t_end']:.3g} s", None)
+    return measure
+
+
+def _panda_tracking(r: Results):
+    f = {law: _panda_figures(r, law) for law in PAYLOAD_LAWS}
+    text = ", ".join(f"{law} {f[law]['tool'] * 1e3:.3g} mm" for law in PAYLOAD_LAWS)
+    worst = max(f[law]["tool"] for law in PAYLOAD_LAWS[1:])
+    return f"tool position RMSE for t >= 2 s: {text}", worst < f["computed_torque"]["tool"]
+
+
+def _panda_notes(r: Results) -> list[str]:
+    factors = (r.dir / "factors.txt").read_text().split()
+    listed = ", ".join(f"{name} {float(f):.3f}" for name, f in zip(factors[::2], factors[1::2]))
+    return ["", "The wrong model is a file: `adaptive_control_ros.model.perturb` writes the "
+            "Panda's URDF with every link's mass and inertia multiplied by a factor drawn "
+            f"uniformly from [0.5, 1.5] (seed 0: {listed}), centres of mass, kinematics and "
+            "meshes as in the original, the fingers fixed closed as the plant locks them; the "
+            "controller takes it as `model:=.../panda_wrong.urdf` with `a0_model_scale: 1`. "
+            "Chosen over an explicit a0 because then all the controller derives from its "
+            "model comes from the wrong file, as it would for a user with a wrong URDF: a^(0), "
+            "and the sampled-data check of KD, which on the wrong model refuses the shipped "
+            "Panda KD (T max eig(M^-1 KD) = 2.32 > 1.8); every law here runs with 0.75 x it. "
+            "The distance to the true base parameters is |a^ - beta| / |beta| over the 50 "
+            "(mixed units: a summary, not a per-parameter error).", ""]
+
+
+NOTES = {"ur5_payload": _payload_notes, "panda_wrong_inertials": _panda_notes}
+"""experiment -> the lines the results page shows after its table (from its results)."""
+
+
 CLAIMS = [
     Claim("report_tr_equivalent", "002 report", "composite: every estimate (a^1 -> 5 kg) converges within about 2 s", _tr_converges("composite")),
     Claim("report_tr_equivalent", "002 report", "indirect: every estimate converges within about 2 s", _tr_converges("indirect")),
@@ -248,6 +486,13 @@ CLAIMS = [
     Claim("nicosia_robust", "001 Nicosia-Tomei", "Theorem 1: the error after the slow start shrinks as k1 grows (0, 100, 1000)", _robust_order),
     Claim("nicosia_self_tuning", "001 Nicosia-Tomei", "Theorem 2: the position error goes to zero (gravity rejected); a frozen theta^ leaves an error", _self_tuning),
     Claim("retune_live", "project", "a KD changed while the robot moves (scripts/param.sh) is in the bag and lowers the error after it", _retune),
+    *[Claim("ur5_payload", "issue 25", f"{law}: tool position RMSE before and after a 2 kg pick-up at t = 5 s, time back under 1 mm, the payload mass it implies", _payload_law(law)) for law in PAYLOAD_LAWS],
+    Claim("ur5_payload", "issue 25", "composite: back under 1 mm RMSE within 2 s of the pick-up", _composite_back_under),
+    Claim("ur5_payload", "issue 25", "composite: at least 5x better than frozen computed torque after the pick-up", _composite_vs_frozen),
+    Claim("ur5_payload", "issue 25", "composite: its mass estimate within 5 % of the payload's 2 s after the pick-up", _composite_mass),
+    Claim("ur5_payload", "anchor", "ZheminHuang/ros2_neuro_adaptive_control (MuJoCo UR5e, 500 Hz): position RMSE 6.50 mm adaptive vs 13.78 mm frozen at the pick-up", _payload_anchor),
+    *[Claim("panda_wrong_inertials", "issue 25", f"{law} from a model with every link's mass and inertia off by a factor in [0.5, 1.5]: tracking, and the distance of the estimate to the true base parameters", _panda_law(law)) for law in PAYLOAD_LAWS],
+    Claim("panda_wrong_inertials", "issue 25", "the adaptive laws track better than computed torque with the wrong model", _panda_tracking),
 ]
 
 
@@ -290,6 +535,11 @@ def markdown(rows, results_dir: Path, page: Path) -> str:
             # the plots are copied next to the page, so it shows them wherever it is read
             figures = page.parent / "figures" / experiment
             figures.mkdir(parents=True, exist_ok=True)
+            if experiment in NOTES and (results_dir / experiment / "summary.json").is_file():
+                try:
+                    lines += NOTES[experiment](Results(results_dir / experiment))
+                except (KeyError, IndexError, ValueError) as err:
+                    lines += ["", f"(the notes cannot be computed from this run: {err!r})"]
             lines.append("")
             for f in sorted((results_dir / experiment).glob("*.png")):
                 shutil.copyfile(f, figures / f.name)
@@ -330,19 +580,59 @@ def claims_figures_due(rows, claim) -> bool:
     return same[-1] is claim
 
 
+def _sections(text: str) -> list[str]:
+    """The page cut before each '## ' heading (the first piece: the title and preamble)."""
+    pieces, current = [], []
+    for line in text.split("\n"):
+        if line.startswith("## ") and current:
+            pieces.append("\n".join(current))
+            current = []
+        current.append(line)
+    pieces.append("\n".join(current))
+    return pieces
+
+
+def updated_page(old: str, new: str, experiments: list[str]) -> str:
+    """``old`` with the sections of ``experiments`` taken from ``new`` (replaced where ``old``
+    has them, else inserted before the first section that is no experiment's); every other
+    section kept as it is."""
+    fresh = {piece.split("\n", 1)[0]: piece for piece in _sections(new)}
+    wanted = [f"## {e}" for e in experiments if f"## {e}" in fresh]
+    pieces = _sections(old)
+    headings = [piece.split("\n", 1)[0] for piece in pieces]
+    for heading in wanted:
+        if heading in headings:
+            pieces[headings.index(heading)] = fresh[heading]
+            continue
+        experiment_names = {c.experiment for c in CLAIMS}
+        at = next((i for i, h in enumerate(headings) if i > 0 and h[3:] not in experiment_names),
+                  len(pieces))
+        pieces.insert(at, fresh[heading])
+        headings.insert(at, heading)
+    return "\n".join(pieces)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--results", type=Path, default=Path("results"))
     parser.add_argument("--experiments", nargs="*")
     parser.add_argument("--markdown", type=Path)
+    parser.add_argument("--update", action="store_true",
+                        help="with --experiments and --markdown: rewrite only those experiments' "
+                             "sections of the page, every other section kept as it is")
     args = parser.parse_args(argv)
+    if args.update and not (args.experiments and args.markdown and args.markdown.is_file()):
+        parser.error("--update needs --experiments and an existing --markdown page")
     rows = evaluate(args.results, args.experiments)
     width = max(len(c.text) for c, _, _ in rows)
     for claim, measured, holds in rows:
         print(f"[{verdict(holds):>13}] {claim.text:<{width}}  {measured}")
     if args.markdown:
         args.markdown.parent.mkdir(parents=True, exist_ok=True)
-        args.markdown.write_text(markdown(rows, args.results.resolve(), args.markdown.resolve()))
+        text = markdown(rows, args.results.resolve(), args.markdown.resolve())
+        if args.update:
+            text = updated_page(args.markdown.read_text(), text, args.experiments)
+        args.markdown.write_text(text)
         print(f"claims: wrote {args.markdown}")
     return 0
 
