@@ -11,7 +11,8 @@ set prints the node's reason and, where the value had the wrong type, what the p
 VALUE is YAML, typed as ``ros2 param set`` types it (rclpy.parameter.get_parameter_value): ``50``
 is an integer, ``50.0`` a double, ``[1, 2]`` an integer array, ``true`` a bool, ``name`` a string.
 Exit code: 0 done, 1 refused by the node (its reason printed) or no such parameter, 2 the node's
-parameter services did not answer within ``--timeout`` seconds.
+parameter services did not answer within ``--timeout`` seconds, 130 on Ctrl-C (a set may or may
+not have been taken: ``get`` says).
 
 ``set --at T NODE NAME VALUE`` sets the value at sim time T of a lockstep run, on any machine
 alike: it asks the plant (``--plant``, default /plant) to pause at T (its ``pause_at``
@@ -265,6 +266,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except NoAnswer as exc:
         print(f"param_client: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C: whether a set was taken is unknown (param.sh get says)
+        print("param_client: interrupted", file=sys.stderr)
+        return 130
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

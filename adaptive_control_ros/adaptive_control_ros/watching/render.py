@@ -13,6 +13,7 @@ y = ry phi3 cos(theta), theta = rx (phi1 - phi2) / b, b = 1 m), marked by a yell
 ``egl`` (headless) unless the caller chose another. MP4 is H.264 (yuv420p) through the ffmpeg
 binary that imageio-ffmpeg ships; GIF is written by Pillow (frame delays in 10 ms units).
 On a terminal the frames done and the ETA are shown on one line of stderr as they are rendered.
+Ctrl-C ends it with exit code 130 and leaves OUT as it was.
 """
 from __future__ import annotations
 
@@ -387,6 +388,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except RenderError as err:
         print(f"render: {err}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:  # Ctrl-C: the frames so far are lost, OUT is as it was
+        print(f"\nrender: interrupted, {args.out} not written", file=sys.stderr)
+        return 130
     finally:
         partial.unlink(missing_ok=True)
     print(f"render: {args.out}: {count} frames at {args.fps:g} fps, {recording.duration:.3f} s "
