@@ -165,14 +165,14 @@ class ControllerNode(Node):
         if law.tunes_gains:
             self.create_service(Trigger, "~/reset_gains", self._on_reset_gains)
         regressor = getattr(law, "regressor", None)
+        commanded, gear = self._transmission.joints, self._transmission.gear
         self.get_logger().info(
-            f"{self.law_name} on {self.robot.path.name} (joints {', '.join(model_joints)}; "
-            f"commands to {', '.join(self._transmission.joints)}, gear "
-            f"{self._transmission.gear.tolist()}) "
-            f"at T = {self.dt} s" + ("" if regressor is None else
-                                     "; " + parameter_summary(regressor.names,
-                                                              regressor.structure.reference))
-        )
+            f"{self.law_name} on {self.robot.path.name} (joints {', '.join(model_joints)}"
+            + ("" if commanded == model_joints else f"; commands to {', '.join(commanded)}")
+            + ("" if np.all(gear == 1.0) else f"; commands = effort / gear {gear.tolist()}")
+            + f") at T = {self.dt} s"
+            + ("" if regressor is None else
+               "; " + parameter_summary(regressor.names, regressor.structure.reference)))
 
     # -- parameters --------------------------------------------------------------------------
     def _effort_limit(self, values: dict) -> np.ndarray:
