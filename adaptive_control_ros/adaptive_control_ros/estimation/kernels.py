@@ -45,7 +45,7 @@ def eigen_work_size(p: int) -> int:
 
 def gain_matrix_work_size(n: int, p: int) -> int:
     """Length of ``gain_matrix_update``'s work array for an n x p regressor W."""
-    return n * n + n * p + eigen_work_size(p)
+    return n * n + n * p + p + eigen_work_size(p)
 
 
 @njit(cache=True)
@@ -65,7 +65,9 @@ def take_matrix(work, start, rows, cols):
 @njit(cache=True)
 def cholesky_solve(S, B, X):
     """X = S^-1 B for a symmetric positive-definite S (n x n, overwritten by its Cholesky
-    factor L, S = L L^T) and B (n x m). Returns False when S is not positive definite."""
+    factor L, S = L L^T) and B (n x m). Returns False when S is not positive definite. The
+    substitutions run over the m columns in the innermost loop (independent sums, each in
+    the order of the textbook loop: x_i = (b_i - sum_k<i L_ik x_k) / L_ii)."""
     n, m = B.shape
     for j in range(n):
         d = S[j, j]
@@ -79,17 +81,22 @@ def cholesky_solve(S, B, X):
             for k in range(j):
                 v -= S[i, k] * S[j, k]
             S[i, j] = v / S[j, j]
-    for c in range(m):  # L z = b, then L^T x = z
-        for i in range(n):
-            v = B[i, c]
-            for k in range(i):
-                v -= S[i, k] * X[k, c]
-            X[i, c] = v / S[i, i]
-        for i in range(n - 1, -1, -1):
-            v = X[i, c]
-            for k in range(i + 1, n):
-                v -= S[k, i] * X[k, c]
-            X[i, c] = v / S[i, i]
+    for i in range(n):  # L Z = B, then L^T X = Z
+        for c in range(m):
+            X[i, c] = B[i, c]
+        for k in range(i):
+            f = S[i, k]
+            for c in range(m):
+                X[i, c] -= f * X[k, c]
+        for c in range(m):
+            X[i, c] /= S[i, i]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            f = S[k, i]
+            for c in range(m):
+                X[i, c] -= f * X[k, c]
+        for c in range(m):
+            X[i, c] /= S[i, i]
     return True
 
 
@@ -256,26 +263,31 @@ def _eigenvalues_below(d, e2, x, pivot, below):
 
 
 @njit(cache=True)
-def gain_matrix_step(P, W, PWt, mu, c, S, K):
-    """P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu, given PWt = P W^T (p x n); S (n x n) and
-    K (n x p) are work arrays. Returns False when mu/c I + W P W^T is not positive definite."""
+def gain_matrix_step(P, W, PWt, mu, c, S, K, row):
+    """P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu, given PWt = P W^T (p x n); S (n x n),
+    K (n x p) and row (p) are work arrays. Returns False when mu/c I + W P W^T is not positive
+    definite. Each sum runs over its index in ascending order; the loops are ordered so that
+    independent sums share the innermost loop."""
     n, p = W.shape
     for i in range(n):  # S = W P W^T + mu/c I
         for j in range(n):
-            s = 0.0
-            for k in range(p):
-                s += W[i, k] * PWt[k, j]
-            S[i, j] = s
+            S[i, j] = 0.0
+        for k in range(p):
+            w = W[i, k]
+            for j in range(n):
+                S[i, j] += w * PWt[k, j]
         S[i, i] += mu / c
     if not cholesky_solve(S, PWt.T, K):  # K = S^-1 W P
         return False
     half = 0.5 / mu
     for i in range(p):  # Q = (P - P W^T K) / (2 mu), then P = Q + Q^T
+        row[:] = 0.0
+        for k in range(n):
+            f = PWt[i, k]
+            for j in range(p):
+                row[j] += f * K[k, j]
         for j in range(p):
-            s = 0.0
-            for k in range(n):
-                s += PWt[i, k] * K[k, j]
-            P[i, j] = half * (P[i, j] - s)
+            P[i, j] = half * (P[i, j] - row[j])
     for i in range(p):
         for j in range(i, p):
             P[i, j] = P[j, i] = P[i, j] + P[j, i]
@@ -341,6 +353,7 @@ def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm, work):
     n, p = W.shape
     S, start = take_matrix(work, 0, n, n)
     K, start = take_matrix(work, start, n, p)
-    if not gain_matrix_step(P, W, PWt, mu, c, S, K):
+    row, start = take_vector(work, start, p)
+    if not gain_matrix_step(P, W, PWt, mu, c, S, K, row):
         return False, norm, lam
     return True, largest_eigenvalue(P, work[start:]), lam

@@ -96,7 +96,7 @@ def direct_step(Y, s, minus_kd, gamma_dt, a, estimate, tau, lower, upper, bounde
 
 def prediction_error_work_size(n: int, p: int) -> int:
     """Length of ``prediction_error_step``'s work array for n joints and p parameters."""
-    return 5 * n * p + p * p + 4 * n + 3 * p + n * n + estimation.gain_matrix_work_size(n, p)
+    return 5 * n * p + p * p + 4 * n + 4 * p + n * n + estimation.gain_matrix_work_size(n, p)
 
 
 @njit(cache=True)
@@ -126,6 +126,7 @@ def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable,
     estimate1, start = estimation.take_vector(work, start, p)
     a1, start = estimation.take_vector(work, start, p)
     Ys, start = estimation.take_vector(work, start, p)
+    PYs, start = estimation.take_vector(work, start, p)
     Z1[:], X1[:], y1[:], W1[:] = Z, X_prev, y, W
     model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z1, X1, y1, W1)
     slotine_li_effort(Y, a, minus_kd, s, estimate1, tau1)
@@ -133,14 +134,20 @@ def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable,
         e1[i] = row_dot(W1, i, a) - y1[i]
     a1[:], P1[:] = a, P
     PWt[:] = 0.0
-    for i in range(p):  # P W^T
-        for j in range(n):
-            for k in range(p):
-                PWt[i, j] += P[i, k] * W1[j, k]
-    if tracking:  # a^ <- a^ - k1 T P Y^T s
+    for i in range(p):  # P W^T; each sum over k in order, the n of a row side by side
+        for k in range(p):
+            f = P[i, k]
+            for j in range(n):
+                PWt[i, j] += f * W1[j, k]
+    if tracking:  # a^ <- a^ - k1 T P Y^T s; the sums of P (Y^T s) over j in order, side by side
         transpose_times(Y, s, Ys)
+        PYs[:] = 0.0
+        for j in range(p):
+            f = Ys[j]
+            for i in range(p):
+                PYs[i] += P[i, j] * f
         for i in range(p):
-            a1[i] -= h * row_dot(P, i, Ys)
+            a1[i] -= h * PYs[i]
     if not estimation.prediction_update(a1, PWt, hR, W1, y1, U, S, Wb):
         return PREDICTION_UPDATE_FAILED, norm, 0.0
     ok, norm1, lam = estimation.gain_matrix_update(kind, P1, W1, PWt, dt, forgetting, k0, norm,

@@ -15,6 +15,8 @@ preallocated arrays; Pinocchio stays the source of the inertial columns.
 - ``law_columns``: the law's parameters a from the standard ones, Y_law = Y_std S for the sparse
   S of the base columns and the seed map (``S_ptr``, ``S_index``, ``S_value``: column j of S
   holds S_value[k] in row S_index[k] for k in S_ptr[j]..S_ptr[j + 1]);
+- ``passive_and_law_columns``: the passive columns and the law's after
+  ``tree_regressor.tree_stack``'s inertial ones;
 - ``filter_step``: y+ = mu y + c u (the held effort, exact), Z+ = mu Z + b X_prev + (c - b) X
   for X = Yg - lambda_f Yp (triangle hold), W = lambda_f Yp + Z+.
 """
@@ -143,6 +145,17 @@ def all_columns(Y_shifted, Y_gravity, Y_acceleration, Y_velocity, q, dq, dq_r, d
             Yg[i, c] = Y_gravity[i, c] - transposed
     passive_columns(q, dq, ddq_r, coulomb_band, ni, kinds, joints, rest, tendon_coef,
                     tendon_rest, Y, Yp, Yg, True)
+    law_columns(standard, 3, S_ptr, S_index, S_value, out)
+
+
+@njit(cache=True)
+def passive_and_law_columns(q, dq, ddq_r, coulomb_band, kinds, joints, rest, tendon_coef,
+                            tendon_rest, standard, S_ptr, S_index, S_value, out):
+    """The passive columns of standard = (Y_SL, Yp, Yg) after its inertial ones (written by
+    ``tree_regressor.tree_stack``), then out = standard S."""
+    Y, Yp, Yg = standard[0], standard[1], standard[2]
+    passive_columns(q, dq, ddq_r, coulomb_band, 10 * Y.shape[0], kinds, joints, rest,
+                    tendon_coef, tendon_rest, Y, Yp, Yg, True)
     law_columns(standard, 3, S_ptr, S_index, S_value, out)
 
 

@@ -35,7 +35,9 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from . import kernels
+from . import kernels, tree_regressor
+from msgs_schema.robot_descriptions import RobotDescription
+
 from .robot_model import RobotModel
 
 INERTIAL_NAMES = ("m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz")
@@ -119,10 +121,10 @@ class Structure:
 
 
 @lru_cache(maxsize=32)
-def _columns(path: str, friction: str) -> Columns:
+def _columns(description: RobotDescription, friction: str) -> Columns:
     if friction not in FRICTION_CHOICES:
         raise ValueError(f"friction {friction!r} is not one of {', '.join(FRICTION_CHOICES)}")
-    robot = RobotModel(path, check=False)
+    robot = RobotModel(description, check=False)
     mj, n, joints = robot.mj_model, robot.n, robot.joint_names
     if np.any(mj.jnt_dofadr != np.arange(n)):
         raise ValueError("one degree of freedom per joint expected")
@@ -198,11 +200,12 @@ def base_reduction(Y: np.ndarray, names, tol: float = 1e-9):
 
 
 @lru_cache(maxsize=32)
-def _structure(path: str, friction: str, parameterisation: str, samples: int = 40, seed: int = 0) -> Structure:
+def _structure(description: RobotDescription, friction: str, parameterisation: str, samples: int = 40,
+               seed: int = 0) -> Structure:
     if parameterisation not in PARAMETERISATIONS:
         raise ValueError(f"parameterisation {parameterisation!r} is not one of {', '.join(PARAMETERISATIONS)}")
-    robot = RobotModel(path, check=False)
-    cols = _columns(path, friction)
+    robot = RobotModel(description, check=False)
+    cols = _columns(description, friction)
     standard = StandardRegressor(robot, cols)
     rng = np.random.default_rng(seed)
     rows = [standard.slotine_li(*rng.uniform(-np.pi, np.pi, (4, robot.n))).copy() for _ in range(samples)]
@@ -272,6 +275,10 @@ class StandardRegressor:
             self._tendon_rest[t] = rest
         self._no_map = (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
         self._regressor = pin.computeJointTorqueRegressor  # of M(q) a + C(q, v) v + g(q); no armature
+        # a tree of 1-DOF revolute/prismatic joints: the inertial columns of ``all`` in one
+        # compiled pass (tree_regressor), else from 2n + 3 Pinocchio evaluations
+        tree = tree_regressor.TreeModel(self._model)
+        self._tree = tree.arrays() if tree.supported else None
 
     def slotine_li(self, q, dq, dq_r, ddq_r, law_map=None, out=None) -> np.ndarray:
         """Y_SL = Y(q, 0, q_r'') + Y(q, q' + q_r'/4, 0) - Y(q, q' - q_r'/4, 0) plus armature,
@@ -288,16 +295,25 @@ class StandardRegressor:
         return self.stack[0] if out is None else out[0]
 
     def all(self, q, dq, dq_r, ddq_r, law_map=None, out=None, shifted=False) -> np.ndarray:
-        """``stack`` = (Y_SL, Yp, Yg) from 2n + 3 Pinocchio evaluations: with
+        """``stack`` = (Y_SL, Yp, Yg): on a tree of 1-DOF joints in one compiled pass
+        (``tree_regressor.tree_stack``, equal to the following to rounding), else from 2n + 3
+        Pinocchio evaluations: with
         G_i = Gamma(q', e_i) = c(q' + e_i/4) - c(q' - e_i/4), C(q, q') q_r' = sum_i q_r'_i G_i,
         (C^T q')_i = q' . G_i and the momentum regressor Yp = Y(q, 0, q') - Y(q, 0, 0) (``out``
         = stack S, given ``law_map``). ``shifted``: the caller's kernel has already written the
         velocities q' +- e_i/4 of this q' into ``velocities`` (``kernels.velocity_shifts``)."""
+        S_ptr, S_index, S_value = law_map or self._no_map
+        if self._tree is not None:
+            tree_regressor.tree_stack(q, dq, dq_r, ddq_r, *self._tree, self.stack)
+            kernels.passive_and_law_columns(
+                q, dq, ddq_r, self.coulomb_band, self._kinds, self._joints, self._rest,
+                self._tendon_coef, self._tendon_rest, self.stack, S_ptr, S_index, S_value,
+                self.stack if out is None else out)
+            return self.stack if out is None else out
         regressor, model, data, zero = self._regressor, self._model, self._data, self._zero
         if not shifted:
             kernels.velocity_shifts(dq, self.velocities)
         Y_shifted = tuple([regressor(model, data, q, v, zero) for v in self._velocity_rows])
-        S_ptr, S_index, S_value = law_map or self._no_map
         kernels.all_columns(
             Y_shifted, regressor(model, data, q, zero, zero), regressor(model, data, q, zero, ddq_r),
             regressor(model, data, q, zero, dq), q, dq, dq_r, ddq_r, self.coulomb_band,
@@ -323,9 +339,8 @@ class Regressor:
 
     def __init__(self, robot: RobotModel, friction: str = "model", parameterisation: str = "base",
                  coulomb_band: float = 0.0):
-        path = str(robot.path)
-        self.standard = StandardRegressor(robot, _columns(path, friction), coulomb_band)
-        self.structure = st = _structure(path, friction, parameterisation)
+        self.standard = StandardRegressor(robot, _columns(robot.description, friction), coulomb_band)
+        self.structure = st = _structure(robot.description, friction, parameterisation)
         self.n, self.p, self.names = robot.n, len(st.names), st.names
         # Y = Y_standard S: the base columns, then the seed map; S sparse by columns
         S = np.zeros((len(self.standard.columns.names), len(st.independent)))
@@ -370,7 +385,7 @@ class Regressor:
 
 def parameter_names(robot: RobotModel, friction: str = "model", parameterisation: str = "base") -> tuple[str, ...]:
     """Names of the law's parameters (their count is the length of a^, P0, Gamma, bounds)."""
-    return _structure(str(robot.path), friction, parameterisation).names
+    return _structure(robot.description, friction, parameterisation).names
 
 
 # --------------------------------------------------------------------------------------------
