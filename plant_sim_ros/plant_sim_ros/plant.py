@@ -13,6 +13,9 @@ need are generic model edits:
   simulates ``M(q, t) q'' + C(q, q', t) q' = tau`` with the current mass and leaves out the
   ``dM/dt q'`` term a changing mass would add (no thrust from the mass that comes and goes).
 - ``spring_stiffness``: stiffness of the model's tendon springs (the flexible XY-table's shaft).
+- ``payload``: a payload picked up by the tool at a sim time and dropped at another
+  (``payload`` module: a massless body welded to ``payload_frame`` that takes the payload's
+  mass, centre of mass and inertia between the two), unknown to the controller.
 - measurement noise (Gaussian, per joint standard deviation) and encoder quantisation on the
   published positions, off by default; an external disturbance effort added to the applied one.
 
@@ -29,17 +32,22 @@ import numpy as np
 
 from msgs_schema.values import per_joint
 
-from msgs_schema.mujoco_model import mujoco_model
+from msgs_schema.mujoco_model import compile_spec, mujoco_spec
 from msgs_schema.robot_descriptions import NO_EFFORT_LIMIT, RobotDescription, describe
+
+from .payload import BODY as PAYLOAD_BODY, Payload, add_payload_body, set_payload
 
 
 STRUCTURE = ("model", "contacts", "mode", "control_period", "physics_dt", "seed", "stop_after",
              "stop_action", "wait_for_subscribers", "mass_schedule_body", "mass_schedule",
-             "viewer")
+             "viewer", "payload_frame")
 RUNTIME = ("initial_position", "initial_velocity", "effort_limit", "command_timeout",
            "timeout_action", "resend_period", "joint_damping", "joint_friction", "disturbance",
            "position_noise_std", "encoder_resolution", "pause_at", "publish_velocity",
-           "spring_stiffness")
+           "spring_stiffness", "payload_mass", "payload_com", "payload_inertia",
+           "payload_attach_time", "payload_drop_time")
+PAYLOAD_PARAMETERS = {"payload_mass": "mass", "payload_com": "com", "payload_inertia": "inertia",
+                      "payload_attach_time": "attach_time", "payload_drop_time": "drop_time"}
 """plant_node's parameters: fixed for the node's life, and settable while it runs."""
 
 
@@ -81,6 +89,27 @@ def _never_stepped(*_) -> int:
     raise RuntimeError("this MujocoPlant was built with stepped=False: it is read, never stepped")
 
 
+def payload_of(values: Mapping[str, Any], base: Payload = Payload()) -> Payload:
+    """The Payload of plant_node's ``payload_*`` parameter ``values`` (missing: ``base``'s);
+    ValueError with the reason for a payload that cannot be."""
+    given = {}
+    for name, field_name in PAYLOAD_PARAMETERS.items():
+        if name in values:
+            v = values[name]
+            given[field_name] = tuple(float(x) for x in v) if isinstance(v, (list, tuple)) else float(v)
+    return Payload(**{**vars(base), **given})
+
+
+def payload_error(values: Mapping[str, Any]) -> Optional[str]:
+    """Why the ``payload_*`` parameter ``values`` make no payload, or None (plant_node's check
+    of every set: the old values are kept when refused)."""
+    try:
+        payload_of(values)
+    except ValueError as err:
+        return str(err)
+    return None
+
+
 class MujocoPlant:
     """One robot, stepped by control periods with a held effort (``stepped=False``: one only
     read, e.g. for its model's defaults, never stepped: it skips loading the compiled step)."""
@@ -102,10 +131,15 @@ class MujocoPlant:
         seed: int = 0,
         stepped: bool = True,
         contacts: bool = False,
+        payload_frame: str = "",
     ):
         self.description = model if isinstance(model, RobotDescription) else describe(model)
         self.path = self.description.path
-        self.model = mujoco_model(self.description, contacts=contacts)
+        spec = mujoco_spec(self.description, contacts=contacts)
+        frame = payload_frame or self.description.tool_frame or spec.bodies[-1].name
+        add_payload_body(spec, frame)
+        self.payload_frame = frame
+        self.model = compile_spec(spec, self.description)
         self.data = mujoco.MjData(self.model)
         m = self.model
         n_sub = control_period / physics_dt
@@ -144,6 +178,9 @@ class MujocoPlant:
                 raise ValueError(f"model has no body {mass_schedule.body!r}")
             if mass_schedule.mean - abs(mass_schedule.amplitude) <= 0:
                 raise ValueError("a scheduled mass must stay positive")
+        self._payload_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, PAYLOAD_BODY)
+        self.payload = Payload()
+        self._payload_steps: list[int] = []  # the steps at which the payload comes or goes
         self.set_measurement(position_noise_std, encoder_resolution)
         self.set_disturbance(disturbance)
         self.set_initial_state(initial_position, initial_velocity)
@@ -217,6 +254,23 @@ class MujocoPlant:
             raise ValueError(f"spring stiffness must be finite and >= 0, got {stiffness}")
         self.model.tendon_stiffness[:] = stiffness
 
+    def set_payload(self, payload: Payload) -> None:
+        """The payload and its pick-up and drop times; on or off the tool at once as the
+        current sim time says, then at the first step that starts at or past each time."""
+        self.payload = payload
+        T = self.control_period
+        self._payload_steps = sorted(int(np.ceil(t / T - 1e-9)) for t in payload.event_times())
+        self._payload_steps = [k for k in self._payload_steps if k > self.steps]
+        set_payload(self.model, self._payload_body, payload, payload.attached_at(self.time))
+
+    @property
+    def payload_attached(self) -> bool:
+        return bool(self.model.body_mass[self._payload_body] > 0)
+
+    def _payload_event(self) -> None:
+        self._payload_steps.pop(0)
+        set_payload(self.model, self._payload_body, self.payload, self.payload.attached_at(self.time))
+
     def set_effort_limit(self, limit) -> None:
         limit = self._per_actuator(limit, np.inf, "effort_limit")
         if np.any(limit <= 0):
@@ -254,7 +308,8 @@ class MujocoPlant:
                    control_period=float(values.get("control_period", 0.001)),
                    physics_dt=float(values.get("physics_dt", 0.001)),
                    mass_schedule=schedule, seed=int(values.get("seed", 0)),
-                   contacts=bool(values.get("contacts", False)))
+                   contacts=bool(values.get("contacts", False)),
+                   payload_frame=str(values.get("payload_frame", "")))
 
     def default_effort_limit(self) -> np.ndarray:
         """plant_node's default ``effort_limit``: the actuators' ctrlrange, ``NO_EFFORT_LIMIT``
@@ -281,6 +336,8 @@ class MujocoPlant:
             self.set_measurement(values.get("position_noise_std"), values.get("encoder_resolution"))
         if "spring_stiffness" in changed and "spring_stiffness" in values:
             self.set_spring_stiffness(float(values["spring_stiffness"]))
+        if changed & set(PAYLOAD_PARAMETERS):
+            self.set_payload(payload_of(values, self.payload))
 
     @classmethod
     def from_parameters(cls, values: Mapping[str, Any]) -> "MujocoPlant":
@@ -314,6 +371,7 @@ class MujocoPlant:
         self.effort[:] = 0.0
         self.applied_effort[:] = 0.0
         self._apply_schedule()
+        self.set_payload(self.payload)  # its events again from t = 0
         mujoco.mj_forward(self.model, self.data)
         self.data.qfrc_applied[:] = self.disturbance  # for the steps (mj_resetData zeroed it)
 
@@ -342,6 +400,8 @@ class MujocoPlant:
         self.steps += 1
         if self.mass_schedule is not None:
             self._apply_schedule()
+        if self._payload_steps and self._payload_steps[0] == self.steps:
+            self._payload_event()
 
     def _effort_array(self, effort) -> np.ndarray:
         """``effort`` as the 1-D float array ``step`` takes; ValueError if it is none."""
