@@ -62,7 +62,8 @@ def tune_table(d: Path) -> list[str]:
             cells = [fmt(v[i]) if v[i] is not None else "failed" for v in s["at_conditions"].values()]
             out.append(f"| {', '.join(f'{k} = {v:g}' for k, v in cond.items())} | "
                        + " | ".join(cells) + " |")
-    refused = sorted({r["reason"].split(":")[0] for r in rows if r["status"] == "refused"})
+    refused = sorted({r["reason"].split(" = ")[0].split(":")[0]
+                      for r in rows if r["status"] == "refused"})
     if refused:
         out.append(f"\nRefused (never run) on: {', '.join(refused)}.")
     return out

@@ -126,17 +126,10 @@ class Spec:
     sample_seed: int = 0
     ranges: list[Dimension] = field(default_factory=list)
     conditions: list[dict] = field(default_factory=lambda: [{}])
+    dimensions: dict[str, Dimension] = field(default_factory=dict)  # the conditions' by key
+    robust: bool = False  # a tune with conditions
     objectives: Objectives = field(default_factory=Objectives)
     text: str = ""
-
-    @property
-    def dimensions(self) -> dict[str, Dimension]:
-        """The conditions' dimensions by key."""
-        return {d.key: d for d in self.grid + self.ranges}
-
-    @property
-    def robust(self) -> bool:
-        return self.conditions != [{}]
 
 
 def _keys(where: str, mapping: Any, allowed: tuple, required: tuple = ()) -> dict:
@@ -366,6 +359,8 @@ def _conditions(spec: Spec, where: str, entry: dict, laws: list[dict]) -> None:
     combos = [dict(zip([d.key for d in spec.grid], c))
               for c in itertools.product(*[d.values for d in spec.grid])] or [{}]
     spec.conditions = [{**g, **sample} for g in combos for sample in random_samples(spec) or [{}]]
+    spec.dimensions = {d.key: d for d in spec.grid + spec.ranges}
+    spec.robust = spec.kind == "tune"
 
 
 def _placed(where: str, dim: Dimension, plant: dict, laws: list[dict]) -> Dimension:
