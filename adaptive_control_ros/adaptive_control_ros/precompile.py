@@ -17,7 +17,8 @@ import numpy as np
 
 ROBOTS = ("arm3", "tr_robot", "xy_table")
 REFERENCES = ({"trajectory": "tr_circle", "model": "tr_robot"},
-              {"trajectory": "xy_circle", "model": "xy_table"})
+              {"trajectory": "xy_circle", "model": "xy_table"},
+              {"trajectory": "fourier", "model": "arm3"})
 
 
 def main() -> int:

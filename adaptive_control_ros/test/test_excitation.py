@@ -45,7 +45,8 @@ def test_condition_number_finite_along_the_path_infinite_off_it():
     sigma = result.singular_values
     assert result.rank == result.parameters == len(sigma) == 16
     assert result.samples == 1334  # t = 0, 0.01, ..., 13.33 s
-    assert result.condition_number == sigma[0] / sigma[-1] and math.isfinite(result.condition_number)
+    assert result.condition_number == sigma[0] / sigma[-1]
+    assert math.isfinite(result.condition_number)
     # a point-to-point motion in a plane (q1 still) cannot tell the base yaw's inertia apart
     planar = ex.excitation(robot, make_trajectory("min_jerk", "arm3", goal=[0.0, 0.5, 1.0]))
     assert planar.rank < planar.parameters and planar.condition_number == math.inf
@@ -88,3 +89,15 @@ def test_shipped_fourier_paths_excite_every_base_parameter(config, capsys):
         print(f"\n{config}: condition number {result.condition_number:.4g} "
               f"(rank {result.rank}), limits used: "
               + "; ".join(f"{k} {np.round(v, 3).tolist()}" for k, v in g.usage.items()))
+
+
+def test_command_line_seed_search(capsys):
+    """--seeds K prints the best of seeds 0..K-1, as best_seed finds it."""
+    path = CONFIG / "arm_fourier.yaml"
+    assert ex.main([str(path), "--seeds", "3", "--step", "0.05"]) == 0
+    robot, values = RobotModel("arm3"), ros_parameters(path, "trajectory")
+    data = {k: v for k, v in values.items() if k in ("harmonics", "base_frequency", "margin")}
+    seed, condition, _ = ex.best_seed(
+        robot, lambda s: make_trajectory("fourier", "arm3", seed=s, **data), range(3), 0.05)
+    assert (f"best of seeds 0..2: seed {seed}, condition number {condition:.4g}"
+            in capsys.readouterr().out)

@@ -29,8 +29,8 @@ def test_the_series_is_swevers_form_with_its_derivatives():
                         coefficients=[1, -1, 0, 0] * 3, velocity_limit=5.0, acceleration_limit=5.0)
     assert g.period == 2 * math.pi and g.duration == 2 * math.pi
     for t in (0.3, 1.7, 5.9):
-        np.testing.assert_allclose(g(t)[0], np.array([0.1, 0.2, 0.3]) + math.sin(t) - math.sin(2 * t) / 2,
-                                   rtol=0, atol=1e-15)
+        expected = np.array([0.1, 0.2, 0.3]) + math.sin(t) - math.sin(2 * t) / 2
+        np.testing.assert_allclose(g(t)[0], expected, rtol=0, atol=1e-15)
         np.testing.assert_allclose(g(t)[1], math.cos(t) - math.cos(2 * t), rtol=0, atol=1e-15)
         np.testing.assert_allclose(g(t)[2], -math.sin(t) + 2 * math.sin(2 * t), rtol=0, atol=1e-14)
 
@@ -46,8 +46,8 @@ def test_derivatives_match_central_differences(model, data):
         assert np.all(np.abs(fd - analytic) <= 1e-7 * scale), np.abs(fd - analytic).max(0) / scale
     # every derivative order of fourier.derivative against a difference of the one below
     for order in (1, 2, 3, 4):
-        ahead, behind = (fourier.derivative(np.array([2.1 + s]), g.a, g.b, g.base_frequency, order - 1)
-                         for s in (H, -H))
+        ahead, behind = (fourier.derivative(np.array([2.1 + s]), g.a, g.b, g.base_frequency,
+                                            order - 1) for s in (H, -H))
         exact = fourier.derivative(np.array([2.1]), g.a, g.b, g.base_frequency, order)
         np.testing.assert_allclose((ahead - behind) / (2 * H), exact, rtol=1e-7,
                                    atol=1e-7 * np.abs(exact).max())
@@ -98,8 +98,10 @@ def test_limits_come_from_the_description():
     joints (the fingers locked); an MJCF hinge's range; where none: [-pi, pi], 2 rad/s."""
     for model in ("ur5", "panda"):
         description = describe(model)
-        joints = {j.get("name"): j.find("limit") for j in ET.parse(description.path).getroot().iter("joint")
-                  if j.get("type") in ("revolute", "prismatic") and j.get("name") not in description.locked}
+        root = ET.parse(description.path).getroot()
+        joints = {j.get("name"): j.find("limit") for j in root.iter("joint")
+                  if j.get("type") in ("revolute", "prismatic")
+                  and j.get("name") not in description.locked}
         g = make_trajectory("fourier", model)
         assert g.joint_names == list(joints)
         for key, got in (("lower", g.lower), ("upper", g.upper), ("velocity", g.velocity_limit)):
@@ -112,8 +114,8 @@ def test_limits_come_from_the_description():
 
 
 def test_an_mjcf_range_bounds_the_path(tmp_path):
-    text = model_path("arm3").read_text().replace(
-        '<joint name="q3" type="hinge" axis="0 1 0"', '<joint name="q3" type="hinge" axis="0 1 0" range="0.5 1.5"')
+    joint = '<joint name="q3" type="hinge" axis="0 1 0"'
+    text = model_path("arm3").read_text().replace(joint, joint + ' range="0.5 1.5"')
     path = tmp_path / "arm3_ranged.xml"
     path.write_text(text)
     g = make_trajectory("fourier", str(path))
@@ -136,15 +138,18 @@ def test_draws_are_reproducible_and_given_coefficients_are_kept():
     # the velocity at t = 0 for a path given off rest, and a path that exceeds the margin
     off_rest = given.copy()
     off_rest[0] += 0.1
-    with pytest.raises(ValueError, match=r"joint 'shoulder_pan_joint' do not start at rest: q'\(0\) = sum a = 0\.1"):
+    with pytest.raises(ValueError, match=r"joint 'shoulder_pan_joint' do not start at rest: "
+                                         r"q'\(0\) = sum a = 0\.1"):
         make_trajectory("fourier", "ur5", coefficients=off_rest.tolist())
     # 1.3 times the path (about its centre, the range's middle) uses 1.3 times each share
-    key = next(k for k in ("position", "velocity", "acceleration") if np.any(1.3 * g.usage[k] > 0.9))
+    key = next(k for k in ("position", "velocity", "acceleration")
+               if np.any(1.3 * g.usage[k] > 0.9))
     j = int(np.flatnonzero(1.3 * g.usage[key] > 0.9)[0])
     with pytest.raises(ValueError) as error:
         make_trajectory("fourier", "ur5", coefficients=(1.3 * given).tolist())
-    assert str(error.value) == (f"the given coefficients take joint {g.joint_names[j]!r} to "
-                                f"{1.3 * g.usage[key][j]:.4g} of its {key} limit, beyond the margin 0.9")
+    assert str(error.value) == (
+        f"the given coefficients take joint {g.joint_names[j]!r} to "
+        f"{1.3 * g.usage[key][j]:.4g} of its {key} limit, beyond the margin 0.9")
 
 
 @pytest.mark.parametrize("data,reason", [
@@ -158,7 +163,8 @@ def test_draws_are_reproducible_and_given_coefficients_are_kept():
     ({"velocity_limit": [2.0, 0.0, 2.0]}, "velocity_limit must be finite and > 0 on every joint"),
     ({"acceleration_limit": -1.0}, "acceleration_limit must be finite and > 0"),
     ({"position_lower": 1.0, "position_upper": -1.0}, "position range must be finite and > 0"),
-    ({"center": [0.0, 3.0, 0.0]}, "center 3 of joint 'q2' is outside the middle margin 0.9 of its range"),
+    ({"center": [0.0, 3.0, 0.0]},
+     "center 3 of joint 'q2' is outside the middle margin 0.9 of its range"),
     ({"coefficients": [0.1] * 7}, "coefficients: 7 values given, 2 N n = 30 expected"),
     ({"velocity_limit": [1.0, 2.0]}, "velocity_limit: 2 values given, 3 expected"),
     ({"amplitudes": [0.1]}, "fourier takes no amplitudes"),

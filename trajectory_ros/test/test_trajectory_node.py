@@ -173,7 +173,8 @@ def test_parameter_changes_rephased_or_refused(ros, tmp_path):
     assert "parameter refused: circle out of the pendulum's reach" in text
 
 
-@pytest.mark.parametrize("config", ["xy_circle", "arm_lines", "arm_trapezoid_line", "arm_setpoint"])
+@pytest.mark.parametrize("config", ["xy_circle", "arm_lines", "arm_trapezoid_line", "arm_setpoint",
+                                    "arm_fourier", "ur5_fourier", "panda_fourier"])
 def test_parameter_files_drive_their_generators(ros, tmp_path, config):
     params = yaml.safe_load((CONFIG / f"{config}.yaml").read_text())["/**"]["ros__parameters"]
     data = {k: v for k, v in params.items() if k not in ("trajectory", "model", "start_time", "time_scale")}

@@ -71,7 +71,7 @@ class Trajectory(ABC):
     @classmethod
     @abstractmethod
     def from_model(cls, model: str | Path, **data) -> "Trajectory":
-        """The generator for ``model`` (name or MJCF path) with ``data``."""
+        """The generator for ``model`` (name, MJCF or URDF path) with ``data``."""
 
     @abstractmethod
     def __call__(self, t: float) -> Reference:
@@ -772,7 +772,8 @@ def _class(name: str) -> type[Trajectory]:
 
 
 def make_trajectory(name: str, model: str | Path, **data) -> Trajectory:
-    """The generator ``name`` for ``model`` (name or MJCF path) with ``data`` over its defaults."""
+    """The generator ``name`` for ``model`` (name, MJCF or URDF path) with ``data`` over its
+    defaults."""
     cls = _class(name)
     unknown = sorted(set(data) - set(cls.PARAMETERS))
     if unknown:

@@ -1,10 +1,12 @@
-"""Kinematics of the robot models read from their MJCF files with Pinocchio (no second model).
+"""Kinematics of the robot models, read from their MJCF or URDF files by Pinocchio (no second
+model).
 
 ``ToolKinematics``: position of a tool frame (an MJCF ``<site>``, which Pinocchio names as an
 operational frame), its translational Jacobian J(q) and drift J'(q, q') q', and the inverse
 kinematics of a 3-joint arm: Newton on the frame placement, then q' = J^-1 x' and
 q'' = J^-1 (x'' - J' q') (Choi 2003 and Nicosia-Tomei 1993 turn their Cartesian paths into joint
-paths this way).
+paths this way). ``joint_limits``: the position and velocity limits the description declares
+(the defaults of the Fourier excitation path).
 """
 from __future__ import annotations
 

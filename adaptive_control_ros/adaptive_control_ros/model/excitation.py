@@ -18,7 +18,7 @@ whose drawn path has the smallest condition number (each path already scaled to 
 Command line (prints the condition number, rank and the share of each limit the path uses):
 
     python -m adaptive_control_ros.model.excitation trajectory_ros/config/panda_fourier.yaml
-    python -m adaptive_control_ros.model.excitation trajectory_ros/config/panda_fourier.yaml --seeds 20
+    python -m adaptive_control_ros.model.excitation trajectory_ros/config/ur5_fourier.yaml --seeds 20
 """
 from __future__ import annotations
 
@@ -49,7 +49,8 @@ def sample_times(trajectory, step: float, horizon: Optional[float] = None) -> np
     """t_k = k step on [0, horizon] (default: the trajectory's duration, which must be finite)."""
     horizon = trajectory.duration if horizon is None else float(horizon)
     if not (math.isfinite(horizon) and horizon > 0):
-        raise ValueError(f"horizon must be finite and > 0 (an endless path needs one), got {horizon}")
+        raise ValueError(f"horizon must be finite and > 0 (an endless path needs one), got "
+                         f"{horizon}")
     if not (math.isfinite(step) and 0 < step <= horizon):
         raise ValueError(f"step must be in (0, horizon = {horizon:g} s], got {step}")
     return np.arange(int(math.floor(horizon / step + 1e-9)) + 1) * step
@@ -82,8 +83,8 @@ def best_seed(robot: RobotModel, make_path, seeds: Iterable[int], step: float = 
               friction: str = "model") -> tuple[int, float, dict[int, float]]:
     """(seed, its condition number, every seed's) minimising the condition number of
     ``make_path(seed)``'s stacked base regressor over ``seeds``."""
-    conditions = {int(s): excitation(robot, make_path(int(s)), step, friction=friction).condition_number
-                  for s in seeds}
+    conditions = {int(s): excitation(robot, make_path(int(s)), step,
+                                     friction=friction).condition_number for s in seeds}
     if not conditions:
         raise ValueError("best_seed needs at least one seed")
     seed = min(conditions, key=conditions.get)
@@ -113,9 +114,10 @@ def main(argv=None) -> int:
         print(f"  {key} limit used: {', '.join(f'{x:.3f}' for x in share)}")
     if args.seeds:
         data = {k: v for k, v in values.items() if k in type(trajectory).PARAMETERS}
-        seed, condition, _ = best_seed(
-            robot, lambda s: make_trajectory(values["trajectory"], values["model"], **{**data, "seed": s}),
-            range(args.seeds), args.step, args.friction)
+        def make_path(seed):
+            return make_trajectory(values["trajectory"], values["model"], **{**data, "seed": seed})
+
+        seed, condition, _ = best_seed(robot, make_path, range(args.seeds), args.step, args.friction)
         print(f"best of seeds 0..{args.seeds - 1}: seed {seed}, condition number {condition:.4g}")
     return 0
 
