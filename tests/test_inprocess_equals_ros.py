@@ -20,9 +20,18 @@ gear x u), and with the controller reading the plant's states through a relay th
 the joints, adds one it does not drive and drops the effort field (the composite law then
 takes its own last effort, the effort the unclipped plant applied): bit for bit, the
 parameter estimate too.
+
+And on the URDF arms (issue 24), the composite law (BGF) along the Fourier excitation path
+from its start, 0.5 s each: the UR5 (plant_sim_ros/config/ur5.yaml, adaptive_control_ros/
+config/ur5_composite.yaml, trajectory_ros/config/ur5_fourier.yaml; 36 base parameters) and the
+Panda (panda*.yaml; 50, the fingers locked and published beside the arm's joints). Measured:
+q and q' to 2.2e-16 and 6.4e-15, the commands to 3.5e-14 (UR5) and 1.1e-14 (Panda) of the
+largest effort (2.6e-12 N m: the gains amplify the stamps' one-ulp difference in q_d), and bit
+for bit with the reference at the stamps.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
@@ -42,14 +51,41 @@ DURATION = 1.0
 TOLERANCE = 1e-12
 
 
-def experiment(model: Optional[str] = None):
-    """(plant, law, reference) built from the three parameter files as plant_node,
+@dataclass(frozen=True)
+class Case:
+    """The three parameter files of an experiment and the law's joints, in the model's order."""
+
+    plant: Path
+    trajectory: Path
+    controller: Path
+    joints: tuple[str, ...]
+
+
+TR = Case(PLANT_CONFIG, TRAJECTORY_CONFIG, CONTROLLER_CONFIG, ("x", "phi"))
+
+
+def arm_case(arm: str, joints: tuple[str, ...]) -> Case:
+    """The composite law on a URDF arm along its Fourier path (the files ``{arm}*.yaml``)."""
+    return Case(ROOT / "plant_sim_ros" / "config" / f"{arm}.yaml",
+                ROOT / "trajectory_ros" / "config" / f"{arm}_fourier.yaml",
+                ROOT / "adaptive_control_ros" / "config" / f"{arm}_composite.yaml", joints)
+
+
+ARMS = {
+    "ur5": arm_case("ur5", ("shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
+                            "wrist_1_joint", "wrist_2_joint", "wrist_3_joint")),
+    "panda": arm_case("panda", tuple(f"panda_joint{i}" for i in range(1, 8))),
+}
+
+
+def experiment(model: Optional[str] = None, case: Case = TR):
+    """(plant, law, reference) built from the case's three parameter files as plant_node,
     controller_node and trajectory_node build theirs (adaptive_control_ros.build); ``model``
     overrides the plant's and the controller's model."""
     override = {} if model is None else {"model": model}
-    plant = build_plant({**ros_parameters(PLANT_CONFIG, "plant"), **override})
-    law = build_law({**ros_parameters(CONTROLLER_CONFIG, "controller"), **override})
-    reference = build_reference(ros_parameters(TRAJECTORY_CONFIG, "trajectory"))
+    plant = build_plant({**ros_parameters(case.plant, "plant"), **override})
+    law = build_law({**ros_parameters(case.controller, "controller"), **override})
+    reference = build_reference(ros_parameters(case.trajectory, "trajectory"))
     return plant, law, reference
 
 
@@ -65,22 +101,25 @@ def at_stamps(reference, period: float):
     return evaluate
 
 
-def inprocess_run(duration: float = DURATION, stamped: bool = False, model: Optional[str] = None):
+def inprocess_run(duration: float = DURATION, stamped: bool = False, model: Optional[str] = None,
+                  case: Case = TR):
     """The runner's ``LoopLog`` of ``duration`` s and the final (q, q') it leaves the plant in;
-    ``stamped``: the reference at the nodes' stamps (``at_stamps``); ``model``: ``experiment``'s."""
-    plant, law, reference = experiment(model)
+    ``stamped``: the reference at the nodes' stamps (``at_stamps``); ``model``, ``case``:
+    ``experiment``'s."""
+    plant, law, reference = experiment(model, case)
     if stamped:
         reference = at_stamps(reference, plant.control_period)
     log: LoopLog = run_closed_loop(plant, law, reference, duration)
     return log, plant.position.copy(), plant.velocity.copy()
 
 
-def rows_by_stamp(states: list) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def rows_by_stamp(states: list, joints: tuple[str, ...] = TR.joints
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(stamp ns, q, q', applied effort) of each distinct stamp of recorded JointStates, in
-    stamp order, joints [x, phi] (a re-announced state repeats its stamp with equal values)."""
+    stamp order, of ``joints`` (a re-announced state repeats its stamp with equal values)."""
     stamps = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in states])
     unique, first = np.unique(stamps, return_index=True)
-    idx = [list(states[0].name).index(j) for j in ("x", "phi")]
+    idx = [list(states[0].name).index(j) for j in joints]
     rows = [states[i] for i in first]
     q, dq, effort = (np.array([np.asarray(getattr(m, f))[idx] for m in rows])
                      for f in ("position", "velocity", "effort"))
@@ -106,14 +145,14 @@ RELAYED = "/relay/joint_states"
 
 
 def graph_run(tmp_path: Path, duration: float = DURATION, model: Optional[str] = None,
-              relay=None) -> dict:
+              relay=None, case: Case = TR) -> dict:
     """The lockstep graph of the experiment (plant_node, trajectory_node, controller_node with
-    the three files; ``model`` overrides the plant's and the controller's) for ``duration`` s:
-    what a listener recorded ("states", "references", "commands", "controller": the raw data
-    of /controller/state) and "log", the nodes' logs. ``relay(JointState) -> JointState``:
-    the controller reads, instead of the plant's states, the listener's relay of each on
-    ``RELAYED``. The plant starts once every reader is matched and stops after ``duration``;
-    every node exits 0."""
+    the case's three files; ``model`` overrides the plant's and the controller's) for
+    ``duration`` s: what a listener recorded ("states", "references", "commands",
+    "controller": the raw data of /controller/state) and "log", the nodes' logs.
+    ``relay(JointState) -> JointState``: the controller reads, instead of the plant's states,
+    the listener's relay of each on ``RELAYED``. The plant starts once every reader is
+    matched and stops after ``duration``; every node exits 0."""
     from msgs_schema.testing import require_isolated_network
 
     require_isolated_network()
@@ -158,17 +197,17 @@ def graph_run(tmp_path: Path, duration: float = DURATION, model: Optional[str] =
     executor.add_node(node)
     logs = {name: tmp_path / f"{name}.log" for name in ("plant", "trajectory", "controller")}
     trajectory = NodeProcess("trajectory_ros", "trajectory_node",
-                             ["--ros-args", "--params-file", str(TRAJECTORY_CONFIG)],
+                             ["--ros-args", "--params-file", str(case.trajectory)],
                              log=logs["trajectory"])
     controller = NodeProcess("adaptive_control_ros", "controller_node",
-                             ["--ros-args", "--params-file", str(CONTROLLER_CONFIG), *models,
+                             ["--ros-args", "--params-file", str(case.controller), *models,
                               *remap], log=logs["controller"])
     # state 0 goes out once trajectory, this listener and (unless relayed) the controller
     # subscribe /joint_states; the plant starts once the listener's readers have matched the
     # other publishers (and the controller its relay; a state the relay loses before that is
     # re-announced by the plant)
     plant = NodeProcess("plant_sim_ros", "plant_node",
-                        ["--ros-args", "--params-file", str(PLANT_CONFIG), *models,
+                        ["--ros-args", "--params-file", str(case.plant), *models,
                          "-p", f"stop_after:={duration}",
                          "-p", f"wait_for_subscribers:={3 if relay is None else 2}"],
                         log=logs["plant"])
@@ -191,13 +230,17 @@ def graph_run(tmp_path: Path, duration: float = DURATION, model: Optional[str] =
             "controller": node.controller, "log": text}
 
 
-def compare(run: dict, duration: float = DURATION, model: Optional[str] = None, gear=1.0):
+def compare(run: dict, duration: float = DURATION, model: Optional[str] = None, gear=1.0,
+            case: Case = TR, relative_effort: bool = False):
     """Checks a graph run of ``duration`` s against the runner's (its stamps, one command per
     state, one reference per state and one ahead): the runner to ``TOLERANCE``, the runner fed
-    the reference at the stamps bit for bit. Returns the latter's log, with the graph's
-    /controller/state rows of the stepped stamps."""
+    the reference at the stamps bit for bit. ``relative_effort``: the commands' and applied
+    efforts' deviations from the runner's over the largest |effort| of the run (an arm's
+    gains turn the reference's 4e-16 into 2e-12 N m on 75 N m). Returns the latter's log, with
+    the graph's /controller/state rows of the stepped stamps."""
     steps = int(round(duration / 1e-3))
-    stamps, q, dq, applied = rows_by_stamp(run["states"])
+    stamps, q, dq, applied = rows_by_stamp(run["states"], case.joints)
+    n = len(case.joints)
     np.testing.assert_array_equal(stamps, np.arange(steps + 1) * 1_000_000)
     assert np.all(applied[0] == 0.0)
     # exactly one command per state (the stepped ones, and the answer to the final state unused)
@@ -207,10 +250,13 @@ def compare(run: dict, duration: float = DURATION, model: Optional[str] = None, 
     np.testing.assert_array_equal(np.rint(references[:, 0] * 1e9).astype(np.int64),
                                   np.arange(steps + 2) * 1_000_000)
     for stamped, bound in ((False, TOLERANCE), (True, 0.0)):
-        log, q_end, dq_end = inprocess_run(duration, stamped=stamped, model=model)
+        log, q_end, dq_end = inprocess_run(duration, stamped=stamped, model=model, case=case)
         np.testing.assert_array_equal(stamps[:steps], np.rint(log.t * 1e9).astype(np.int64))
         deviation = deviations(log, q_end, dq_end, q, dq, applied, run["commands"], gear)
-        deviation["reference"] = float(np.abs(references[:steps, 1:3] - log.q_d).max())
+        deviation["reference"] = float(np.abs(references[:steps, 1:1 + n] - log.q_d).max())
+        if relative_effort:
+            for key in ("command", "applied effort"):
+                deviation[key + " / largest"] = deviation.pop(key) / np.abs(log.effort).max()
         print(("reference at the stamps: " if stamped else "runner: ") + str(deviation))
         assert all(d <= bound for d in deviation.values()), (stamped, deviation)
     return log, np.array(run["controller"][:steps])
@@ -223,6 +269,34 @@ def test_lockstep_graph_equals_inprocess_runner(tmp_path):
     assert np.abs(log.position_error).max() < 5e-3
     assert np.abs(log.position_error[-1]).max() < 1e-4
     assert np.abs(log.parameter_estimate[-1] - log.parameter_estimate[0]).max() > 1.0
+
+
+ARM_DURATION = 0.5
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("arm", ARMS)
+def test_composite_on_an_arm_graph_equals_inprocess_runner(tmp_path, arm):
+    """The composite law on the UR5 and the Panda along the Fourier path (``ARMS``): the graph
+    equals the runner to 1e-12, and bit for bit with the reference at the stamps; the
+    controller reports its base parameters at start-up; the plant publishes the Panda's locked
+    fingers beside the arm's joints, which the controller does not drive."""
+    case = ARMS[arm]
+    run = graph_run(tmp_path, ARM_DURATION, case=case)
+    log, _ = compare(run, ARM_DURATION, case=case, relative_effort=True)
+    p = log.parameter_estimate.shape[1]
+    assert p == {"ur5": 36, "panda": 50}[arm]
+    assert f"{p} parameters a (base parameters of " in run["log"], run["log"]
+    published = list(run["states"][0].name)
+    assert published[:len(case.joints)] == list(case.joints)
+    assert published[len(case.joints):] == (["panda_finger_joint1", "panda_finger_joint2"]
+                                            if arm == "panda" else [])
+    # a real experiment: the arm follows the path, the estimate moves
+    print(f"{arm}: largest |q - q_d| {np.abs(log.position_error).max():.2e} rad over "
+          f"{ARM_DURATION} s")
+    assert np.abs(log.dq_d[-1]).max() > 0.1
+    assert np.abs(log.position_error).max() < 5e-3
+    assert np.abs(log.parameter_estimate[-1] - log.parameter_estimate[0]).max() > 1e-3
 
 
 GEAR = (3.0, 0.5)
