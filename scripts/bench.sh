@@ -6,7 +6,8 @@
 # older commit) for a before/after comparison; --before FILE puts that run's figures next to
 # this one's in the doc. The graph rows run both ways, one process per node and composed (the
 # loop nodes in one container process); --composed also runs the lockstep repeat and variants
-# composed.
+# composed. --soak [MINUTES] runs only the soak row instead (realtime composed at 1 kHz on the UR5
+# composite case, default 30 minutes: DIR/soak.json, and the doc when DIR/results.json exists).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

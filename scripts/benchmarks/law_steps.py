@@ -8,7 +8,8 @@ calls of ``compute`` are timed, the first 100 left out. The law is then reset an
 states ``--repeats`` - 1 more times (it computes the same steps again); the repeat with the
 lowest median is reported, which keeps out most of what other work on the machine adds. Gains: the package config file of the law
 and robot, else the defaults (benchlib.law_gains). ``--breakdown`` also times the parts of the
-composite step on arm3 (regressor, filters, gain matrix, estimate update) on recorded states.
+composite step (regressor, filters, gain matrix, estimate update) on recorded states of arm3,
+tr_robot, ur5 and panda (those of ``--robots``).
 """
 from __future__ import annotations
 
@@ -89,9 +90,12 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     run_closed_loop(plant, timed, reference, duration)
     law, clock = timed.law, time.perf_counter
     standard = law.regressor.standard
-    pinocchio_calls = 2 * law.n + 3
+    # a tree of 1-DOF joints: one compiled pass (issue 25), else 2n + 3 Pinocchio calls
+    tree = getattr(standard, "_tree", None) is not None
+    pinocchio_calls = 0 if tree else 2 * law.n + 3
     parts: dict[str, list] = {k: [] for k in (
-        "errors and s (kernel)", "regressor Y, Yp, Yg (Pinocchio + assembly kernel)",
+        "errors and s (kernel)", "regressor Y, Yp, Yg (" + (
+            "one compiled pass, assembly kernel)" if tree else "Pinocchio + assembly kernel)"),
         f"of which {pinocchio_calls} Pinocchio calls", "step kernel (filter, effort, e, a^, P, ||P||)",
         "of which ||P|| (kernel)")}
     p = law.regressor.p
@@ -294,7 +298,9 @@ def main() -> None:
     log("controller step times (law.compute, in closed loop)")
     result = {"steps": step_times(args.duration, args.repeats, args.robots)}
     if args.breakdown:
-        result["composite_breakdown"] = [composite_breakdown(r) for r in ("arm3", "tr_robot")]
+        result["composite_breakdown"] = [composite_breakdown(r) for r in ("arm3", "tr_robot", "ur5",
+                                                                          "panda")
+                                         if r in args.robots]
         result["call_costs"] = call_costs()
         result["norm_alternatives"] = norm_alternatives()
     emit(result)

@@ -551,18 +551,24 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
     if costs and bd and "step kernel (filter, effort, e, a^, P, ||P||)" in bd["parts_median_us"]:
         parts = bd["parts_median_us"]
         pin_key = next(k for k in parts if k.endswith("Pinocchio calls"))
+        reg_key = next(k for k in parts if k.startswith("regressor Y, Yp, Yg"))
+        regressor_text = (
+            f"regressor {parts[reg_key]:.0f} us in one compiled pass over the tree (issue 25: "
+            f"model/tree_regressor.py, in place of 2n + 3 = 9 Pinocchio regressor evaluations "
+            f"of {costs['pinocchio_regressor_us']:.1f} us each from Python)"
+            if pin_key.startswith("of which 0 ") else
+            f"regressor {parts[reg_key]:.0f} us of which {parts[pin_key]:.0f} us are its 2n + 3 = "
+            f"9 Pinocchio regressor evaluations ({costs['pinocchio_regressor_us']:.1f} us each "
+            "from Python)")
         add(f"The composite step on arm3 takes {comp['median_us']:.0f} us (target 25 us), compiled "
             f"(issue 14: numba kernels, one call each for the errors, the regressor's assembly "
             f"and the whole update): errors {parts['errors and s (kernel)']:.1f} us, the "
-            f"regressor {parts['regressor Y, Yp, Yg (Pinocchio + assembly kernel)']:.0f} us of "
-            f"which {parts[pin_key]:.0f} us are its 2n + 3 = 9 Pinocchio regressor evaluations "
-            f"({costs['pinocchio_regressor_us']:.1f} us each from Python), the step kernel "
+            f"{regressor_text}, the step kernel "
             f"{parts['step kernel (filter, effort, e, a^, P, ||P||)']:.0f} us of which ||P|| "
             f"{parts['of which ||P|| (kernel)']:.0f} us (Householder tridiagonalisation and a "
             "Sturm multisection, equal to dsyev to a few 1e-16; numba's eigvalsh and Eigen's "
-            "solver took 16-19 us on 16 x 16). Pinocchio's calls are the floor of what remains "
-            "(the 2n evaluations at q' +- e_i/4 give C^T q', which no fewer calls of its API "
-            "give); the rest is arithmetic and the dispatch of three compiled calls"
+            "solver took 16-19 us on 16 x 16); the rest is arithmetic and the dispatch of the "
+            "compiled calls"
             + (f" (numba unboxes every argument: a call of 31 arrays and scalars costs "
                f"{costs['numba_call_31_args_us']:.1f} us before its first flop, one of none "
                f"{costs['numba_call_0_args_us']:.2f} us)" if "numba_call_31_args_us" in costs else "")
