@@ -16,6 +16,7 @@ setup(
         ("share/" + package_name + "/robots", glob("msgs_schema/robots/*.xml")),
     ],
     install_requires=["setuptools"],
+    extras_require={"test": ["pytest"]},  # colcon test runs pytest (not unittest) on test/
     zip_safe=True,
     maintainer="adaptive_control_ros maintainers",
     maintainer_email="maintainers@adaptive-control-ros.invalid",

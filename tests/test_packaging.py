@@ -70,13 +70,16 @@ def imports_of(path: Path) -> set[str]:
     return names
 
 
+SCRIPT_MODULES = {p.stem for top in ("tests", "scripts", "examples") for p in (ROOT / top).rglob("*.py")}
+"""The repository's own script modules (scripts' helpers, imported with their folder on sys.path)."""
+
+
 def external_imports(paths) -> dict[str, list[str]]:
     """Import name -> the files importing it, for imports of neither the standard library, the
-    project's packages nor a module beside the importing file (scripts' own helpers)."""
+    project's packages nor the repository's script modules."""
     found: dict[str, list[str]] = {}
     for path in paths:
-        local = {p.stem for p in path.parent.glob("*.py")}
-        for name in imports_of(path) - set(sys.stdlib_module_names) - set(PACKAGES) - local:
+        for name in imports_of(path) - set(sys.stdlib_module_names) - set(PACKAGES) - SCRIPT_MODULES:
             found.setdefault(name, []).append(str(path.relative_to(ROOT)))
     return found
 
@@ -134,6 +137,7 @@ def test_package_xml_and_setup_py_agree(pkg):
     assert dist.get_version() == manifest.findtext("version")
     assert dist.get_description() == manifest.findtext("description")
     assert dist.get_license() == manifest.findtext("license")
+    assert dist.extras_require == {"test": ["pytest"]}  # colcon test's pytest step, not unittest's
     data = {dest: files for dest, files in dist.data_files}
     assert data["share/ament_index/resource_index/packages"] == [f"resource/{pkg}"]
     assert (ROOT / pkg / "resource" / pkg).is_file()
@@ -187,7 +191,7 @@ def test_requirements_txt_is_every_import_and_the_lock_pins_each():
     required = {normal(n) for n in requirement_names((ROOT / "requirements.txt").read_text())}
     pinned = {normal(line.split("==")[0]) for line in
               (ROOT / "requirements.lock").read_text().splitlines() if "==" in line}
-    code = [p for top in [*PACKAGES, "tests", "scripts"] for p in sorted((ROOT / top).rglob("*.py"))
+    code = [p for top in [*PACKAGES, "tests", "scripts", "examples"] for p in sorted((ROOT / top).rglob("*.py"))
             if p.name != "setup.py"]  # setuptools: what colcon and pip build with
     imported = external_imports(code)
     for name, users in sorted(imported.items()):

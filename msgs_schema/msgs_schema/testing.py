@@ -1,12 +1,16 @@
 """Helpers for ROS graph tests: start installed nodes as ``ros2 run`` would, wait on topics.
 
-Graph tests run only inside the loopback-only namespace of ``scripts/ns.sh`` (``scripts/test.sh``
-puts the whole suite there); ``require_isolated_network`` skips them elsewhere, so DDS
-discovery never leaves the machine.
+Graph tests run where DDS discovery cannot leave the machine: inside the loopback-only
+namespace of ``scripts/ns.sh`` (``scripts/test.sh`` puts the whole suite there), or wherever
+discovery is limited to this host (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` without static
+peers: what the repository's conftest.py sets for ``colcon test`` and a plain ``pytest`` unless
+the environment names another range). ``require_isolated_network`` skips them elsewhere, with
+the reason (``GRAPH_SKIP``), which conftest.py counts in the run's summary.
 """
 from __future__ import annotations
 
 import itertools
+import os
 import signal
 import subprocess
 import time
@@ -38,11 +42,27 @@ def isolated_network() -> bool:
     return names == ["lo"]
 
 
+def localhost_discovery() -> bool:
+    """True when DDS discovery is limited to this host (ROS 2 Jazzy's
+    ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and no ``ROS_STATIC_PEERS``)."""
+    return (os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE") == "LOCALHOST"
+            and not os.environ.get("ROS_STATIC_PEERS"))
+
+
+GRAPH_SKIP = "ROS graph test"
+"""The start of the reason every skipped graph test gives."""
+
+
 def require_isolated_network() -> None:
+    """Skip the calling graph test unless discovery stays on this machine (a loopback-only
+    namespace, or localhost discovery)."""
     import pytest
 
-    if not isolated_network():
-        pytest.skip("ROS graph test: run it through scripts/test.sh (loopback-only namespace)")
+    if not (isolated_network() or localhost_discovery()):
+        pytest.skip(f"{GRAPH_SKIP}: discovery may leave the machine (ROS_AUTOMATIC_DISCOVERY_RANGE="
+                    f"{os.environ.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '')!r}, ROS_STATIC_PEERS="
+                    f"{os.environ.get('ROS_STATIC_PEERS', '')!r}): set LOCALHOST, or run "
+                    "scripts/test.sh (loopback-only namespace)")
 
 
 def rclpy_for_module():

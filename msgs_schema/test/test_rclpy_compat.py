@@ -31,6 +31,7 @@ def test_node_state_is_one_per_node_and_goes_with_it():
     assert again is first and not new
     other, new = rclpy_compat.node_state(b, "specs", dict)
     assert new and other is not first
+    gc.collect()  # nodes of earlier tests in this process (colcon test runs them all in one)
     size = len(rclpy_compat._per_node)
     del a
     gc.collect()
