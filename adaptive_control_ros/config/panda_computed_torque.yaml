@@ -11,9 +11,9 @@
   ros__parameters:
     controller: computed_torque
     model: panda
-    # KD [N m s/rad]: joint 3's M_33 falls to 0.07 kg m^2 and the wrist's M_ii to 0.007-0.06,
+    # KD [N m s/rad]: joint 3's M_33 falls to 0.07 kg m^2 and the wrist's M_ii to 0.007-0.05,
     # and they couple: T rho(M^-1 KD) = 1.43 against the sampled-data limit 1.8 (50 1/s x the
-    # largest M_ii, [180, 180, 75, 50, 3, 3, 0.35], gives 7.8)
+    # largest M_ii, [180, 180, 75, 50, 3, 3, 0.35], gives 7.7)
     kd: [40.0, 40.0, 10.0, 40.0, 2.0, 2.0, 2.0]
     lam: [20.0]                                 # Lambda [1/s]: on s = 0, q~ decays in 50 ms
     a0_model_scale: 1.0                         # a = 1.0 x the URDF's base parameters (a0 = 0)

@@ -20,7 +20,7 @@
     l1_max: 7.8                                 # within the limit
     theta_initial: [0.0]                        # theta^(0) [N m]: no model (gravity is learnt)
     estimate_rate: [5.0]                        # Gamma_i [N m/rad]: theta^ integrates z; below
-                                                # d^2 / lambda_max(M) = 17 (PI on z stable on the
-                                                # 3.7 kg m^2 shoulder)
+                                                # d^2 / lambda_max(M) = 13 (PI on z stable on the
+                                                # heaviest mode, lambda_max(M) = 4.7 kg m^2)
     speed_bound: 0.0
     limit_action: refuse

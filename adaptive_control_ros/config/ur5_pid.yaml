@@ -14,8 +14,8 @@
     # Kp [1/s]: position gain (K + 4) Kp = 28000 N m/rad on shoulder and elbow, lower on the
     # wrist (M_ii 0.017-0.26 kg m^2); below the rate limit 1800 1/s
     Kp: [1000.0, 1000.0, 1000.0, 500.0, 500.0, 200.0]
-    # KI = 2 Kp [1/s^2]: Kp^2 > 2 KI (Choi C2), and the PID stable on the 4.2 kg m^2 shoulder:
-    # (K + 4) Kp > lambda_max(M) KI
+    # KI = 2 Kp [1/s^2]: Kp^2 > 2 KI (Choi C2), and the PID stable on the heaviest mode: (K + 4)
+    # Kp > lambda_max(M) KI, lambda_max(M) = 4.7 kg m^2
     KI: [2000.0, 2000.0, 2000.0, 1000.0, 1000.0, 400.0]
     gamma: 0.5                                  # seed: gamma^-2 = 4
     integral_limit: [1.0]                       # anti-windup clamp on int(e) [rad s]
