@@ -1,0 +1,55 @@
+"""The soak row's figures (scripts/benchmarks/realtime.py, report_scale.py) on made-up arrival
+stamps: missed commands, per-minute rate and jitter, memory growth and the verdict."""
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts" / "benchmarks"))
+
+import realtime  # noqa: E402
+import report_scale  # noqa: E402
+
+T = 1e-3
+
+
+def test_a_period_without_a_command_is_missed():
+    states = np.arange(10) * T
+    commands = states[:-1] + 0.3 * T  # one command after each state but the last
+    assert realtime._missed_commands(states, commands) == 0
+    dropped = np.delete(commands, [2, 5])  # no command between states 2-3 and 5-6
+    assert realtime._missed_commands(states, dropped) == 2
+    doubled = np.sort(np.r_[commands, commands[4] + 0.1 * T])  # two in one period: none missed
+    assert realtime._missed_commands(states, doubled) == 0
+
+
+def test_minutes_give_each_whole_minute_its_rate_jitter_and_misses():
+    rng = np.random.default_rng(0)
+    states = np.arange(150_000) * T + rng.uniform(0, 50e-6, 150_000)  # 2.5 min, <= 50 us late
+    states[90_000:90_010] += np.linspace(0, 4e-3, 10)  # a 4 ms stall in minute 2 (ramped)
+    states[90_010:] += 4e-3
+    commands = np.delete(states[:-1] + 0.5 * T, [70_000])  # one missed, in minute 2
+    rows = realtime._minutes(states, commands, T, start=0.0)
+    assert [row["minute"] for row in rows] == [1, 2]  # the half minute left out
+    first, second = rows
+    assert abs(first["achieved_rate_hz"] - 1000.0) < 0.01
+    assert first["jitter_p99_us"] < 50.0 and first["missed_commands"] == 0
+    assert second["missed_commands"] == 1
+    assert second["achieved_rate_hz"] < first["achieved_rate_hz"]
+
+
+def _soak(rate, jitter, missed, rss_end):
+    return {"per_minute": [{"minute": 1, "achieved_rate_hz": rate, "jitter_p99_us": jitter,
+                            "missed_ticks": 0, "missed_commands": missed}],
+            "missed_commands": missed,
+            "rss_kib": {"start": {"loop": 100_000}, "end": {"loop": rss_end},
+                        "seconds_between": 60.0}}
+
+
+def test_the_soak_verdict_needs_rate_jitter_no_miss_and_flat_memory():
+    assert report_scale._soak_ok(_soak(999.5, 300.0, 0, 104_000))
+    assert abs(report_scale._growth(_soak(999.5, 300.0, 0, 104_000)) - 0.04) < 1e-12
+    assert not report_scale._soak_ok(_soak(985.0, 300.0, 0, 100_000))  # rate
+    assert not report_scale._soak_ok(_soak(999.5, 1200.0, 0, 100_000))  # jitter
+    assert not report_scale._soak_ok(_soak(999.5, 300.0, 1, 100_000))  # a missed command
+    assert not report_scale._soak_ok(_soak(999.5, 300.0, 0, 106_000))  # memory +6 %
