@@ -394,7 +394,55 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
             f"{100 * floor['share_over_500_us']:.1f} % of the wake-ups more than 0.5 ms late.")
     add("")
     L.extend(analysis(r, b))
+    add(HISTORY)
     doc.write_text("\n".join(L) + "\n")
+
+
+HISTORY = """
+## Earlier measurements, by date
+
+Kept here from the README (figures of earlier runs and machines; this page's own run is above).
+
+Composed graph against four processes (TR-robot composite, T = 1 ms, with the recorder;
+`scripts/bench.sh` has the rows side by side): on 2026-12-20 1,957 against 952 cycles/s
+(2.06x); on 2026-12-23, a machine with faster round trips (216-344 against 293 us) and slower
+Python, 1,313-1,477 against 1,104-1,158 (1.13-1.34x); on 2026-12-24, faster in both (round trips
+117-132 us), three bench runs 4,975 against 2,499 (1.99x), 4,779 against 2,692 (1.78x) and 4,880
+against 2,576 (1.89x), and four interleaved pairs 1.77-1.90x. With the observer, composed:
+1,701, 980-1,246 and 3,564-3,797 cycles/s. The container's one thread is busy all the time: 228
+us of CPU per 205 us cycle (with Fast DDS's threads) where the three loop processes take 485 us
+together (2026-12-24, third run); most of it is rclpy over Fast DDS, and each message to the
+recorder's process costs the loop's thread a shared-memory send (five per cycle).
+
+Realtime mode, composed with the plant's `realtime_wait:=spin`: send-side p99 jitter at 500 Hz
+46-65 us against 71-149 us with its timer on 2026-12-24 (66-77 against 122-454 us on
+2026-12-23), 999.6-999.8 Hz of 1 kHz against 998.7-999.1 (997.6-998.6 against 976.4-996.9), for
+0.1-0.25 of a core more.
+
+The compiled control steps (three bench runs on 2026-12-24, against main before them, 6fb1342,
+in the same session): the composite step on arm3 40.2-40.5 -> 17.1-17.5 us (every law of every
+robot within 25 us; the largest median 17.5 us), the in-process runner on the TR-robot
+21.5-21.6x -> 55.2-58.3x real time and on arm3 12.8-12.9x -> 30.1-31.2x, the controller's
+start-up 2.00 -> 1.70-2.09 s with the Fast DDS profile in both (4.45 -> 4.20 s without it, in
+the first run). Every target of issues 13 and 14 was met in the first and the third run; in the
+second all but the composed ratio (1.78x of 1.8x). The same code on 2026-12-23's slower machine
+missed 25 us on arm3 (composite 33-43 us), 15x on arm3 in process (10.1-10.2x), 25x on the
+TR-robot once (24.4x), the composed ratio (1.13-1.34x) and the 500 Hz realtime arrivals under
+0.5 ms (504-614 us; 256-455 us on 2026-12-24): the figures move with the machine by 2x.
+
+The test suite (`scripts/test.sh`) on fresh clones: on 2026-12-24, 416 tests in 2 min 30 s with
+one CPU hog on one of the two cores (3 min 29 s with `setup.sh`; 2 min 00 s to 2 min 04 s on
+the working tree at rest, and 2 min 19 s with Fast DDS's default 3 s announcement period instead
+of the project's profile, against 2 min 00 s with it, one after the other); on 2026-12-23,
+406-407 tests in 4 min 37 s to 5 min 06 s with one CPU hog (6 min 36 s to 7 min 22 s with
+`setup.sh` building and compiling the kernels); on 2026-12-17, 395 tests in 5 min 22 s with
+nothing else running, 6 min 54 s to 8 min 21 s with one hog, 9 min 01 s with two; `--quick`,
+316 tests, 20 s at rest. `colcon test` of the four packages inside the namespace on
+2026-12-24, with other jobs holding the cores: 507 tests (69 graph tests, none skipped) in
+21 min 43 s.
+"""
+"""Figures of earlier runs on other machines, dated (moved from the README): the page keeps them
+below its own run."""
 
 
 CHAIN = ("plant", "trajectory", "controller", "loop")
