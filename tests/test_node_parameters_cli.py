@@ -71,19 +71,25 @@ def test_help_prints_the_text_and_records_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("value", ["50", "50.0"])
-def test_one_kd_on_the_command_line_is_kd_on_every_joint(value):
-    """The node's kd is [50.0] and its law steps as the law built with kd = [50, 50] (and not
-    as with the file's [100, 100])."""
+@pytest.mark.parametrize("value", ["50", "50.0", "file"])
+def test_one_kd_on_the_command_line_is_kd_on_every_joint(value, tmp_path):
+    """``-p kd:=50``, ``-p kd:=50.0`` or ``kd: 50`` in a params file: the node's kd is [50.0]
+    and its law steps as the law built with kd = [50, 50] (and not as with the file's
+    [100, 100])."""
     import rclpy
 
     from adaptive_control_ros.build import build_law, ros_parameters
     from adaptive_control_ros.nodes.controller_node import ControllerNode
 
+    override = ["-p", f"kd:={value}"]
+    if value == "file":
+        own = tmp_path / "kd.yaml"
+        own.write_text("controller:\n  ros__parameters:\n    kd: 50\n")
+        override = ["--params-file", str(own)]
     rclpy.init()
     try:
-        node = ControllerNode(cli_args=["--ros-args", "--params-file", COMPOSITE, "-p",
-                                        f"kd:={value}"], use_global_arguments=False)
+        node = ControllerNode(cli_args=["--ros-args", "--params-file", COMPOSITE, *override],
+                              use_global_arguments=False)
         assert node.get_parameter("kd").value == [50.0]
         values = ros_parameters(COMPOSITE, "controller")
         efforts = {}
