@@ -23,9 +23,10 @@ class LawSnapshot:
     that may replace an array or add an attribute (``set_gains`` builds some arrays anew):
     the stepper calls it after applying new gains; ``restore`` refuses a stale layout.
 
-    Cost: one slice assignment per array and one ``getattr`` per value (composite law on the
-    TR-robot: 25 arrays, 24 values, about 6 us on a loaded 2-core machine, beside the law's
-    17-22 us step); the in-process runner steps the law directly, without it."""
+    Cost: one slice assignment per array and one ``getattr`` per value, a quarter to a third of
+    the law's own step (composite law on the TR-robot, 25 arrays and 24 values: 6 us beside a
+    22 us step at load average 1 on 2 cores, 15 us beside 46 us at load 30); the controller
+    node's cycle is ten times that, and the in-process runner steps the law without it."""
 
     def __init__(self, law):
         self.parts = [law] + [getattr(law, name) for name in PARTS
