@@ -1,9 +1,11 @@
 """Realtime mode: the plant steps on the wall clock (mode realtime; ``--wait``: its rclpy timer,
 or polling, realtime_wait spin) with the trajectory and controller nodes of the TR-robot
-composite case (or ``--robot``, ``--law``: a case of benchlib.ROBOT_CASES) in the loop; a subscriber in this process takes /joint_states and keeps each
-message's arrival stamp (the middleware's received_timestamp) and the plant's send stamp
-(source_timestamp), from 0.5 s after the first effort command arrived (the loop closed) to the
-plant's stop. Reported per rate: the achieved rate, the period
+composite case (or ``--robot``, ``--law``: a case of benchlib.ROBOT_CASES) in the loop; a
+subscriber in this process takes /joint_states and keeps each message's arrival stamp (the
+middleware's received_timestamp) and the plant's send stamp (source_timestamp), from 0.5 s after
+the first effort command arrived (the loop closed) to the plant's stop, or to ``--duration`` + 1
+wall seconds after the loop closed, when the plant is stopped (``wall_limited``: it missed ticks,
+so its sim time lagged the wall clock). Reported per rate: the achieved rate, the period
 between arrivals (median, p99, max) and its jitter |period - T| (p99), the periods longer than
 1.5 T (missed ticks), the commands the controller computed per state and the periods between
 two states in which no command arrived at the subscriber (missed commands, as this process
@@ -17,6 +19,7 @@ Run inside scripts/ns.sh (scripts/bench.sh does).
 from __future__ import annotations
 
 import argparse
+import signal
 import tempfile
 from array import array
 import time
@@ -102,6 +105,8 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
                 executor.spin_once(timeout_sec=0.05)
                 if commands:
                     now, used = time.monotonic(), cpu_seconds(plant.pid)
+                    if cpu and now - cpu[0][0] > duration + 1.0:
+                        break  # the wall time is up: a plant that misses ticks lags in sim time
                     if used is not None:
                         cpu.append((now, used))
                     if per_minute and cpu and now - cpu[0][0] >= 0.5 and (
@@ -112,14 +117,16 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
             end = time.monotonic() + 0.5
             while time.monotonic() < end:
                 executor.spin_once(timeout_sec=0.05)
-            if plant.poll() is None:
-                raise TimeoutError(f"the realtime plant did not stop; logs in {graph.logdir}")
+            wall_limited = plant.poll() is None  # stopped here, before its stop_after
+            if wall_limited:
+                plant.send_signal(signal.SIGINT)
+                plant.wait(timeout=30.0)
             rc = plant.returncode
     finally:
         node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
-    if rc != 0 or not commands:
+    if (rc != 0 and not wall_limited) or not commands:
         raise RuntimeError(f"plant exited with {rc}, {len(commands)} commands seen; logs in {graph.logdir}")
     controller_log = (graph.logdir / ("loop.log" if composed else "controller.log")).read_text()
     start = commands[0] * 1e-9 + 0.5
@@ -131,7 +138,7 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
                             "seconds_between": memory[-1][0] - memory[0][0],
                             "samples": [[t - memory[0][0], m] for t, m in memory]} if memory else None
     return _periods(arrival, np.array(sources) * 1e-9, period, start, command) | extra | {
-        "robot": robot, "law": law,
+        "robot": robot, "law": law, "wall_limited": wall_limited,
         "rate_hz": rate_hz, "duration_sim_s": duration, "composed": composed, "wait": wait,
         "plant_process_cores": ((cpu[-1][1] - cpu[0][1]) / (cpu[-1][0] - cpu[0][0])
                                 if len(cpu) > 1 and cpu[-1][0] > cpu[0][0] else None),

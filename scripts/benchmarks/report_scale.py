@@ -202,7 +202,9 @@ def soak_section(soak: dict) -> list[str]:
              f"{soak['load']['steal_cores']:.2f}). Over the whole run: "
              f"{soak['achieved_rate_hz']:.1f} Hz, p99 jitter {soak['jitter_p99_us']:.0f} us, "
              f"{soak['missed_ticks']} missed ticks, {soak['missed_commands']} periods without a "
-             f"command, {soak['commands_per_state']:.4f} commands per state.\n",
+             f"command, {soak['commands_per_state']:.4f} commands per state"
+             + ("; stopped at the wall limit, its sim time behind the wall clock (missed ticks)"
+                if soak.get("wall_limited") else "") + ".\n",
              "| minute | rate (Hz) | p99 jitter (us) | missed ticks | missed commands |",
              "|---:|---:|---:|---:|---:|"]
     for row in soak.get("per_minute") or []:
