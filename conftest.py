@@ -61,8 +61,10 @@ def pytest_terminal_summary(terminalreporter):
         for report in terminalreporter.stats.get(outcome, []):
             if not hasattr(report, "nodeid"):
                 continue
-            reason = report.longrepr[2] if outcome == "skipped" and isinstance(report.longrepr, tuple) else ""
-            if "ros" not in getattr(report, "keywords", {}) and not reason.startswith(f"Skipped: {GRAPH_SKIP}"):
+            skip = outcome == "skipped" and isinstance(report.longrepr, tuple)
+            reason = report.longrepr[2] if skip else ""
+            marked = "ros" in getattr(report, "keywords", {})
+            if not marked and not reason.startswith(f"Skipped: {GRAPH_SKIP}"):
                 continue
             if outcome == "skipped":
                 skipped[report.nodeid] = reason.removeprefix("Skipped: ")
@@ -70,6 +72,7 @@ def pytest_terminal_summary(terminalreporter):
                 ran.add(report.nodeid)
     if not ran and not skipped:
         return
-    terminalreporter.write_sep("-", f"ROS graph tests: {len(ran - set(skipped))} ran, {len(skipped)} skipped")
+    terminalreporter.write_sep(
+        "-", f"ROS graph tests: {len(ran - set(skipped))} ran, {len(skipped)} skipped")
     for nodeid, reason in sorted(skipped.items()):
         terminalreporter.write_line(f"SKIPPED {nodeid}: {reason}")

@@ -21,7 +21,8 @@ def example(name, *args) -> str:
 
 
 def numbers(line: str) -> np.ndarray:
-    return np.array([float(v) for v in re.findall(r"-?\d+\.?\d*(?:e[-+]?\d+)?", line.split(":", 1)[1])])
+    values = re.findall(r"-?\d+\.?\d*(?:e[-+]?\d+)?", line.split(":", 1)[1])
+    return np.array([float(v) for v in values])
 
 
 def test_run_a_law_tracks_the_circle_and_its_estimate_reaches_the_mjcf_parameters():

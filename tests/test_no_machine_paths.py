@@ -12,7 +12,8 @@ TOP_DIRECTORIES = ("work", "home", "root", "Users", "tmp", "mnt", "media", "var"
 """First components of a file system path (not of a topic or a service name)."""
 ALLOWED = ("/opt/ros/", "/tmp/.X11-unix", "/usr/bin/env")
 """The same on every machine: ROS 2's install prefix, X11's socket directory, a shebang's env."""
-PATH = re.compile(r"(?<![\w.~/:<>{}$-])/(?:" + "|".join(TOP_DIRECTORIES) + r")(?=/|\b)[^\s)`'\",;]*")
+PATH = re.compile(r"(?<![\w.~/:<>{}$-])/(?:" + "|".join(TOP_DIRECTORIES)
+                  + r")(?=/|\b)[^\s)`'\",;]*")
 SUFFIXES = (".md", ".yaml", ".yml", ".json", ".xml", ".cfg", ".ini", ".toml", ".txt", ".lock")
 
 

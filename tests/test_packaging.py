@@ -70,8 +70,9 @@ def imports_of(path: Path) -> set[str]:
     return names
 
 
-SCRIPT_MODULES = {p.stem for top in ("tests", "scripts", "examples") for p in (ROOT / top).rglob("*.py")}
-"""The repository's own script modules (scripts' helpers, imported with their folder on sys.path)."""
+SCRIPT_MODULES = {p.stem for top in ("tests", "scripts", "examples")
+                  for p in (ROOT / top).rglob("*.py")}
+"""The repository's own script modules (helpers imported with their folder on sys.path)."""
 
 
 def external_imports(paths) -> dict[str, list[str]]:
@@ -79,7 +80,8 @@ def external_imports(paths) -> dict[str, list[str]]:
     project's packages nor the repository's script modules."""
     found: dict[str, list[str]] = {}
     for path in paths:
-        for name in imports_of(path) - set(sys.stdlib_module_names) - set(PACKAGES) - SCRIPT_MODULES:
+        outside = imports_of(path) - set(sys.stdlib_module_names) - set(PACKAGES)
+        for name in outside - SCRIPT_MODULES:
             found.setdefault(name, []).append(str(path.relative_to(ROOT)))
     return found
 
@@ -171,15 +173,18 @@ def test_every_import_of_every_module_is_an_exec_depend(pkg):
 
 @pytest.mark.parametrize("pkg", PACKAGES)
 def test_every_import_of_a_package_test_is_declared_by_it_or_its_dependencies(pkg):
-    """rosdep installs a package's test_depends and, transitively, its dependencies' exec_depends."""
+    """rosdep installs a package's test_depends and, transitively, its dependencies'
+    exec_depends."""
     deps, todo, seen = set(), [pkg], set()
     while todo:
         current = todo.pop()
         seen.add(current)
-        keys = declared(current, ("exec_depend", "test_depend") if current == pkg else ("exec_depend",))
+        kinds = ("exec_depend", "test_depend") if current == pkg else ("exec_depend",)
+        keys = declared(current, kinds)
         deps |= keys
         todo += [k for k in keys if k in PACKAGES and k not in seen]
-    for name, users in sorted(external_imports(sorted((ROOT / pkg / "test").glob("*.py"))).items()):
+    tests = sorted((ROOT / pkg / "test").glob("*.py"))
+    for name, users in sorted(external_imports(tests).items()):
         assert name in DEPENDENCIES, f"{users[0]} imports {name}: add it to DEPENDENCIES here"
         assert key_of(name) in deps, f"{users[0]} imports {name}: {pkg}/package.xml has no " \
                                      f"<test_depend>{key_of(name)}</test_depend>"
@@ -191,7 +196,8 @@ def test_requirements_txt_is_every_import_and_the_lock_pins_each():
     required = {normal(n) for n in requirement_names((ROOT / "requirements.txt").read_text())}
     pinned = {normal(line.split("==")[0]) for line in
               (ROOT / "requirements.lock").read_text().splitlines() if "==" in line}
-    code = [p for top in [*PACKAGES, "tests", "scripts", "examples"] for p in sorted((ROOT / top).rglob("*.py"))
+    code = [p for top in [*PACKAGES, "tests", "scripts", "examples"]
+            for p in sorted((ROOT / top).rglob("*.py"))
             if p.name != "setup.py"]  # setuptools: what colcon and pip build with
     imported = external_imports(code)
     for name, users in sorted(imported.items()):

@@ -23,7 +23,8 @@ def test_every_law_and_every_gain_has_its_row():
         rows = [line for line in section.splitlines() if line.startswith("| `")]
         assert [row.split("`")[1] for row in rows] == list(gains_type.__dataclass_fields__), name
     assert "| `parameterisation` | string | `base` | one of `base`, `seed` | yes |" in text
-    assert "| `K` | double_array (one per joint, or one for all) | `[0.1]` | [0, 1e+06] |  |" in text
+    assert ("| `K` | double_array (one per joint, or one for all) | `[0.1]` | [0, 1e+06] |  |"
+            in text)
 
 
 def test_the_check_mode_fails_on_a_stale_page(tmp_path, monkeypatch):

@@ -27,7 +27,8 @@ def test_a_clamped_gain_set_reaches_the_caller_of_an_in_process_run():
     law, log = run_pid(K=[5000.0, 297.0, 55.0], limit_action="clamp")
     # arm3 at T = 1 ms: K + gamma^-2 <= 0.9 x 2 lambda_min(M) / T = 1107 N m s/rad
     assert log.warning == law.warning
-    assert log.warning.startswith("K + gamma^-2 = 5004 N m s/rad exceeds the sampled-data limit 1107")
+    assert log.warning.startswith(
+        "K + gamma^-2 = 5004 N m s/rad exceeds the sampled-data limit 1107")
     assert "clamped: K <=" in log.warning
     assert log.gain[-1, 0] == pytest.approx(1103, abs=1)  # and the run used the clamped K
 

@@ -55,8 +55,9 @@ def table(gains_type) -> list[str]:
     for f in fields(gains_type):
         meta = f.metadata
         default = _default(f)
+        read_only = "yes" if meta.get("read_only") else ""
         rows.append(f"| `{f.name}` | {_type(f, meta)} | `{_cell(default)}` | {_cell(_range(meta))} "
-                    f"| {'yes' if meta.get('read_only') else ''} | {_cell(meta.get('description', ''))} |")
+                    f"| {read_only} | {_cell(meta.get('description', ''))} |")
     return rows
 
 
@@ -91,7 +92,8 @@ def main() -> None:
     if args.check:
         current = DOC.read_text() if DOC.is_file() else ""
         if current != text:
-            sys.exit(f"{DOC.relative_to(ROOT)} is not current: run python scripts/docs/parameters.py")
+            sys.exit(f"{DOC.relative_to(ROOT)} is not current: "
+                     "run python scripts/docs/parameters.py")
         return
     DOC.write_text(text)
     print(f"wrote {DOC.relative_to(ROOT)}")

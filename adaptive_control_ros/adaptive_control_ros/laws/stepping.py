@@ -49,7 +49,8 @@ class LawSnapshot:
 
     def restore(self) -> None:
         stale = [key for part, key, array, _ in self.arrays if vars(part).get(key) is not array]
-        if stale or sum(len(vars(part)) for part in self.parts) != len(self.arrays) + len(self.values):
+        added = sum(len(vars(part)) for part in self.parts) != len(self.arrays) + len(self.values)
+        if stale or added:
             raise RuntimeError(f"law snapshot out of date (replaced: {stale}): layout() was not "
                                "called after the law changed its attributes")
         for _, _, array, copy in self.arrays:
