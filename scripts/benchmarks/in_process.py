@@ -2,8 +2,8 @@
 ROS) on the TR-robot with the composite law of tr_composite.yaml, the tr_circle reference and
 the plant of tr_robot.yaml (the fastest of ``--repeats`` runs, and their median), the same on
 arm3 and, with ``--scale``, on every robot of benchlib.SCALE_ROBOTS (the cost at scale, issue 25:
-the composite law of each robot's case); and where one step's time goes (law, MuJoCo plant,
-reference, the runner's logging), each timed alone on the same run.
+the composite law of each robot's case, each with its breakdown); and where one step's time goes
+(law, MuJoCo plant, reference, the runner's logging), each timed alone on the same run.
 
 ``--save FILE.npz`` stores the trajectories of every law (adaptive and PID family) on every
 robot it applies to (2 s each); ``--compare FILE.npz`` runs them again and reports, per run, the
@@ -64,13 +64,14 @@ class Timed:
         return self._timed(*args)
 
 
-def breakdown(duration: float) -> dict:
-    """Mean time per step of each part of the runner's loop (each wrapped and timed)."""
+def breakdown(duration: float, robot: str = "tr_robot") -> dict:
+    """Mean time per step of each part of the runner's loop (each wrapped and timed) on the
+    composite case of ``robot``."""
     from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
-    law_type, gains, _ = law_gains("composite", "tr_robot")
-    plant, reference = closed_loop_case("tr_robot")
-    law = Timed(law_type(RobotModel("tr_robot"), gains, DT), "compute")
+    law_type, gains, _ = law_gains("composite", robot)
+    plant, reference = closed_loop_case(robot)
+    law = Timed(law_type(RobotModel(robot), gains, DT), "compute")
     timed_plant = Timed(plant, "step")
     # the runner writes a reference with ``into`` into its rows, calls any other
     timed_reference = Timed(reference, "into") if hasattr(reference, "into") else Timed(reference)
@@ -153,6 +154,7 @@ def main() -> None:
         rows = []
         for robot in SCALE_ROBOTS:
             rows.append(real_time_factor(args.duration, args.repeats, robot))
+            rows[-1]["breakdown"] = breakdown(min(args.duration, 2.0), robot)
             log(f"  in-process {robot} composite: {rows[-1]['real_time_factor']:.2f}x real time, "
                 f"{rows[-1]['us_per_step']:.0f} us per step")
         emit({"rtf": rows})

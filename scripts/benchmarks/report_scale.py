@@ -185,6 +185,18 @@ def section(r: dict, b: Optional[dict]) -> list[str]:
                      f"{rt.get('missed_commands', 'n/a')}")
         add("| " + " | ".join(cells) + " |")
     add("")
+    parts = [(robot, _scale_row(r, "in_process", robot)) for robot in robots]
+    parts = [(robot, row["breakdown"]) for robot, row in parts if row and "breakdown" in row]
+    if parts:
+        names = list(parts[0][1]["us_per_step"])
+        add("Where an in-process step's time goes (mean us per 1 ms step, each part timed alone "
+            "on a 2 s run of the composite case; `in_process.py --scale`):\n")
+        add("| robot | " + " | ".join(names) + " | total |")
+        add("|---|" + "---:|" * (len(names) + 1))
+        for robot, bd in parts:
+            add(f"| {robot} | " + " | ".join(f"{bd['us_per_step'][k]:.0f}" for k in names)
+                + f" | {bd['total_us_per_step']:.0f} |")
+        add("")
     soak = r.get("soak")
     if soak:
         lines += soak_section(soak)
