@@ -4,9 +4,10 @@ the sampled-data check unclamped and track the Fourier excitation path in proces
 rest at the path's start (plant_sim_ros/config/ur5.yaml, panda.yaml), over its first
 ``DURATION`` s.
 
-Measured over those 3 s (largest |q_i - q_d,i|, RMS of the last 20 %): UR5 1.3e-4 / 6.9e-5 rad
-(computed torque with the URDF's values) to 1.5e-2 / 1.7e-4 (indirect); Panda 2.2e-4 / 9.1e-5
-to 3.7e-2 / 6.6e-4 (indirect) and 1.1e-2 / 3.0e-3 (robust). The adaptive laws start 30 % low
+Measured over those 3 s: the largest |q_i - q_d,i| from 1.3e-4 rad (computed torque with the
+URDF's values) to 1.5e-2 (indirect) on the UR5, 2.2e-4 to 3.7e-2 (indirect) on the Panda; the
+RMS of the last 20 % from 6.9e-5 (computed torque) to 1.3e-3 (self-tuning) on the UR5, 9.1e-5
+to 3.0e-3 (robust) on the Panda. The adaptive laws start 30 % low
 (a0_model_scale 0.7): computed torque with that model ends 11-58 times worse than each of them.
 """
 from __future__ import annotations
