@@ -235,3 +235,16 @@ def test_models_are_installed_as_package_data():
     share = Path(get_package_share_directory("msgs_schema")) / "robots"
     assert sorted(p.name for p in share.glob("*.xml")) == sorted(
         p.name for p in (ROOT / "msgs_schema" / "msgs_schema" / "robots").glob("*.xml"))
+
+
+def test_the_readme_recipe_installs_every_dependency_rosdep_cannot():
+    """The README's Jazzy recipe pip-installs, at the lock's pins, exactly what has no rosdep
+    key or only a pip key (refused by Ubuntu 24.04's system pip), and what no module imports."""
+    readme = (ROOT / "README.md").read_text()
+    (names,) = re.findall(r"grep -E '\^\(([^)]*)\)==' ", readme)
+    keyless = {requirement for key, requirement in DEPENDENCIES.values()
+               if key is None or key.endswith("-pip")}
+    assert set(names.split("|")) == keyless | {"example-robot-data"}
+    skipped = re.findall(r'--skip-keys "([^"]*)"', readme)
+    assert skipped == [" ".join(sorted(key for key, _ in DEPENDENCIES.values()
+                                       if key and key.endswith("-pip")))]
