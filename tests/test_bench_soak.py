@@ -53,3 +53,38 @@ def test_the_soak_verdict_needs_rate_jitter_no_miss_and_flat_memory():
     assert not report_scale._soak_ok(_soak(999.5, 1200.0, 0, 100_000))  # jitter
     assert not report_scale._soak_ok(_soak(999.5, 300.0, 1, 100_000))  # a missed command
     assert not report_scale._soak_ok(_soak(999.5, 300.0, 0, 106_000))  # memory +6 %
+
+
+def _results(scale_us: float) -> dict:
+    robots = {"tr_robot": (2, 3), "arm3": (3, 16), "ur5": (6, 36), "panda": (7, 50)}
+    steps = [{"robot": robot, "law": law, "joints": n, "parameters": p,
+              "median_us": scale_us * p * (2.0 if law in ("indirect", "composite") else 1.0)}
+             for robot, (n, p) in robots.items()
+             for law in ("computed_torque", "direct", "indirect", "composite", "pid")]
+    return {"law_steps": {"steps": steps},
+            "scale": {"in_process": {"rtf": [{"robot": r, "real_time_factor": 100.0 / p}
+                                             for r, (_, p) in robots.items()]},
+                      "lockstep": [{"robot": r, "composed": c, "cycles_per_s": 5000.0 / p * (2 if c else 1)}
+                                   for r, (_, p) in robots.items() for c in (False, True)],
+                      "realtime": [{"runs": [{"robot": r, "achieved_rate_hz": 999.0,
+                                              "jitter_p99_us": 20.0 * p, "missed_commands": 0,
+                                              "duration_sim_s": 10.0}]} for r, (_, p) in robots.items()]}}
+
+
+def test_the_cost_table_has_a_row_per_robot_and_the_targets_their_verdicts():
+    after, before = _results(0.5), _results(1.0)
+    table = [line for line in report_scale.section(after, before) if line.startswith("| ")]
+    rows = {line.split(" | ")[0][2:]: line for line in table[1:]}
+    assert set(rows) == {"tr_robot", "arm3", "ur5", "panda"}
+    assert "| 6 | 36 | 36.0 -> **18.0** |" in rows["ur5"]  # computed torque, before -> after
+    assert "72.0 -> **36.0** | 18.0 |" in rows["ur5"]  # composite, then the PID family
+    assert "139 -> **139** / 278 -> **278**" in rows["ur5"]  # lockstep separate / composed
+    assert rows["panda"].endswith("| 999.0, 1000, 0 |")  # realtime rate, jitter, missed
+    targets = report_scale.target_rows(after, before)
+    verdict = {line.split(" | ")[0]: line.rsplit(" | ", 1)[1] for line in targets}
+    assert verdict["| controller step, composite on ur5, median (issue 25)"] == "yes |"  # 36 us
+    assert verdict["| controller step, composite on panda, median (issue 25)"] == "**no** |"  # 50
+    assert verdict["| controller step, every law on UR5 and Panda: the largest median "
+                   "(issue 25)"] == "yes |"  # 50 us
+    assert verdict["| in-process runner, UR5 composite (issue 25)"] == "**no** |"  # 2.8x
+    assert verdict["| lockstep graph, UR5 composite, composed, with the recorder (issue 25)"] == "**no** |"
