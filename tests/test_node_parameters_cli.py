@@ -52,8 +52,14 @@ def test_a_typo_in_the_nodes_own_section_is_refused(tmp_path):
 
 
 def test_a_missing_params_file_is_one_line(tmp_path):
-    err = _refused([*CONTROLLER, "--ros-args", "--params-file", str(tmp_path / "nope.yaml")])
-    assert err.strip().splitlines() == [f"controller_node: no params file {tmp_path / 'nope.yaml'}"]
+    """The node's own line, started without ros2run.sh (which says the same before it)."""
+    from msgs_schema.testing import executable
+
+    proc = subprocess.run([str(executable(*CONTROLLER)), "--ros-args", "--params-file",
+                           str(tmp_path / "nope.yaml")], capture_output=True, text=True,
+                          timeout=TIMEOUT)
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines() == [f"controller_node: no params file {tmp_path / 'nope.yaml'}"]
 
 
 def test_a_wrong_type_says_what_is_accepted():

@@ -88,6 +88,9 @@ def cmd_list(node, args) -> int:
     return 0
 
 
+UNKNOWN = "_NODE_NAME_UNKNOWN_"
+
+
 def _node_of(info) -> str:
     return f"{info.node_namespace.rstrip('/')}/{info.node_name}"
 
@@ -101,9 +104,18 @@ def cmd_info(node, args) -> int:
     """Type, publishers and subscribers of ``args.topic`` (``ros2 topic info -v``, shorter),
     after ``--wait`` s of discovery or as soon as it has a publisher."""
     own = node.get_fully_qualified_name()
+
+    def seen() -> bool:
+        """A publisher besides this tool, every endpoint's node known (an endpoint is
+        discovered before its participant's node names: ``_NODE_NAME_UNKNOWN_`` meanwhile)."""
+        ends = (node.get_publishers_info_by_topic(args.topic)
+                + node.get_subscriptions_info_by_topic(args.topic))
+        return (any(_node_of(p) != own for p in node.get_publishers_info_by_topic(args.topic))
+                and not any(UNKNOWN in _node_of(e) for e in ends))
+
     deadline = time.monotonic() + args.wait
     while time.monotonic() < deadline and not args.stop:
-        if any(_node_of(p) != own for p in node.get_publishers_info_by_topic(args.topic)):
+        if seen():
             break
         rclpy.spin_once(node, timeout_sec=0.1)
     if args.stop:
