@@ -36,7 +36,7 @@ def results(tmp_path_factory):
 
 
 def _tool_error_inprocess(law: str) -> tuple[np.ndarray, np.ndarray]:
-    """The composite case of the script, in process: the same files and overrides."""
+    """(t, |tool error|) of the script's case ``law`` in process: the same files and overrides."""
     config = ROOT / "adaptive_control_ros" / "config"
     plant = build_plant({**ros_parameters(ROOT / "plant_sim_ros/config/ur5.yaml", "plant"),
                          "payload_mass": 2.0, "payload_com": [0.0, 0.0, 0.05],
@@ -48,7 +48,8 @@ def _tool_error_inprocess(law: str) -> tuple[np.ndarray, np.ndarray]:
     controller = build_law({**ros_parameters(config / f"ur5_{law}.yaml", "controller"), **overrides})
     reference = build_reference(ros_parameters(ROOT / "trajectory_ros/config/ur5_fourier.yaml",
                                                "trajectory"))
-    log = run_closed_loop(plant, controller, reference, DURATION)
+    # one period more: the runner logs the states before each step, the bag the final one too
+    log = run_closed_loop(plant, controller, reference, DURATION + 0.001)
     model = pinocchio_model("ur5")
     data, frame = model.createData(), model.getFrameId("tool0")
 

@@ -334,6 +334,8 @@ PAYLOAD_LAWS = ("computed_torque", "direct", "indirect", "composite")
 def _under_text(f: dict) -> str:
     if not np.isfinite(f["back_under"]):
         return f"trailing {TRAILING_WINDOW:g} s RMSE not back under 1 mm by the end of the run"
+    if f["back_under"] == 0.0:
+        return f"trailing {TRAILING_WINDOW:g} s RMSE never above 1 mm after it"
     return f"trailing {TRAILING_WINDOW:g} s RMSE under 1 mm from {f['back_under']:.3g} s after it"
 
 
@@ -409,7 +411,7 @@ def _payload_notes(r: Results) -> list[str]:
              "(`adaptive_control_ros.model.payload_map`); for a payload of this shape d_beta "
              "is proportional to its mass, and the mass an estimate implies is its change "
              "from the URDF's base parameters read along d_beta, "
-             "m^ = m (a^ - beta_0) . d_beta / |d_beta|^2. The table's last figure per law says "
+             "m^ = m (a^ - beta_0) . d_beta / norm(d_beta)^2. The table's last figure per law says "
              "how much of the estimate's change lies across that direction (left out of m^).", ""]
     return lines
 
@@ -430,7 +432,7 @@ def _panda_law(law: str):
     def measure(r: Results):
         f = _panda_figures(r, law)
         return (f"RMS joint error {f['joint']:.3g} rad, tool position RMSE {f['tool'] * 1e3:.3g} mm "
-                f"(t >= {f['since']:g} s); |a^ - beta| / |beta| {f['start']:.1%} at the start, "
+                f"(t >= {f['since']:g} s); norm(a^ - beta) / norm(beta) {f['start']:.2%} at the start, "
                 f"{f['end']:.2%} at t = {f['t_end']:.3g} s", None)
     return measure
 
@@ -454,7 +456,7 @@ def _panda_notes(r: Results) -> list[str]:
             "model comes from the wrong file, as it would for a user with a wrong URDF: a^(0), "
             "and the sampled-data check of KD, which on the wrong model refuses the shipped "
             "Panda KD (T max eig(M^-1 KD) = 2.32 > 1.8); every law here runs with 0.75 x it. "
-            "The distance to the true base parameters is |a^ - beta| / |beta| over the 50 "
+            "The distance to the true base parameters is norm(a^ - beta) / norm(beta) over the 50 "
             "(mixed units: a summary, not a per-parameter error).", ""]
 
 
