@@ -1,6 +1,7 @@
 """scripts/node.sh list|info and scripts/param.sh dump|set on a running controller: the dump is
 a params file that starts the node again with the same parameters (dump, restart from the dump,
-dump again: the same text), and a set of the wrong type says what the parameter takes."""
+dump again: the same text), and a set of the wrong type says what the parameter takes (of a
+read-only one, that it is given at start-up)."""
 import signal
 import subprocess
 from pathlib import Path
@@ -82,6 +83,10 @@ def test_dump_restarts_the_node_with_the_same_parameters(watcher, tmp_path):
         assert wrong.returncode == 1
         assert "kd takes a double array: KD: feedback gain on s, per joint or one for all" \
             in wrong.stdout
+        fixed = _script("param.sh", "set", "/controller", "controller", "direct", check=False)
+        assert fixed.returncode == 1 and fixed.stdout.splitlines()[1:] == [
+            "  controller is fixed for the node's life: give it at start-up "
+            "(--ros-args -p controller:=VALUE)"]
     first = dump.read_text()
     assert first.startswith("/controller:\n  ros__parameters:\n")
     assert "    kd: [70.0, 80.0]\n" in first and "    lam: [5.0]\n" in first

@@ -6,7 +6,7 @@ list_parameters, describe_parameters), for machines without the ``ros2 param`` C
 format: the node's own section, ``/NODE: ros__parameters:``), so ``dump NODE > FILE.yaml`` and
 ``--ros-args --params-file FILE.yaml`` start the node again with the same values. A refused
 set prints the node's reason and, where the value had the wrong type, what the parameter takes
-(its description and type).
+(its description and type); for a read-only one, that it is given at start-up.
 
 VALUE is YAML, typed as ``ros2 param set`` types it (rclpy.parameter.get_parameter_value): ``50``
 is an integer, ``50.0`` a double, ``[1, 2]`` an integer array, ``true`` a bool, ``name`` a string.
@@ -202,6 +202,9 @@ def run(node, args: argparse.Namespace) -> int:
     print(f"Setting parameter failed: {reason}")
     if reason.startswith("Wrong parameter type"):
         print(f"  {_accepted(node, client, args)}")
+    elif reason.startswith("Trying to set a read-only parameter"):
+        print(f"  {args.name} is fixed for the node's life: give it at start-up "
+              f"(--ros-args -p {args.name}:=VALUE)")
     return 1
 
 
