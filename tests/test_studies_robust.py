@@ -61,7 +61,8 @@ def engine():
 # -- spec -----------------------------------------------------------------------------------
 @pytest.mark.parametrize("change, named", [
     (lambda t: t["conditions"]["grid"].update(kdd=[1.0]), "kdd is no plant_node parameter"),
-    (lambda t: t["conditions"]["grid"].update(control_period=[0.001]), "write plant.control_period"),
+    (lambda t: t["conditions"]["grid"].update(control_period=[0.001]),
+     "write plant.control_period"),
     (lambda t: t.update(reduce={"quantile": 1.5}), "tune.reduce.quantile"),
     (lambda t: t.update(reduce="median"), "tune.reduce"),
     (lambda t: t.update(objectives=["rms_position_error", "rms_effort"]), "tune.choose"),
@@ -122,7 +123,8 @@ def test_sweep_over_a_law_gain(tmp_path, engine):
             "sweep": {"laws": [{"name": "composite", "file": COMPOSITE}],
                       "grid": {"kd": [20.0, 400.0]}}}
     parsed = load_spec(write(tmp_path, "kd", spec))
-    assert [point_case(parsed, p).law["kd"] for p in sweep_points(parsed)] == [[20.0] * 2, [400.0] * 2]
+    assert [point_case(parsed, p).law["kd"] for p in sweep_points(parsed)] == [[20.0] * 2,
+                                                                               [400.0] * 2]
     summary = run_study(parsed, tmp_path / "out", engine=engine)
     rows = sorted(lines(tmp_path / "out"), key=lambda r: r["values"]["kd"])
     assert summary["status"] == {"ok": 2}
@@ -145,7 +147,8 @@ def test_robust_tune_records_every_case_and_reduces_the_worst(tmp_path, engine):
     assert {c["worker"] for c in cases} == set(engine.worker_addresses())
     for t, record in trials.items():
         mine = sorted((c for c in cases if c["trial"] == t), key=lambda c: c["condition"])
-        assert [c["values"] for c in mine] == [{"joint_damping[1]": 0.0}, {"joint_damping[1]": 20.0}]
+        assert [c["values"] for c in mine] == [{"joint_damping[1]": 0.0},
+                                               {"joint_damping[1]": 20.0}]
         assert record["objective"] == max(c["objective"] for c in mine)
         assert record["worst_condition"] == int(np.argmax([c["objective"] for c in mine]))
         if t == "baseline":

@@ -139,7 +139,8 @@ def total(runs: list[dict]) -> dict:
             "k_over_w": sum(r["k_over_w"] * r["trials"] for r in runs) / n,
             **{k: mean(k) for k in ("trial_wall_mean_s", "trial_cpu_mean_s", "overhead_per_trial_s",
                                     "case_wall_mean_s", "wall_per_trial_s",
-                                    "client_cpu_per_trial_s", "worker_cpu_outside_trials_per_trial_s")},
+                                    "client_cpu_per_trial_s",
+                                    "worker_cpu_outside_trials_per_trial_s")},
             "overhead_share": mean("overhead_per_trial_s") / mean("trial_wall_mean_s"),
             **{k: sum(r[k] * r["wall_s"] for r in runs) / wall
                for k in ("machine_busy_cores", "benchmark_cores", "other_cores")},

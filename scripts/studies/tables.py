@@ -106,7 +106,8 @@ def main() -> None:
     p.add_argument("--results", type=Path, default=ROOT / "results" / "studies")
     a = p.parse_args()
     for name, make in (("tune_tr_composite", tune_table), ("tr_damping_robustness", sweep_table),
-                       ("arm3_pid_vs_autotuning", tune_table), ("tr_composite_robust", tune_table)):
+                       ("arm3_pid_vs_autotuning", tune_table), ("tr_composite_robust", tune_table),
+                       ("ur5_payload_nominal", tune_table), ("ur5_payload_robust", tune_table)):
         d = a.results / name
         if (d / "summary.json").is_file():
             print("\n".join(make(d)) + "\n")

@@ -42,3 +42,8 @@ tune:
   reduce: worst
   objectives: [rms_position_error, rms_effort]
   choose: {least: rms_effort, within: {rms_position_error: 0.1}}
+  compare:
+    - name: nominal_tune   # ur5_payload_nominal's pick (trial 17), 4 significant digits
+      file: adaptive_control_ros/config/ur5_direct.yaml
+      set: {a0_model_scale: 1.0, kd: [223.7, 518.7, 10.05, 22.42, 3.182, 13.40], lam: [72.31],
+            gamma: [15.24]}

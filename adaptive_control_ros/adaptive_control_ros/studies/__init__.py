@@ -83,7 +83,8 @@ def write_outputs(spec: Spec, store: Store, out: Path, complete: bool) -> dict:
         if best is not None and complete:
             write_best_yaml(spec, best_law(spec, best), out / "best.yaml", best)
             condition = spec.conditions[best.get("worst_condition", 0)]
-            runs = [("baseline", best_law(spec, records["baseline"])), ("best", best_law(spec, best))]
+            runs = [("baseline", best_law(spec, records["baseline"])),
+                    ("best", best_law(spec, best))]
             runs += [(label, law) for label, law in spec.compare]
             for label, law in runs:
                 log = run_case(case_of(spec, law, condition), keep_log=True)["log"]

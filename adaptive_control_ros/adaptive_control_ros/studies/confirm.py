@@ -63,7 +63,8 @@ def confirm_case(spec: Spec, case: Case, reference, out: Path, isolate: bool) ->
     proc = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     (out / "confirm.log").write_text(proc.stdout)
     if proc.returncode != 0:
-        return {"ok": False, "reason": f"confirm.sh exited {proc.returncode}; see {out}/confirm.log"}
+        return {"ok": False,
+                "reason": f"confirm.sh exited {proc.returncode}; see {out}/confirm.log"}
     if reference is None:
         reference = run_case(case)
     bag = out / "best" / "bag"

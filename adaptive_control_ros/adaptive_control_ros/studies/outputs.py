@@ -72,7 +72,8 @@ def status_counts(records: dict) -> dict:
 
 
 def candidates(records: dict) -> list[dict]:
-    """The records best.yaml may take: the baseline (first: a tie keeps it) and the trials run ok."""
+    """The records best.yaml may take: the baseline (first: a tie keeps it) and the trials that
+    ran ok."""
     return [r for r in ordered(records) if r["status"] == "ok"
             and (r["trial"] == "baseline" or isinstance(r["trial"], int))]
 

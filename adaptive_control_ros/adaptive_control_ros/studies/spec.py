@@ -376,7 +376,8 @@ def _placed(where: str, dim: Dimension, plant: dict, laws: list[dict]) -> Dimens
         raise SpecError(f"{where}: both plant_node and controller_node have {dim.name}: "
                         f"write plant.{dim.key} or law.{dim.key}")
     if not node or (node == "plant" and not plant_has) or (node == "law" and not law_has):
-        lacking = [law.get("controller", "composite") for law in laws if dim.name not in _law_names(law)]
+        lacking = [law.get("controller", "composite") for law in laws
+                   if dim.name not in _law_names(law)]
         raise SpecError(f"{where}: {dim.name} is no plant_node parameter and no controller_node "
                         f"parameter of {', '.join(lacking) or 'the law'}")
     dim = replace(dim, node=node)
@@ -395,7 +396,8 @@ def _placed(where: str, dim: Dimension, plant: dict, laws: list[dict]) -> Dimens
 
 def _law_names(law: dict) -> set:
     _, gains_type, robot, _ = law_gain_values(law)
-    return {f.name for f in gain_fields(gains_type, robot.n)} | set(LAW_STRUCTURE) | {"effort_limit"}
+    return ({f.name for f in gain_fields(gains_type, robot.n)} | set(LAW_STRUCTURE)
+            | {"effort_limit"})
 
 
 def random_samples(spec: Spec) -> list[dict]:
@@ -420,7 +422,8 @@ def random_samples(spec: Spec) -> list[dict]:
 def _objectives(t: dict) -> Objectives:
     names = t.get("objectives", ["objective"])
     if not isinstance(names, list) or not names or len(set(map(str, names))) != len(names):
-        raise SpecError(f"tune.objectives: expected a list of different metric names, got {names!r}")
+        raise SpecError(f"tune.objectives: expected a list of different metric names, "
+                        f"got {names!r}")
     for n in names:
         if n not in METRICS + ("objective",):
             raise SpecError(f"tune.objectives: unknown metric {n!r} (one of "

@@ -72,12 +72,6 @@ class Store:
         """The records that are not a tune's cases, by key."""
         return {k: r for k, r in self.records.items() if r.get("kind") != "case"}
 
-    def cases(self, trial) -> list[dict]:
-        """A tune trial's case records, by condition."""
-        return sorted((r for r in self.records.values()
-                       if r.get("kind") == "case" and str(r["trial"]) == str(trial)),
-                      key=lambda r: r["condition"])
-
     def __contains__(self, trial) -> bool:
         return str(trial) in self.records
 

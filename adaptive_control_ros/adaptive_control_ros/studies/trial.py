@@ -1,10 +1,10 @@
-"""One trial: one in-process closed-loop run (adaptive_control_ros.runner) of node parameters,
+"""One case: one in-process closed-loop run (adaptive_control_ros.runner) of node parameters,
 on whichever Dask worker the scheduler gives it (or in this process).
 
 Status: ``ok`` (metrics and objective; ``reason`` the law's warning where it clamped the gains
-to the sampled-data limit, ``limit_action: clamp``), ``refused`` (the law's ``validate_gains`` or a gain's
-range refused the gains: never run), ``failed`` (MuJoCo diverged, the law gave a non-finite
-effort, or |e_j| passed the spec's ``diverged_above``). Neither raises: a study goes on.
+to the sampled-data limit, ``limit_action: clamp``), ``refused`` (the law's ``validate_gains``
+or a gain's range refused the gains: never run), ``failed`` (MuJoCo diverged, the law gave a
+non-finite effort, or |e_j| passed the spec's ``diverged_above``). Neither raises: a study goes on.
 """
 from __future__ import annotations
 

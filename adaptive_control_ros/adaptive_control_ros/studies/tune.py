@@ -106,8 +106,8 @@ def run_tune(spec: Spec, engine: Engine, store: Store) -> optuna.Study:
         """The trial's job, or None when its gains are refused (recorded, never run)."""
         law = trial_law(spec, base, values)
         try:
-            check_gains(law_type, gains_type, robot, {n: as_kind(k, law[n]) for n, k in kinds.items()},
-                        dt)
+            check_gains(law_type, gains_type, robot,
+                        {n: as_kind(k, law[n]) for n, k in kinds.items()}, dt)
         except GainsRefused as err:
             record_trial(Job(number, law, values, base.get("controller", "")),
                          {"status": "refused", "reason": str(err), "worker": "",
