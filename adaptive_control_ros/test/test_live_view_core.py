@@ -15,7 +15,7 @@ from adaptive_control_ros.watching.live_scene import PathTrail, RobotScene, scen
 from adaptive_control_ros.watching.live_schemas import RELAYED, to_json_bytes
 from adaptive_control_ros.watching.live_servers import LiveServers, chosen_subprotocol
 from msgs_schema import topics
-from plant_sim_ros.models import ROBOT_NAMES
+from msgs_schema.robot_descriptions import ROBOT_NAMES
 from msgs_schema.layouts import (CONTROLLER_STATE_FIELDS, Layout, SchemaError,
                                  controller_state_layout, reference_layout)
 
