@@ -270,3 +270,16 @@ def test_clamp_warning_in_the_reason_column(tmp_path, engine):
         rows = {float(r["K"]): r for r in csv.DictReader(f)}
     assert rows[157.0]["reason"] == ""
     assert "clamped" in rows[1500.0]["reason"], rows[1500.0]
+
+
+def test_confirmation_difference_absolute_below_one_relative_above():
+    """The UR5's confirmation: the effort rate (u_k - u_{k-1}) / T of the bag and of the
+    in-process run differ by 6.6e-8 on 138.8 (the efforts' last digits times 1 / T = 1000):
+    4.7e-10 relative, within 1e-9; an error metric below 1 is compared absolutely."""
+    from adaptive_control_ros.studies.metrics import largest_difference
+
+    bag = {"rms_effort_rate": 138.77408737954391, "rms_position_error": 1.6752416101421593e-4}
+    run = {"rms_effort_rate": 138.7740874453675, "rms_position_error": 1.675241610159787e-4}
+    assert largest_difference(bag, run, tuple(bag)) == pytest.approx(4.74e-10, rel=1e-2)
+    assert largest_difference({"rms_position_error": 0.5}, {"rms_position_error": 0.5 + 2e-9},
+                              ("rms_position_error",)) == pytest.approx(2e-9, rel=1e-6)

@@ -5,7 +5,8 @@ scripts/studies/confirm.sh (the experiments' lib.sh: recorder, trajectory, contr
 nodes with the parameter files written here, in a loopback-only namespace) records each run
 into DIR/confirmation/CASE/best/bag; its metrics, read back from the bag, are compared with the
 in-process run's (the trial's case on a worker; at the nominal case of a robust tune, a run in
-this process): they agree to ``TOLERANCE`` or the confirmation says by how much not.
+this process): they agree to ``TOLERANCE`` (absolute for metrics below 1, relative above:
+``metrics.largest_difference``) or the confirmation says by how much not.
 """
 from __future__ import annotations
 

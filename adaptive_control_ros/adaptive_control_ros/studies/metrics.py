@@ -74,5 +74,8 @@ def metrics_of_bag(bag: Path | str, joints: list[str], metric: Metric, duration:
 
 def largest_difference(a: dict[str, float], b: dict[str, float],
                        names: Optional[tuple] = None) -> float:
-    """max_i |a_i - b_i| over the metrics."""
-    return max(abs(a[n] - b[n]) for n in (names or METRICS))
+    """max_i |a_i - b_i| / max(1, |b_i|) over the metrics: absolute for metrics below 1 (the
+    errors, in m and rad), relative above (an effort rate of 139 N m/s is (u_k - u_{k-1}) / T,
+    which multiplies the efforts' last-digit differences by 1 / T = 1000: 6.6e-8 absolute on the
+    UR5, 4.7e-10 relative)."""
+    return max(abs(a[n] - b[n]) / max(1.0, abs(b[n])) for n in (names or METRICS))
