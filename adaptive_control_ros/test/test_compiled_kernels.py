@@ -13,7 +13,8 @@ import pytest
 from scipy.linalg import lapack
 
 from adaptive_control_ros.build import build_law
-from adaptive_control_ros.estimation.kernels import eigen_work_size, largest_eigenvalue
+from adaptive_control_ros.estimation.kernels import (eigen_work_size, largest_eigenvalue,
+                                                     largest_eigenvalue_near)
 from adaptive_control_ros.laws import kernels
 from adaptive_control_ros.model import kernels as model_kernels
 
@@ -35,6 +36,28 @@ def test_largest_eigenvalue_is_dsyevs_with_clusters(p):
         exact = lapack.dsyev(P, compute_v=0)[0][-1]
         assert abs(_eig(P) - exact) <= 1e-14 * exact
     assert _eig(3.0 * np.eye(p)) == 3.0
+
+
+@pytest.mark.parametrize("p", [2, 16, 36, 50])
+def test_largest_eigenvalue_near_a_guess_is_the_same(p):
+    """The gain matrix update's ||P|| from the guess ||P_old|| / mu (issue 25): dsyev's to
+    1e-14 and the guess-free kernel's to 8 ulps, for guesses just above (the update's case),
+    equal, far above, below and wrong by far (then Laguerre's bracket as without a guess)."""
+    rng = np.random.default_rng(100 + p)
+    work = np.empty(eigen_work_size(p))
+    for _ in range(30):
+        Q, _ = np.linalg.qr(rng.normal(size=(p, p)))
+        ev = np.full(p, rng.uniform(0.1, 10.0))
+        ev[: rng.integers(0, p) + 1] *= 1.0 - 10.0 ** rng.uniform(-16, -1)  # a cluster at the top
+        ev[: p // 2] *= rng.uniform(0, 1)
+        P = (Q * ev) @ Q.T
+        P = (P + P.T) / 2
+        exact = lapack.dsyev(P, compute_v=0)[0][-1]
+        plain = largest_eigenvalue(P, work)
+        for factor in (1.0 + 1e-9, 1.0 + 1e-14, 1.0, 1.5, 1.0 - 1e-6, 1e-3):
+            near = largest_eigenvalue_near(P, work, factor * exact)
+            assert abs(near - exact) <= 1e-14 * exact
+            assert abs(near - plain) <= 8 * np.spacing(exact)
 
 
 def test_slotine_li_errors_and_effort_are_their_equations():

@@ -12,7 +12,9 @@ disk next to this file (``__pycache__``): a fresh clone compiles once, later pro
   T - x I; eight points of the bracket at a time) down to the last bit, from the bracket of
   Laguerre's iteration on det(T - x I) started at Gershgorin's bound (``_laguerre_bracket``,
   cubic for a simple largest eigenvalue: the bisection then has a few ulps left, not the whole
-  Gershgorin interval) where the Sturm counts confirm it, else from Gershgorin's bracket.
+  Gershgorin interval) where the Sturm counts confirm it, else from Gershgorin's bracket; in
+  the gain matrix update, from the bracket the counts confirm around ||P|| / mu, the last
+  step's value over the forgetting (``largest_eigenvalue_near``), before Laguerre's.
   Equal to LAPACK dsyev's largest eigenvalue to a few 1e-16 relative (2.2e-15 at most on the
   gain matrices of a composite run and random matrices; up to 9 ulps from the former full
   bisection, which was 2.0e-15 from dsyev).
@@ -135,6 +137,17 @@ def largest_eigenvalue(P, work):
     ``eigen_work_size(p)`` values: A (p x p, ends as the tridiagonal T in its diagonal and
     subdiagonal; only its lower triangle is used), v, u (p) and the multisection's points,
     pivots and counts."""
+    return largest_eigenvalue_near(P, work, 0.0)
+
+
+@njit(cache=True)
+def largest_eigenvalue_near(P, work, guess):
+    """``largest_eigenvalue`` given a ``guess`` > 0 close above it (the gain matrix update's
+    ||P|| / mu, an upper bound of the new ||P|| up to rounding): the Sturm counts at
+    guess (1 - 10^-2k), k = 1..7, and guess (1 + 1e-13), one pass at the multisection's eight
+    points, bracket it where they confirm one, in place of Laguerre's iteration (16 steps
+    where the largest eigenvalues cluster, as BGF's do near k0); the multisection then ends
+    on the same last bit, to a few ulps. ``guess`` 0: Laguerre's bracket."""
     p = P.shape[0]
     A, start = take_matrix(work, 0, p, p)
     v, start = take_vector(work, start, p)
@@ -189,12 +202,28 @@ def largest_eigenvalue(P, work):
     for i in range(p):
         v[i] = A[i, i]
         u[i] = A[i, i - 1] * A[i, i - 1] if i > 0 else 0.0
-    lower, upper = _laguerre_bracket(v, u, hi)
-    margin = 4.0 * EPSILON * max(abs(lower), abs(upper))
-    x[0], x[1] = lower - margin, upper + margin
-    _eigenvalues_below(v, u, x[:2], pivot[:2], below[:2])
-    if below[0] < p and below[1] == p and lo <= x[0] and x[1] <= hi:
-        lo, hi = x[0], x[1]
+    bracketed = False
+    if guess > 0.0:  # the counts at guess (1 - 1e-2), ..., guess (1 - 1e-14), guess (1 + 1e-13)
+        for k in range(SECTIONS - 1):
+            x[k] = guess * (1.0 - 10.0 ** (-2 * (k + 1)))
+        x[SECTIONS - 1] = guess * (1.0 + 1e-13)
+        _eigenvalues_below(v, u, x, pivot, below)
+        if below[0] < p and below[SECTIONS - 1] == p:
+            new_lo, new_hi = x[0], x[SECTIONS - 1]
+            for k in range(SECTIONS):
+                if below[k] < p:
+                    new_lo = x[k]
+                elif x[k] < new_hi:
+                    new_hi = x[k]
+            if lo <= new_lo and new_hi <= hi:
+                lo, hi, bracketed = new_lo, new_hi, True
+    if not bracketed or (hi - lo) > 1e-13 * hi:  # Laguerre from the bracket's upper end
+        lower, upper = _laguerre_bracket(v, u, hi)
+        margin = 4.0 * EPSILON * max(abs(lower), abs(upper))
+        x[0], x[1] = lower - margin, upper + margin
+        _eigenvalues_below(v, u, x[:2], pivot[:2], below[:2])
+        if below[0] < p and below[1] == p and lo <= x[0] and x[1] <= hi:
+            lo, hi = x[0], x[1]
     while True:
         step = (hi - lo) / (SECTIONS + 1)
         for k in range(SECTIONS):
@@ -356,4 +385,5 @@ def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm, work):
     row, start = take_vector(work, start, p)
     if not gain_matrix_step(P, W, PWt, mu, c, S, K, row):
         return False, norm, lam
-    return True, largest_eigenvalue(P, work[start:]), lam
+    # ||P+|| <= ||P|| / mu (P+ = (P - P W^T S^-1 W P) / mu): the multisection's guess
+    return True, largest_eigenvalue_near(P, work[start:], norm / mu), lam
