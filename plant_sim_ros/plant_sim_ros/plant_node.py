@@ -140,8 +140,8 @@ def _runtime_specs(plant: MujocoPlant, lockstep: bool) -> list[ParameterSpec]:
                       "actuator (default: the model's ctrlrange, else 1e9 = none); larger "
                       "commands are clipped and counted", low=1e-12, high=1e12, length=nu),
         ParameterSpec("command_timeout", "double", 0.1, "watchdog: wall seconds without a command "
-                      "before the safe effort is applied (realtime) or a warning is given "
-                      "(lockstep)", low=1e-4, high=3600.0),
+                      "before the safe effort is applied (realtime) or the late command is "
+                      "logged as info (lockstep: the plant waits, no step is lost)", low=1e-4, high=3600.0),
         ParameterSpec("timeout_action", "string", "zero", "safe effort on timeout: zero or hold "
                       "(last effort)", choices=("zero", "hold")),
         ParameterSpec("resend_period", "double", 1.0, "lockstep: wall seconds between "
