@@ -276,7 +276,9 @@ def _arm_run(directory: Path, run: str) -> dict:
 
 
 def _rms(x) -> float:
-    return float(np.sqrt(np.mean(np.square(x))))
+    """RMS of every value of ``x``; NaN for none (a window the run did not reach)."""
+    x = np.asarray(x)
+    return float(np.sqrt(np.mean(np.square(x)))) if x.size else float("nan")
 
 
 def _trailing_rms(t: np.ndarray, e: np.ndarray, window: float) -> np.ndarray:

@@ -4,6 +4,7 @@
 # uniformly from [0.5, 1.5] (seed 0; issue 25): computed torque with that wrong model, direct,
 # indirect and composite starting from it, 10 s.
 # usage: panda_wrong_inertials.sh [--out DIR] [--no-isolation] [--composed]   (default DIR: results/panda_wrong_inertials)
+# PANDA_WRONG_DURATION (sim s) shortens the run for a test (default 10.0).
 #
 # The wrong model is a file, DIR/panda_wrong.urdf (adaptive_control_ros.model.perturb: the same
 # kinematics and meshes, the fingers fixed closed as the plant locks them; DIR/factors.txt lists
@@ -16,6 +17,7 @@
 # The other gains are the shipped ones.
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 experiment_init panda_wrong_inertials "$@"
+DURATION="${PANDA_WRONG_DURATION:-10.0}"
 python -m adaptive_control_ros.model.perturb panda "$OUT/panda_wrong.urdf" --seed 0 --low 0.5 --high 1.5 \
   > "$OUT/factors.txt"
 OBSERVER=()
@@ -24,7 +26,7 @@ TRAJECTORY=(--params-file "$CONFIG_TRAJ/panda_fourier.yaml")
 for law in computed_torque direct indirect composite; do
   CONTROLLER=(--params-file "$CONFIG_CTRL/panda_$law.yaml" -p "model:=$OUT/panda_wrong.urdf"
               -p "a0_model_scale:=1.0" -p "kd:=[30.0, 30.0, 7.5, 30.0, 1.5, 1.5, 1.5]")
-  run_case "$law" 10.0
+  run_case "$law" "$DURATION"
 done
 analyze_cases "computed_torque direct indirect composite" --windows 0:2 2:6 6: \
   --joints panda_joint1 panda_joint2 panda_joint3 panda_joint4 panda_joint5 panda_joint6 panda_joint7
