@@ -1,5 +1,6 @@
 """study SPEC.yaml [--out DIR] [--workers N | --scheduler ADDRESS] [--trials N] [--resume]:
-a tune or a sweep (see adaptive_control_ros.studies.spec), outputs in DIR."""
+a tune (nominal, robust or multi-objective) or a sweep, outputs in DIR (the spec format:
+docs/studies.md)."""
 from __future__ import annotations
 
 import argparse
