@@ -93,6 +93,15 @@ def test_conditions_resolved_once_on_the_right_node():
     assert case.plant["joint_damping"] == [0.0, 20.0]
     assert case.law["lam"] == [50.0, 50.0] and case.law["a0"] == [3.0, 2.0, 3.0]
     assert parsed.law["lam"] == [10.0, 10.0]  # the spec's own law untouched
+    spec["plant"]["set"]["joint_friction"] = [0.0, 0.0]  # an element varies: the array given
+    spec["tune"]["conditions"] = {"random": {"samples": 3, "seed": 4, "ranges": {
+        "k1": {"low": 1.0, "high": 20.0, "log": True},
+        "joint_friction[1]": {"low": 0.0, "high": 2.0}}}}
+    drawn = parse_spec(spec)
+    assert [d.node for d in drawn.ranges] == ["law", "plant"] and len(drawn.conditions) == 3
+    case = case_of(drawn, drawn.law, drawn.conditions[2])
+    assert case.law["k1"] == drawn.conditions[2]["k1"] and 1.0 <= case.law["k1"] <= 20.0
+    assert case.plant["joint_friction"][1] == drawn.conditions[2]["joint_friction[1]"]
 
 
 def test_reductions():
