@@ -1,4 +1,4 @@
-"""The in-process runner and the lockstep ROS graph run the same experiment to 1e-12 (issue 8).
+"""The in-process runner and the lockstep ROS graph run the same experiment bit for bit (issue 8).
 
 The experiment: TR-robot (plant_sim_ros/config/tr_robot.yaml), composite adaptive control
 (adaptive_control_ros/config/tr_composite.yaml), payload circle (trajectory_ros/config/
@@ -8,11 +8,10 @@ parameter files, in lockstep; a test node records /joint_states, /reference and
 same files the way the nodes build them (``experiment``; test_faults.py uses it as the oracle
 of a faulty run).
 
-Measured: positions, velocities, commands and applied efforts agree to 2.3e-16 (runner) and
-bit for bit (runner fed the reference at the stamps as the nodes see them). The only difference
-is the time at which the reference is evaluated: the runner takes t_k = k * T, the nodes the
-stamp sec + 1e-9 nanosec (``stamp_seconds``) of k * 1e6 ns; the two differ by one ulp at 287
-of the 1001 stamps, which moves q_d by 4.4e-16.
+Measured: positions, velocities, commands and applied efforts agree bit for bit. The runner
+evaluates the reference at the times the nodes read from the stamps (``runner.stamp_times``:
+sec + 1e-9 nanosec of k * 1e6 ns); with t_k = k * T instead, the two differed by one ulp at 287
+of the 1001 stamps, which moved q_d by 4.4e-16 and, on the arms, the commands by 2.6e-12 N m.
 
 The same equality, 0.5 s each (issue 24): with gears 3 and 0.5 on the motors (node and runner
 command u / gear, ``model.transmission``; before it the runner sent u and the plant applied
@@ -24,10 +23,8 @@ parameter estimate too.
 And on the URDF arms (issue 24), the composite law (BGF) along the Fourier excitation path
 from its start, 0.5 s each: the UR5 (plant_sim_ros/config/ur5.yaml, adaptive_control_ros/
 config/ur5_composite.yaml, trajectory_ros/config/ur5_fourier.yaml; 36 base parameters) and the
-Panda (panda*.yaml; 50, the fingers locked and published beside the arm's joints). Measured:
-q and q' to 2.2e-16 and 6.4e-15, the commands to 3.5e-14 (UR5) and 1.1e-14 (Panda) of the
-largest effort (2.6e-12 N m: the gains amplify the stamps' one-ulp difference in q_d), and bit
-for bit with the reference at the stamps.
+Panda (panda*.yaml; 50, the fingers locked and published beside the arm's joints): bit for
+bit.
 """
 from __future__ import annotations
 
@@ -48,7 +45,6 @@ PLANT_CONFIG = ROOT / "plant_sim_ros" / "config" / "tr_robot.yaml"
 TRAJECTORY_CONFIG = ROOT / "trajectory_ros" / "config" / "tr_circle.yaml"
 CONTROLLER_CONFIG = ROOT / "adaptive_control_ros" / "config" / "tr_composite.yaml"
 DURATION = 1.0
-TOLERANCE = 1e-12
 
 
 @dataclass(frozen=True)
@@ -231,13 +227,11 @@ def graph_run(tmp_path: Path, duration: float = DURATION, model: Optional[str] =
 
 
 def compare(run: dict, duration: float = DURATION, model: Optional[str] = None, gear=1.0,
-            case: Case = TR, relative_effort: bool = False):
+            case: Case = TR):
     """Checks a graph run of ``duration`` s against the runner's (its stamps, one command per
-    state, one reference per state and one ahead): the runner to ``TOLERANCE``, the runner fed
-    the reference at the stamps bit for bit. ``relative_effort``: the commands' and applied
-    efforts' deviations from the runner's over the largest |effort| of the run (an arm's
-    gains turn the reference's 4e-16 into 2e-12 N m on 75 N m). Returns the latter's log, with
-    the graph's /controller/state rows of the stepped stamps."""
+    state, one reference per state and one ahead): bit for bit, and so is the runner fed the
+    reference at the stamps (``at_stamps``: the times ``runner.stamp_times`` gives already).
+    Returns the runner's log, with the graph's /controller/state rows of the stepped stamps."""
     steps = int(round(duration / 1e-3))
     stamps, q, dq, applied = rows_by_stamp(run["states"], case.joints)
     n = len(case.joints)
@@ -249,14 +243,11 @@ def compare(run: dict, duration: float = DURATION, model: Optional[str] = None, 
     # one per state, and (publish_ahead) the one of the stamp after the final state
     np.testing.assert_array_equal(np.rint(references[:, 0] * 1e9).astype(np.int64),
                                   np.arange(steps + 2) * 1_000_000)
-    for stamped, bound in ((False, TOLERANCE), (True, 0.0)):
+    for stamped, bound in ((False, 0.0), (True, 0.0)):
         log, q_end, dq_end = inprocess_run(duration, stamped=stamped, model=model, case=case)
         np.testing.assert_array_equal(stamps[:steps], np.rint(log.t * 1e9).astype(np.int64))
         deviation = deviations(log, q_end, dq_end, q, dq, applied, run["commands"], gear)
         deviation["reference"] = float(np.abs(references[:steps, 1:1 + n] - log.q_d).max())
-        if relative_effort:
-            for key in ("command", "applied effort"):
-                deviation[key + " / largest"] = deviation.pop(key) / np.abs(log.effort).max()
         print(("reference at the stamps: " if stamped else "runner: ") + str(deviation))
         assert all(d <= bound for d in deviation.values()), (stamped, deviation)
     return log, np.array(run["controller"][:steps])
@@ -278,12 +269,12 @@ ARM_DURATION = 0.5
 @pytest.mark.parametrize("arm", ARMS)
 def test_composite_on_an_arm_graph_equals_inprocess_runner(tmp_path, arm):
     """The composite law on the UR5 and the Panda along the Fourier path (``ARMS``): the graph
-    equals the runner to 1e-12, and bit for bit with the reference at the stamps; the
+    equals the runner bit for bit; the
     controller reports its base parameters at start-up; the plant publishes the Panda's locked
     fingers beside the arm's joints, which the controller does not drive."""
     case = ARMS[arm]
     run = graph_run(tmp_path, ARM_DURATION, case=case)
-    log, _ = compare(run, ARM_DURATION, case=case, relative_effort=True)
+    log, _ = compare(run, ARM_DURATION, case=case)
     p = log.parameter_estimate.shape[1]
     assert p == {"ur5": 36, "panda": 50}[arm]
     assert f"{p} parameters a (base parameters of " in run["log"], run["log"]

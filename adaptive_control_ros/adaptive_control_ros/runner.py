@@ -1,7 +1,9 @@
 """In-process closed loop: plant, reference, optional observer and control law in one Python
 loop, without ROS; the same objects the nodes wrap, in the same order as the lockstep graph.
 
-At sample k (sim time t_k = k T): the plant's state (q_k, q'_k) and the effort applied over the
+At sample k (sim time t_k = k T, as the nodes read the stamp of k T in integer nanoseconds:
+``stamp_times``, so that the reference is evaluated at the same float on both and an in-process
+run equals the lockstep graph's bit for bit): the plant's state (q_k, q'_k) and the effort applied over the
 previous period, the reference (q_d, q_d', q_d'')(t_k), the law's effort u_k, then the plant
 holds the command of u_k over [t_k, t_k + T]: u_k / gear per actuator
 (``model.transmission.Transmission``, the conversion controller_node sends too).
@@ -65,7 +67,7 @@ def run_closed_loop(
     n = len(idx)
     estimate, gain = law.parameter_estimate, law.gain
     log = LoopLog(
-        t=(plant.steps + np.arange(steps)) * plant.control_period,  # = plant.time at each sample
+        t=stamp_times(plant.steps, steps, plant.control_period),  # the stamps of plant.time
         q=np.zeros((steps, n)), dq=np.zeros((steps, n)),
         q_d=np.zeros((steps, n)), dq_d=np.zeros((steps, n)), effort=np.zeros((steps, n)),
         parameter_estimate=np.zeros((steps, estimate.size)), gain=np.zeros((steps, gain.size)),
@@ -91,6 +93,16 @@ def run_closed_loop(
         record(k, u, estimate, gain, log.effort, log.parameter_estimate, log.gain)
         step(command(u))
     return log
+
+
+def stamp_times(first_step: int, steps: int, period: float) -> np.ndarray:
+    """The sim times of steps ``first_step ..`` as every node reads their stamps: ``k x period``
+    in integer nanoseconds, then ``sec + 1e-9 nanosec`` (``layouts.stamp_seconds``). ``k T`` in
+    floating point differs from it by one ulp at about 29 % of the steps of T = 1 ms, which the
+    gains of an arm's law turn into 1e-12 N m."""
+    period_ns = int(round(period * 1e9))
+    ns = (first_step + np.arange(steps, dtype=np.int64)) * period_ns
+    return (ns // 1_000_000_000).astype(np.float64) + (ns % 1_000_000_000) * 1e-9
 
 
 def _writer(reference: Reference):
