@@ -15,6 +15,11 @@ if [ "${#files[@]}" -ne 4 ]; then
   echo "usage: $0 [--out DIR] [--no-isolation] PLANT.yaml TRAJECTORY.yaml CONTROLLER.yaml DURATION" >&2
   exit 2
 fi
+# the cases run in their own folder: the files as absolute paths, so that relative ones work
+for i in 0 1 2; do
+  [ -f "${files[$i]}" ] || { echo "$0: no such file ${files[$i]}" >&2; exit 2; }
+  files[$i]="$(realpath "${files[$i]}")"
+done
 source "$(dirname "${BASH_SOURCE[0]}")/../experiments/lib.sh"
 experiment_init study_confirmation "${args[@]+"${args[@]}"}"
 OBSERVER=()
