@@ -33,7 +33,7 @@ def machine_paths(text: str) -> list[str]:
 def test_the_pattern_finds_paths_and_leaves_topics():
     text = ("cd /srv/checkout && ls /home/me/x; seeds in `/srv/shared/seeds/`; /tmp/before;\n"
             "topics /joint_states, /controller/state; https://example.org/home/x; "
-            "source /opt/ros/jazzy/setup.bash; /proc/net/dev; src/work/x")
+            "source /opt/ros/jazzy/setup.bash; /proc/net/dev; src/home/x")
     assert machine_paths(text) == ["/srv/checkout", "/home/me/x", "/srv/shared/seeds/",
                                    "/tmp/before"]
 
