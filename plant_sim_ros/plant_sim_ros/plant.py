@@ -258,9 +258,8 @@ class MujocoPlant:
         """The payload and its pick-up and drop times; on or off the tool at once as the
         current sim time says, then at the first step that starts at or past each time."""
         self.payload = payload
-        T = self.control_period
-        self._payload_steps = sorted(int(np.ceil(t / T - 1e-9)) for t in payload.event_times())
-        self._payload_steps = [k for k in self._payload_steps if k > self.steps]
+        steps = (int(np.ceil(t / self.control_period - 1e-9)) for t in payload.event_times())
+        self._payload_steps = sorted(k for k in steps if k > self.steps)
         set_payload(self.model, self._payload_body, payload, payload.attached_at(self.time))
 
     @property
