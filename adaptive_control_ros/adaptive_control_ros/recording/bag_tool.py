@@ -19,7 +19,7 @@ import importlib
 import sys
 import time
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Callable, Iterable, Iterator, Optional, Sequence
 
 import rclpy
 from rclpy.duration import Duration
@@ -50,9 +50,20 @@ def _profile(connection) -> QoSProfile:
     return QoSProfile(depth=qos.LOOP.depth, reliability=reliability, durability=durability)
 
 
-def _wait_until(stop: list, due: float) -> None:
-    while not stop and (left := due - time.monotonic()) > 0:
-        time.sleep(min(left, 0.1))
+def paced(messages: Iterable[tuple[object, float, bytes]], rate: float, start: float,
+          stop: list, clock: Callable[[], float] = time.monotonic,
+          sleep: Callable[[float], None] = time.sleep) -> Iterator[tuple[object, bytes]]:
+    """The recorded (connection, offset, data) items, each handed out once ``clock()`` has
+    reached its due time start + offset / rate (the absolute schedule: a late item goes at
+    once, the next keep their times), in sleeps of at most 0.1 s so that ``stop`` (set by
+    Ctrl-C) ends the wait promptly."""
+    for connection, offset, data in messages:
+        due = start + offset / rate
+        while not stop and (left := due - clock()) > 0:
+            sleep(min(left, 0.1))
+        if stop:
+            return
+        yield connection, data
 
 
 def play(args, argv: Sequence[str]) -> int:
@@ -72,16 +83,16 @@ def play(args, argv: Sequence[str]) -> int:
         print(f"{NAME}: playing {args.bag} at rate {args.rate:g} ({', '.join(sorted(publishers))})",
               flush=True)
         start = time.monotonic()
-        for connection, offset, data in recorded(args.bag, args.topics or ()):
-            _wait_until(stop, start + offset / args.rate)
-            if stop:
-                break
+        for connection, data in paced(recorded(args.bag, args.topics or ()), args.rate, start,
+                                      stop):
             publishers[connection.topic].publish(data)
             sent += 1
+        span = time.monotonic() - start
         if not stop:  # the last messages reach their readers before the writers go
             for publisher in publishers.values():
                 publisher.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S))
-        print(f"{NAME}: {'stopped after' if stop else 'played'} {sent} messages", flush=True)
+        print(f"{NAME}: {'stopped after' if stop else 'played'} {sent} messages in {span:.3f} s",
+              flush=True)
         return 0
     except KeyboardInterrupt:  # a second Ctrl-C
         return 0
