@@ -19,6 +19,7 @@ Run inside scripts/ns.sh (scripts/bench.sh does).
 from __future__ import annotations
 
 import argparse
+import re
 import signal
 import tempfile
 from array import array
@@ -142,8 +143,16 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
         "rate_hz": rate_hz, "duration_sim_s": duration, "composed": composed, "wait": wait,
         "plant_process_cores": ((cpu[-1][1] - cpu[0][1]) / (cpu[-1][0] - cpu[0][0])
                                 if len(cpu) > 1 and cpu[-1][0] > cpu[0][0] else None),
-        "controller_errors": controller_log.count("no command"),
+        "watchdog_outages": _watchdog_outages(controller_log, commands[0] * 1e-9),
     }
+
+
+def _watchdog_outages(log: str, first_command: float) -> int:
+    """The plant's "no command for ..." warnings (one per outage) logged after the first
+    command arrived (system-clock seconds, as the log's stamps): the wait for the controller's
+    first command at start-up is no outage."""
+    stamps = re.findall(r"\[WARN\] \[([\d.]+)\] \[plant\]: no command for", log)
+    return sum(float(t) > first_command for t in stamps)
 
 
 def _missed_commands(arrival: np.ndarray, command: np.ndarray) -> int:

@@ -101,10 +101,12 @@ def target_rows(r: dict, b: Optional[dict]) -> list[str]:
     if soak:
         growth = _growth(soak)
         add(f"| soak: realtime composed 1 kHz, UR5 composite, {soak['minutes']:g} min ({soak['machine']['date']}): "
-            f"worst minute's rate and p99 jitter, missed commands, memory growth (issue 25) | "
+            f"worst minute's rate and p99 jitter, missed commands (watchdog outages after the "
+            f"first command), memory growth (issue 25) | "
             f">= {TARGETS['realtime_rate']:.0f} Hz, < {TARGETS['realtime_jitter_us'] / 1000:g} ms "
             f"every minute, none missed, < {100 * TARGETS['soak_memory_growth']:.0f} % | "
-            f"{_worst_minute(soak)}, {soak['missed_commands']}, "
+            f"{_worst_minute(soak)}, {soak['missed_commands']} "
+            f"({soak.get('watchdog_outages', 'n/a')}), "
             f"{'n/a' if growth is None else f'{100 * growth:+.1f} %'} | "
             f"{_met(_soak_ok(soak))} |")
     return lines
