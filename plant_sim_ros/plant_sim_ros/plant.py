@@ -180,6 +180,7 @@ class MujocoPlant:
                 raise ValueError("a scheduled mass must stay positive")
         self._payload_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, PAYLOAD_BODY)
         self.payload = Payload()
+        self._payload_on = False
         self._payload_steps: list[int] = []  # the steps at which the payload comes or goes
         self.set_measurement(position_noise_std, encoder_resolution)
         self.set_disturbance(disturbance)
@@ -260,15 +261,20 @@ class MujocoPlant:
         self.payload = payload
         steps = (int(np.ceil(t / self.control_period - 1e-9)) for t in payload.event_times())
         self._payload_steps = sorted(k for k in steps if k > self.steps)
-        set_payload(self.model, self._payload_body, payload, payload.attached_at(self.time))
+        self._put_payload()
 
     @property
     def payload_attached(self) -> bool:
-        return bool(self.model.body_mass[self._payload_body] > 0)
+        """Whether the payload is on the tool now (a 0 kg payload too)."""
+        return self._payload_on
 
     def _payload_event(self) -> None:
         self._payload_steps.pop(0)
-        set_payload(self.model, self._payload_body, self.payload, self.payload.attached_at(self.time))
+        self._put_payload()
+
+    def _put_payload(self) -> None:
+        self._payload_on = self.payload.attached_at(self.time)
+        set_payload(self.model, self._payload_body, self.payload, self._payload_on)
 
     def set_effort_limit(self, limit) -> None:
         limit = self._per_actuator(limit, np.inf, "effort_limit")

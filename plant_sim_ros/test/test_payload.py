@@ -70,6 +70,21 @@ def test_pick_up_and_drop_at_their_sim_times():
     np.testing.assert_array_equal(plant.position, twin.position)
 
 
+def test_a_massless_payload_reads_attached_between_its_times():
+    """payload_attached follows the events, not the body's mass: a 0 kg payload is attached
+    from its pick-up to its drop (and moves nothing)."""
+    plant = MujocoPlant.from_parameters({"model": "ur5", "payload_mass": 0.0,
+                                         "payload_attach_time": 0.002, "payload_drop_time": 0.004})
+    twin = MujocoPlant.from_parameters({"model": "ur5"})
+    attached = []
+    for _ in range(6):
+        attached.append(plant.payload_attached)
+        plant.step(np.zeros(6))
+        twin.step(np.zeros(6))
+    assert attached == [False, False, True, True, False, False]
+    np.testing.assert_array_equal(plant.position, twin.position)
+
+
 def test_no_payload_leaves_the_trajectory_bit_for_bit():
     """The massless payload body changes nothing: with and without payload parameters."""
     a = MujocoPlant.from_parameters({"model": "panda", "initial_position": [0, -0.785, 0, -2.356, 0, 1.571, 0.785]})
