@@ -216,7 +216,8 @@ def soak_section(soak: dict) -> list[str]:
              f"{soak['load']['steal_cores']:.2f}). Over the whole run: "
              f"{soak['achieved_rate_hz']:.1f} Hz, p99 jitter {soak['jitter_p99_us']:.0f} us, "
              f"{soak['missed_ticks']} missed ticks, {soak['missed_commands']} periods without a "
-             f"command, {soak['commands_per_state']:.4f} commands per state"
+             f"command, {soak['commands_per_state']:.4f} commands per state, "
+             f"{soak.get('watchdog_outages', 'n/a')} watchdog outages after the first command"
              + ("; stopped at the wall limit, its sim time behind the wall clock (missed ticks)"
                 if soak.get("wall_limited") else "") + ".\n",
              "| minute | rate (Hz) | p99 jitter (us) | missed ticks | missed commands |",
@@ -231,5 +232,21 @@ def soak_section(soak: dict) -> list[str]:
         lines.append(f"Resident memory over {rss['seconds_between']:.0f} s: " + "; ".join(
             f"{k} {rss['start'][k] / 1024:.1f} -> {rss['end'][k] / 1024:.1f} MiB "
             f"({100 * (rss['end'][k] / rss['start'][k] - 1):+.1f} %)" for k in rss["start"]) + ".")
+    lines += ["", SOAK_BOUND]
     lines.append("")
     return lines
+
+
+SOAK_BOUND = (
+    "What bounds the rate (2026-12-25, same machine, the UR5 composite composed at 1 kHz, 30 s "
+    "runs alternated timer, spin, timer, spin; `realtime.py --robot ur5 --composed --wait`): "
+    "with the plant's rclpy timer 987.8 and 980.0 Hz, p99 jitter 880 and 952 us, no period "
+    "without a command, the container at 0.74-0.78 cores; polling (realtime_wait spin) 999.6 and "
+    "998.6 Hz, p99 581 and 606 us, but 82 and 143 periods without a command (of about 30,000), "
+    "at 0.83-0.87 cores. The loop's process spends 0.73-0.87 ms of CPU in each 1 ms period, of "
+    "which the law's step is 45-70 us and MuJoCo's 6 us; the rest is rclpy's publishing, taking "
+    "and dispatching of the three nodes' messages. A timer tick that comes late stretches its "
+    "period (missed ticks, the rate falls); a polled tick on time leaves the controller's answer "
+    "to the next period (missed commands). Neither meets all of the soak's targets here; a "
+    "faster law step does not change that, fewer messages per cycle (the plant and the law "
+    "behind one node) or rclcpp would.")
