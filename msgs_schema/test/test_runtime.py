@@ -25,7 +25,7 @@ class BusyPublisher(Node):
     def publish_for_a_while(self):
         self.calls += 1
         print(f"in callback {self.calls}", flush=True)
-        end = time.monotonic() + 0.5
+        end = time.monotonic() + 3.0  # the test's signal comes within it, even on a loaded machine
         while time.monotonic() < end:
             self.pub.publish(Float64MultiArray(data=[1.0]))
         print(f"callback {self.calls} done", flush=True)
