@@ -50,15 +50,22 @@ def test_attached_payload_dynamics_equal_pinocchio_with_the_payload(arm, frame):
         assert np.abs(bias - pin.rnea(plain, pd, q, v, 0 * v)).max() > 0.5
 
 
+def _attached_while_falling(plant, twin, steps: int) -> list[bool]:
+    """plant.payload_attached before each of ``steps`` unactuated steps of the plant and its
+    payload-free twin."""
+    attached = []
+    for _ in range(steps):
+        attached.append(plant.payload_attached)
+        plant.step(np.zeros(6))
+        twin.step(np.zeros(6))
+    return attached
+
+
 def test_pick_up_and_drop_at_their_sim_times():
     plant = MujocoPlant.from_parameters({"model": "ur5", **PAYLOAD, "payload_attach_time": 0.005,
                                          "payload_drop_time": 0.0105})
     twin = MujocoPlant.from_parameters({"model": "ur5"})
-    attached = []
-    for _ in range(15):
-        attached.append(plant.payload_attached)
-        plant.step(np.zeros(6))
-        twin.step(np.zeros(6))
+    attached = _attached_while_falling(plant, twin, 15)
     # on for the steps that start at 5, 6, ..., 10 ms; off again from the step of 11 ms
     assert attached == [False] * 5 + [True] * 6 + [False] * 4
     assert np.abs(plant.position - twin.position).max() > 1e-7  # it fell differently meanwhile
@@ -76,11 +83,7 @@ def test_a_massless_payload_reads_attached_between_its_times():
     plant = MujocoPlant.from_parameters({"model": "ur5", "payload_mass": 0.0,
                                          "payload_attach_time": 0.002, "payload_drop_time": 0.004})
     twin = MujocoPlant.from_parameters({"model": "ur5"})
-    attached = []
-    for _ in range(6):
-        attached.append(plant.payload_attached)
-        plant.step(np.zeros(6))
-        twin.step(np.zeros(6))
+    attached = _attached_while_falling(plant, twin, 6)
     assert attached == [False, False, True, True, False, False]
     np.testing.assert_array_equal(plant.position, twin.position)
 
