@@ -19,7 +19,8 @@ disk next to this file (``__pycache__``): a fresh clone compiles once, later pro
   gain matrices of a composite run and random matrices; up to 9 ulps from the former full
   bisection, which was 2.0e-15 from dsyev).
 - ``gain_matrix_step``: ``P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu`` (the inversion lemma
-  of ``P^-1 <- mu P^-1 + c W^T W``), symmetrised as ``Q + Q^T`` with ``Q`` half of it.
+  of ``P^-1 <- mu P^-1 + c W^T W``), symmetrised as ``Q + Q^T`` with ``Q`` half of it; its
+  p x p product by BLAS (dgemm).
 - ``gain_matrix_update``: the rate lambda of the period (0: sls; lambda0: efls;
   lambda0 (1 - ||P|| / k0) clipped at 0: bgf; gradient: P fixed), mu = exp(-lambda T),
   c = (1 - mu) / lambda (T for lambda = 0), the step and ||P||;
@@ -47,7 +48,7 @@ def eigen_work_size(p: int) -> int:
 
 def gain_matrix_work_size(n: int, p: int) -> int:
     """Length of ``gain_matrix_update``'s work array for an n x p regressor W."""
-    return n * n + n * p + p + eigen_work_size(p)
+    return n * n + n * p + p * p + eigen_work_size(p)
 
 
 @njit(cache=True)
@@ -292,11 +293,13 @@ def _eigenvalues_below(d, e2, x, pivot, below):
 
 
 @njit(cache=True)
-def gain_matrix_step(P, W, PWt, mu, c, S, K, row):
+def gain_matrix_step(P, W, PWt, mu, c, S, K, T):
     """P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu, given PWt = P W^T (p x n); S (n x n),
-    K (n x p) and row (p) are work arrays. Returns False when mu/c I + W P W^T is not positive
-    definite. Each sum runs over its index in ascending order; the loops are ordered so that
-    independent sums share the innermost loop."""
+    K (n x p) and T (p x p) are work arrays. Returns False when mu/c I + W P W^T is not
+    positive definite. The p x p product P W^T K (p^2 n multiply-adds, the update's largest
+    part) is BLAS's dgemm (``np.dot`` into T, no allocation: 4x the compiled loops' speed at
+    p = 50, n = 7); the other sums run over their index in ascending order, the loops ordered
+    so that independent sums share the innermost loop."""
     n, p = W.shape
     for i in range(n):  # S = W P W^T + mu/c I
         for j in range(n):
@@ -309,14 +312,10 @@ def gain_matrix_step(P, W, PWt, mu, c, S, K, row):
     if not cholesky_solve(S, PWt.T, K):  # K = S^-1 W P
         return False
     half = 0.5 / mu
+    np.dot(PWt, K, T)
     for i in range(p):  # Q = (P - P W^T K) / (2 mu), then P = Q + Q^T
-        row[:] = 0.0
-        for k in range(n):
-            f = PWt[i, k]
-            for j in range(p):
-                row[j] += f * K[k, j]
         for j in range(p):
-            P[i, j] = half * (P[i, j] - row[j])
+            P[i, j] = half * (P[i, j] - T[i, j])
     for i in range(p):
         for j in range(i, p):
             P[i, j] = P[j, i] = P[i, j] + P[j, i]
@@ -382,8 +381,8 @@ def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm, work):
     n, p = W.shape
     S, start = take_matrix(work, 0, n, n)
     K, start = take_matrix(work, start, n, p)
-    row, start = take_vector(work, start, p)
-    if not gain_matrix_step(P, W, PWt, mu, c, S, K, row):
+    T, start = take_matrix(work, start, p, p)
+    if not gain_matrix_step(P, W, PWt, mu, c, S, K, T):
         return False, norm, lam
     # ||P+|| <= ||P|| / mu (P+ = (P - P W^T S^-1 W P) / mu): the multisection's guess
     return True, largest_eigenvalue_near(P, work[start:], norm / mu), lam

@@ -13,7 +13,9 @@ Slotine-Li laws (report eq. 2.3-2.5, 2.8, 2.25, 3.11, 3.12):
 - ``direct_step``: the effort, then a^ <- a^ - T Gamma Y^T s, projected onto the bounds;
 - ``prediction_error_step`` (indirect, composite): W, y by the filter, the effort,
   e = W a^ - y, the composite drift a^ <- a^ - k1 T P Y^T s, the prediction update of a^
-  (backward Euler), the gain matrix P and ||P|| (``estimation.kernels``), the projection.
+  (backward Euler), the gain matrix P and ||P|| (``estimation.kernels``), the projection;
+  its products with P (P W^T, P Y^T s: p^2 n and p^2 multiply-adds) by BLAS (``np.dot`` into
+  the work array).
 
 PID family (Choi et al. 2003; Nicosia & Tomei 1993): ``pid_step``, ``robust_step``,
 ``self_tuning_step``.
@@ -133,19 +135,10 @@ def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable,
     for i in range(n):  # e = W a^ - y
         e1[i] = row_dot(W1, i, a) - y1[i]
     a1[:], P1[:] = a, P
-    PWt[:] = 0.0
-    for i in range(p):  # P W^T; each sum over k in order, the n of a row side by side
-        for k in range(p):
-            f = P[i, k]
-            for j in range(n):
-                PWt[i, j] += f * W1[j, k]
-    if tracking:  # a^ <- a^ - k1 T P Y^T s; the sums of P (Y^T s) over j in order, side by side
+    np.dot(P, W1.T, PWt)  # P W^T (p^2 n): BLAS's dgemm, into the work array
+    if tracking:  # a^ <- a^ - k1 T P Y^T s; P (Y^T s) by BLAS's dgemv
         transpose_times(Y, s, Ys)
-        PYs[:] = 0.0
-        for j in range(p):
-            f = Ys[j]
-            for i in range(p):
-                PYs[i] += P[i, j] * f
+        np.dot(P, Ys, PYs)
         for i in range(p):
             a1[i] -= h * PYs[i]
     if not estimation.prediction_update(a1, PWt, hR, W1, y1, U, S, Wb):
