@@ -100,17 +100,18 @@ def test_echo_prints_one_controller_state_by_its_labels(run):
 
 
 def test_hz_reports_the_rate_of_its_receive_times_over_the_window(run):
-    """hz's rate is (window - 1) over the span of its own receive times, the window full, and
-    its receive times lie within the run (the bag's first and last receive times, give or take
-    the two receivers' delivery lag). The bag's rate over the same span is printed beside it, not
-    judged: two receivers' lags differ under load."""
+    """hz's rate is (window - 1) over the span of its own receive times (to the 1 mHz it prints),
+    the window full, and its receive times lie within the run (the bag's first and last receive
+    times, give or take the two receivers' delivery lag). The bag's rate over the same span is
+    printed beside it, not judged: two receivers' lags differ under load."""
     reports = re.findall(r"average rate: ([\d.]+) Hz\n.*window: (\d+)\n\treceived: (\d+) \.\. (\d+) ns",
                          run["hz"])
     assert reports, run["hz"]
     rate, window, first, last = reports[-1]
     first, last = int(first), int(last)
     assert int(window) == HZ_COUNT
-    assert float(rate) == pytest.approx((HZ_COUNT - 1) / ((last - first) * 1e-9), rel=1e-6)
+    # the rate is printed to 1 mHz
+    assert float(rate) == pytest.approx((HZ_COUNT - 1) / ((last - first) * 1e-9), abs=6e-4)
     log_time = read_bag(run["bag"]).joint_states().log_time
     lag = 10 * 10**9  # ns: far more than any delivery lag, far less than a wall clock's offset
     assert log_time[0] - lag < first < last < log_time[-1] + lag, (first, last, log_time[[0, -1]])
