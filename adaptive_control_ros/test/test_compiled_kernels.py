@@ -23,16 +23,22 @@ def _eig(P):
     return largest_eigenvalue(P, np.empty(eigen_work_size(P.shape[0])))
 
 
+def _clustered(rng, p: int) -> np.ndarray:
+    """A random symmetric p x p matrix with a cluster of eigenvalues at the top (gaps down to
+    1e-16 relative) and the lower half spread below it."""
+    Q, _ = np.linalg.qr(rng.normal(size=(p, p)))
+    ev = np.full(p, rng.uniform(0.1, 10.0))
+    ev[: rng.integers(0, p) + 1] *= 1.0 - 10.0 ** rng.uniform(-16, -1)  # a cluster at the top
+    ev[: p // 2] *= rng.uniform(0, 1)
+    P = (Q * ev) @ Q.T
+    return (P + P.T) / 2
+
+
 @pytest.mark.parametrize("p", [1, 2, 3, 16])
 def test_largest_eigenvalue_is_dsyevs_with_clusters(p):
     rng = np.random.default_rng(p)
     for _ in range(40):
-        Q, _ = np.linalg.qr(rng.normal(size=(p, p)))
-        ev = np.full(p, rng.uniform(0.1, 10.0))
-        ev[: rng.integers(0, p) + 1] *= 1.0 - 10.0 ** rng.uniform(-16, -1)  # a cluster at the top
-        ev[: p // 2] *= rng.uniform(0, 1)
-        P = (Q * ev) @ Q.T
-        P = (P + P.T) / 2
+        P = _clustered(rng, p)
         exact = lapack.dsyev(P, compute_v=0)[0][-1]
         assert abs(_eig(P) - exact) <= 1e-14 * exact
     assert _eig(3.0 * np.eye(p)) == 3.0
@@ -46,12 +52,7 @@ def test_largest_eigenvalue_near_a_guess_is_the_same(p):
     rng = np.random.default_rng(100 + p)
     work = np.empty(eigen_work_size(p))
     for _ in range(30):
-        Q, _ = np.linalg.qr(rng.normal(size=(p, p)))
-        ev = np.full(p, rng.uniform(0.1, 10.0))
-        ev[: rng.integers(0, p) + 1] *= 1.0 - 10.0 ** rng.uniform(-16, -1)  # a cluster at the top
-        ev[: p // 2] *= rng.uniform(0, 1)
-        P = (Q * ev) @ Q.T
-        P = (P + P.T) / 2
+        P = _clustered(rng, p)
         exact = lapack.dsyev(P, compute_v=0)[0][-1]
         plain = largest_eigenvalue(P, work)
         for factor in (1.0 + 1e-9, 1.0 + 1e-14, 1.0, 1.5, 1.0 - 1e-6, 1e-3):
