@@ -8,12 +8,11 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from adaptive_control_ros.build import build_law, build_plant, build_reference, ros_parameters
+from adaptive_control_ros.model.robot_model import RobotModel
 from adaptive_control_ros.runner import run_closed_loop
-from msgs_schema.pinocchio_model import pinocchio_model
 from msgs_schema.testing import require_isolated_network
 
 pytestmark = pytest.mark.ros
@@ -50,15 +49,8 @@ def _tool_error_inprocess(law: str) -> tuple[np.ndarray, np.ndarray]:
                                                "trajectory"))
     # one period more: the runner logs the states before each step, the bag the final one too
     log = run_closed_loop(plant, controller, reference, DURATION + 0.001)
-    model = pinocchio_model("ur5")
-    data, frame = model.createData(), model.getFrameId("tool0")
-
-    def tool(q):
-        pin.framesForwardKinematics(model, data, q)
-        return data.oMf[frame].translation.copy()
-
-    error = np.array([np.linalg.norm(tool(a) - tool(b)) for a, b in zip(log.q, log.q_d)])
-    return log.t, error
+    robot = RobotModel("ur5")
+    return log.t, np.linalg.norm(robot.tool_positions(log.q) - robot.tool_positions(log.q_d), axis=1)
 
 
 def test_every_claim_is_measured_from_the_bags(results):

@@ -8,14 +8,12 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from adaptive_control_ros.build import build_law, build_plant, build_reference, ros_parameters
 from adaptive_control_ros.model.regressor import Regressor
 from adaptive_control_ros.model.robot_model import RobotModel
 from adaptive_control_ros.runner import run_closed_loop
-from msgs_schema.pinocchio_model import pinocchio_model
 from msgs_schema.testing import require_isolated_network
 
 pytestmark = pytest.mark.ros
@@ -46,14 +44,8 @@ def _tool_error_inprocess(law: str, wrong: Path) -> tuple[np.ndarray, np.ndarray
     reference = build_reference(ros_parameters(ROOT / "trajectory_ros/config/panda_fourier.yaml",
                                                "trajectory"))
     log = run_closed_loop(plant, law, reference, DURATION + 0.001)
-    model = pinocchio_model("panda")
-    data, frame = model.createData(), model.getFrameId("panda_hand_tcp")
-
-    def tool(q):
-        pin.framesForwardKinematics(model, data, q)
-        return data.oMf[frame].translation.copy()
-
-    return log.t, np.array([np.linalg.norm(tool(a) - tool(b)) for a, b in zip(log.q, log.q_d)])
+    robot = RobotModel("panda")
+    return log.t, np.linalg.norm(robot.tool_positions(log.q) - robot.tool_positions(log.q_d), axis=1)
 
 
 def test_claims_start_from_the_wrong_file_and_measure_against_the_true_model(results):

@@ -24,7 +24,6 @@ from pathlib import Path
 from typing import Callable, Optional
 
 import numpy as np
-import pinocchio as pin
 
 from adaptive_control_ros.recording.bag_reader import pair_by_stamp, read_bag
 from msgs_schema import topics
@@ -257,19 +256,9 @@ def _arm_run(directory: Path, run: str) -> dict:
     i, j = pair_by_stamp(js.t, ref.t)
     columns = [js.names.index(name) for name in robot.joint_names]
     q, q_d = js.position[i][:, columns], ref.fields["position"][j]
-    frame = robot.model.getFrameId(robot.description.tool_frame)
-    model, data = robot.model, robot.model.createData()
-
-    def tool(qs):
-        out = np.empty((len(qs), 3))
-        for k, x in enumerate(qs):
-            pin.framesForwardKinematics(model, data, x)
-            out[k] = data.oMf[frame].translation
-        return out
-
     state = bag.arrays(topics.CONTROLLER_STATE)
     _, first = np.unique(state.t, return_index=True)  # a re-announced state once
-    return {"t": js.t[i], "tool_error": np.linalg.norm(tool(q) - tool(q_d), axis=1),
+    return {"t": js.t[i], "tool_error": np.linalg.norm(robot.tool_positions(q) - robot.tool_positions(q_d), axis=1),
             "joint_error": q - q_d, "t_estimate": state.t[first],
             "estimate": state.fields["parameter_estimate"][first], "robot": robot,
             "true_parameters": Regressor(robot).model_parameters(), "params": params}

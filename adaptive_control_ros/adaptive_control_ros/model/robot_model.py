@@ -45,6 +45,17 @@ class RobotModel:
         if check:
             self.check_against_mujoco()
 
+    def tool_positions(self, positions) -> np.ndarray:
+        """The tool frame's origin (``description.tool_frame``) in the base frame at each row of
+        ``positions`` (joint positions in ``joint_names`` order), by Pinocchio's forward
+        kinematics: the tool error of an experiment's analysis, not a control-path call."""
+        frame = self.model.getFrameId(self.description.tool_frame)
+        out = np.empty((len(positions), 3))
+        for k, q in enumerate(positions):
+            pin.framesForwardKinematics(self.model, self.data, q)
+            out[k] = self.data.oMf[frame].translation
+        return out
+
     def check_against_mujoco(self, samples: int = 5, tol: float = 1e-8, seed: int = 0) -> float:
         """Largest relative difference of M(q) and of the bias forces at random states."""
         m = self.mj_model
