@@ -10,14 +10,13 @@ class FakeClock:
     """A steady clock that moves only when slept on (or pushed, as a slow publish would)."""
 
     def __init__(self, now: float):
-        self.now, self.sleeps = now, []
+        self.now = now
 
     def __call__(self) -> float:
         return self.now
 
     def sleep(self, seconds: float) -> None:
         assert 0 < seconds <= 0.1
-        self.sleeps.append(seconds)
         self.now += seconds
 
 

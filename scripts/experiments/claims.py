@@ -258,7 +258,8 @@ def _arm_run(directory: Path, run: str) -> dict:
     q, q_d = js.position[i][:, columns], ref.fields["position"][j]
     state = bag.arrays(topics.CONTROLLER_STATE)
     _, first = np.unique(state.t, return_index=True)  # a re-announced state once
-    return {"t": js.t[i], "tool_error": np.linalg.norm(robot.tool_positions(q) - robot.tool_positions(q_d), axis=1),
+    tool_error = np.linalg.norm(robot.tool_positions(q) - robot.tool_positions(q_d), axis=1)
+    return {"t": js.t[i], "tool_error": tool_error,
             "joint_error": q - q_d, "t_estimate": state.t[first],
             "estimate": state.fields["parameter_estimate"][first], "robot": robot,
             "true_parameters": Regressor(robot).model_parameters(), "params": params}
