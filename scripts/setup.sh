@@ -60,6 +60,10 @@ fi
 kernels_hash="$(kernels_hash)"
 if [ "$(cat install/.kernels-hash 2>/dev/null)" != "$kernels_hash" ]; then
   echo "setup: compiling the kernels (numba cache)"
+  # numba checks a cached kernel against its own file only, not against the kernels it calls
+  # in other files: a kernel calling a changed one would load its stale code, so all go
+  find msgs_schema plant_sim_ros trajectory_ros adaptive_control_ros -path '*/__pycache__/*' \
+    \( -name '*.nbi' -o -name '*.nbc' \) -delete
   # shellcheck disable=SC1091
   (source scripts/env.sh && python -m adaptive_control_ros.precompile)
   echo "$kernels_hash" > install/.kernels-hash

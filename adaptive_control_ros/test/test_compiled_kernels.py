@@ -13,8 +13,8 @@ import pytest
 from scipy.linalg import lapack
 
 from adaptive_control_ros.build import build_law
-from adaptive_control_ros.estimation.kernels import (eigen_work_size, largest_eigenvalue,
-                                                     largest_eigenvalue_near)
+from adaptive_control_ros.estimation.top_eigenvalue import (eigen_work_size, largest_eigenvalue,
+                                                            largest_eigenvalue_near)
 from adaptive_control_ros.laws import kernels
 from adaptive_control_ros.model import kernels as model_kernels
 

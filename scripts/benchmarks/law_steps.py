@@ -10,6 +10,12 @@ lowest median is reported, which keeps out most of what other work on the machin
 and robot, else the defaults (benchlib.law_gains). ``--breakdown`` also times the parts of the
 composite step (regressor, filters, gain matrix, estimate update) on recorded states of arm3,
 tr_robot, ur5 and panda (those of ``--robots``).
+
+``steady`` (issue 25): the laws with a gain matrix (indirect, composite) on the URDF arms, timed
+over sim seconds 4-6 of their path, after the start-up. From P(0) = I, BGF holds 15-45
+eigenvalues of P within 1e-3 of k0 for the first 2-3 s, where ||P|| takes the exact O(p^3)
+solve on every step; after it, the tracked bound (O(p^2), ``estimation.top_eigenvalue``) takes
+most steps. Each row also gives the share of steps of the window that took the exact solve.
 """
 from __future__ import annotations
 
@@ -42,6 +48,17 @@ class TimedLaw:
         return u
 
 
+def eigen_module():
+    """The module of the exact ||P|| kernel: ``estimation.top_eigenvalue`` (issue 25), or
+    ``estimation.kernels`` in a source tree before it (``--source``)."""
+    try:
+        from adaptive_control_ros.estimation import top_eigenvalue
+        return top_eigenvalue
+    except ImportError:
+        from adaptive_control_ros.estimation import kernels
+        return kernels
+
+
 def step_times(duration: float, repeats: int, robots=tuple(ROBOT_CASES)) -> list[dict]:
     from adaptive_control_ros.build import LAWS
     from adaptive_control_ros.model.robot_model import RobotModel
@@ -72,6 +89,44 @@ def step_times(duration: float, repeats: int, robots=tuple(ROBOT_CASES)) -> list
     return rows
 
 
+STEADY_WINDOW = (4.0, 6.0)
+"""Sim seconds of the steady rows."""
+
+
+def steady_step_times(repeats: int, robots=("ur5", "panda")) -> list[dict]:
+    """The steps of indirect and composite on ``robots`` over STEADY_WINDOW (module docstring),
+    the fastest of ``repeats`` replays, with the share of exact ||P|| solves in the window."""
+    from adaptive_control_ros.model.robot_model import RobotModel
+    from adaptive_control_ros.runner import run_closed_loop
+    first, last = (int(round(t / DT)) for t in STEADY_WINDOW)
+    rows = []
+    for robot in robots:
+        model = RobotModel(robot)
+        for name in ("indirect", "composite"):
+            law_type, gains, source = law_gains(name, robot)
+            plant, reference = closed_loop_case(robot)
+            law = TimedLaw(law_type(model, gains, DT), record=True)
+            run_closed_loop(plant, law, reference, STEADY_WINDOW[1])
+            inputs, best = law.inputs[:last], None
+            for _ in range(repeats):
+                law.law.reset()
+                law.times, law.record = [], False
+                for i, args in enumerate(inputs):
+                    if i == first:
+                        solves = law.gain_matrix.norm_state[-1]
+                    law.compute(*args)
+                stats = stats_us(law.times[first:])
+                if best is None or stats["median_us"] < best["median_us"]:
+                    best = stats
+            share = (law.gain_matrix.norm_state[-1] - solves) / (len(inputs) - first)
+            rows.append({"robot": robot, "law": name, "gains": source, "window_s": list(STEADY_WINDOW),
+                         "parameters": int(law.parameter_estimate.size), "exact_norm_share": share,
+                         "repeats": repeats, **best})
+            log(f"  {robot:9s} {name:16s} steady median {best['median_us']:6.1f} us  "
+                f"p99 {best['p99_us']:6.1f} us  exact ||P|| on {100 * share:.0f} % of the steps")
+    return rows
+
+
 def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     """Median time of each part of CompositeLaw.compute, each part timed alone on the states
     of a closed-loop run, in the order compute() calls them (the compiled step of issue 14;
@@ -80,8 +135,8 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     if not hasattr(adaptive, "kernels"):
         return composite_breakdown_numpy(robot, duration)
     import pinocchio as pin
-    from adaptive_control_ros.estimation import kernels as estimation
     from adaptive_control_ros.laws import kernels
+    estimation = eigen_module()
     from adaptive_control_ros.model.robot_model import RobotModel
     from adaptive_control_ros.runner import run_closed_loop
     law_type, gains, _ = law_gains("composite", robot)
@@ -224,7 +279,7 @@ def call_costs() -> dict:
     costs["numba_call_0_args_us"] = median(lambda: nothing())
     costs["numba_call_31_args_us"] = median(lambda: nothing(*args31))
     try:
-        from adaptive_control_ros.estimation import kernels as estimation
+        estimation = eigen_module()
         work = ((np.empty(estimation.eigen_work_size(16)),) if hasattr(estimation, "eigen_work_size")
                 else (np.empty((16, 16)), np.empty(16), np.empty(16)))  # 2026-12-17: A, v, u
         costs["largest_eigenvalue_kernel_16_us"] = median(
@@ -297,6 +352,9 @@ def main() -> None:
     args = parser.parse_args()
     log("controller step times (law.compute, in closed loop)")
     result = {"steps": step_times(args.duration, args.repeats, args.robots)}
+    arms = [robot for robot in ("ur5", "panda") if robot in args.robots]
+    if arms and hasattr(eigen_module(), "largest_eigenvalue_tracked"):
+        result["steady"] = steady_step_times(args.repeats, arms)
     if args.breakdown:
         result["composite_breakdown"] = [composite_breakdown(r) for r in ("arm3", "tr_robot", "ur5",
                                                                           "panda")

@@ -15,30 +15,34 @@ BGF, lambda is taken from ||P|| at the start of the period and clipped at 0; wit
 ``lambda0 T <= 1`` this keeps ||P|| <= k0 (over a period ||P|| grows at most by exp(lambda T),
 and x exp(lambda0 T (1 - x)) <= 1 for x = ||P||/k0 <= 1 when lambda0 T <= 1).
 
-Each step is one compiled kernel (``kernels``: the gain matrix update with ||P|| by Householder
-tridiagonalisation, Laguerre's bracket and Sturm bisection, equal to LAPACK dsyev's largest eigenvalue to a few
-1e-16 relative; the update of a^ by its n x n solve); the laws' step kernels call the same ones.
+Each step is one compiled kernel (``kernels``: the gain matrix update with ||P||, tracked from
+step to step within ``NORM_TOLERANCE`` = 1e-13 (relative) above the exact value, never below it
+(``top_eigenvalue``); the update of a^ by its n x n solve); the laws' step kernels call the same
+ones.
 """
 from __future__ import annotations
 
 import math
 import numpy as np
 
-from . import kernels
+from . import kernels, top_eigenvalue
 
 ESTIMATORS = ("gradient", "sls", "efls", "bgf")
 """Estimator names; their index is the kernels' code (kernels.GRADIENT ... kernels.BGF)."""
 
 
 def spectral_norm(P: np.ndarray) -> float:
-    """||P||: the largest eigenvalue of a symmetric P (``kernels.largest_eigenvalue``)."""
+    """||P||: the largest eigenvalue of a symmetric P (``top_eigenvalue.largest_eigenvalue``)."""
     P = np.ascontiguousarray(P, dtype=float)
-    return float(kernels.largest_eigenvalue(P, np.empty(kernels.eigen_work_size(P.shape[0]))))
+    work = np.empty(top_eigenvalue.eigen_work_size(P.shape[0]))
+    return float(top_eigenvalue.largest_eigenvalue(P, work))
 
 
 class GainMatrix:
     """The estimator's P, advanced one control period at a time (``kernels.gain_matrix_update``);
-    ``code`` is the estimator's index in ESTIMATORS, ``rate`` the lambda of the last period."""
+    ``code`` is the estimator's index in ESTIMATORS, ``rate`` the lambda of the last period,
+    ``norm`` ||P|| within ``norm_tolerance`` above it (0: exact on every step), ``norm_state``
+    its tracking state (``top_eigenvalue.largest_eigenvalue_tracked``)."""
 
     def __init__(self, kind: str, P0: np.ndarray, dt: float, forgetting: float = 0.0,
                  k0: float = math.inf):
@@ -47,6 +51,8 @@ class GainMatrix:
         self.P0 = np.array(P0, dtype=float)
         self.P = self.P0.copy()
         self.norm = spectral_norm(self.P)
+        self.norm_state = top_eigenvalue.initial_norm_state(self.P)
+        self.norm_tolerance = top_eigenvalue.NORM_TOLERANCE
         self.rate = 0.0
         self._work = np.empty(0)  # the update's work array, sized by the first W
 
@@ -63,6 +69,7 @@ class GainMatrix:
     def reset(self) -> None:
         self.P[:] = self.P0
         self.norm = spectral_norm(self.P)
+        self.norm_state[:] = top_eigenvalue.initial_norm_state(self.P)
         self.rate = 0.0
 
     def step(self, W: np.ndarray, PWt: np.ndarray) -> None:
@@ -72,7 +79,9 @@ class GainMatrix:
         if self._work.size != size:
             self._work = np.empty(size)
         ok, norm, rate = kernels.gain_matrix_update(self.code, self.P, W, PWt, self.dt,
-                                                    self.forgetting, self.k0, self.norm, self._work)
+                                                    self.forgetting, self.k0, self.norm,
+                                                    self.norm_state, self.norm_tolerance,
+                                                    self._work)
         if not ok:
             raise np.linalg.LinAlgError("mu/c I + W P W^T not positive definite")
         self.norm, self.rate = norm, rate

@@ -6,24 +6,15 @@ and the compiler makes them fast (a Python step on numpy costs about 0.6 us per 
 size; here the arithmetic of a whole step is a few thousand flops). Compiled code is cached on
 disk next to this file (``__pycache__``): a fresh clone compiles once, later processes load it.
 
-- ``largest_eigenvalue(P, work)``: ||P|| of a symmetric P, by Householder reduction to a
-  tridiagonal T (Golub & Van Loan, Algorithm 8.3.1, on the lower triangle), then bisection on
-  the Sturm count of T (the number of eigenvalues below x is the number of negative pivots of
-  T - x I; eight points of the bracket at a time) down to the last bit, from the bracket of
-  Laguerre's iteration on det(T - x I) started at Gershgorin's bound (``_laguerre_bracket``,
-  cubic for a simple largest eigenvalue: the bisection then has a few ulps left, not the whole
-  Gershgorin interval) where the Sturm counts confirm it, else from Gershgorin's bracket; in
-  the gain matrix update, from the bracket the counts confirm around ||P|| / mu, the last
-  step's value over the forgetting (``largest_eigenvalue_near``), before Laguerre's.
-  Equal to LAPACK dsyev's largest eigenvalue to a few 1e-16 relative (2.2e-15 at most on the
-  gain matrices of a composite run and random matrices; up to 9 ulps from the former full
-  bisection, which was 2.0e-15 from dsyev).
+- ``||P||``: ``top_eigenvalue`` (exact by Householder and Sturm counts, and tracked from step
+  to step within NORM_TOLERANCE above the exact value, in O(p^2) on most steps).
 - ``gain_matrix_step``: ``P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu`` (the inversion lemma
   of ``P^-1 <- mu P^-1 + c W^T W``), symmetrised as ``Q + Q^T`` with ``Q`` half of it; its
   p x p product by BLAS (dgemm).
 - ``gain_matrix_update``: the rate lambda of the period (0: sls; lambda0: efls;
   lambda0 (1 - ||P|| / k0) clipped at 0: bgf; gradient: P fixed), mu = exp(-lambda T),
-  c = (1 - mu) / lambda (T for lambda = 0), the step and ||P||;
+  c = (1 - mu) / lambda (T for lambda = 0), the step and ||P|| (tracked:
+  ``top_eigenvalue.largest_eigenvalue_tracked``);
 - ``prediction_update``: ``(I + U W) a+ = b``, ``U = P W^T hR``, ``b = a + U y``, solved as
   ``a+ = b - U (I + W U)^-1 W b``.
 """
@@ -34,35 +25,16 @@ import math
 import numpy as np
 from numba import njit
 
-EPSILON = np.finfo(np.float64).eps
+from .top_eigenvalue import largest_eigenvalue_tracked, norm_work_size
+from .work_arrays import take_matrix
+
 GRADIENT, SLS, EFLS, BGF = 0, 1, 2, 3
 """Estimator codes (``estimators.ESTIMATORS`` order)."""
-SECTIONS = 8
-LAGUERRE_STEPS = 16
-
-
-def eigen_work_size(p: int) -> int:
-    """Length of ``largest_eigenvalue``'s work array for a p x p matrix."""
-    return p * p + 2 * p + 3 * SECTIONS
 
 
 def gain_matrix_work_size(n: int, p: int) -> int:
     """Length of ``gain_matrix_update``'s work array for an n x p regressor W."""
-    return n * n + n * p + p * p + eigen_work_size(p)
-
-
-@njit(cache=True)
-def take_vector(work, start, size):
-    """The vector work[start:start + size] and the index after it (work arrays carved out of
-    one preallocated buffer: no allocation in a step)."""
-    return work[start:start + size], start + size
-
-
-@njit(cache=True)
-def take_matrix(work, start, rows, cols):
-    """The rows x cols matrix laid out in work[start:] and the index after it."""
-    stop = start + rows * cols
-    return work[start:stop].reshape((rows, cols)), stop
+    return n * n + n * p + p * p + norm_work_size(p)
 
 
 @njit(cache=True)
@@ -130,166 +102,6 @@ def lu_solve(A, b):
             v -= A[i, j] * b[j]
         b[i] = v / A[i, i]
     return True
-
-
-@njit(cache=True)
-def largest_eigenvalue(P, work):
-    """||P||, the largest eigenvalue of the symmetric P (p x p); ``work`` holds
-    ``eigen_work_size(p)`` values: A (p x p, ends as the tridiagonal T in its diagonal and
-    subdiagonal; only its lower triangle is used), v, u (p) and the multisection's points,
-    pivots and counts."""
-    return largest_eigenvalue_near(P, work, 0.0)
-
-
-@njit(cache=True)
-def largest_eigenvalue_near(P, work, guess):
-    """``largest_eigenvalue`` given a ``guess`` > 0 close above it (the gain matrix update's
-    ||P|| / mu, an upper bound of the new ||P|| up to rounding): the Sturm counts at
-    guess (1 - 10^-2k), k = 1..7, and guess (1 + 1e-13), one pass at the multisection's eight
-    points, bracket it where they confirm one, in place of Laguerre's iteration (16 steps
-    where the largest eigenvalues cluster, as BGF's do near k0); the multisection then ends
-    on the same last bit, to a few ulps. ``guess`` 0: Laguerre's bracket."""
-    p = P.shape[0]
-    A, start = take_matrix(work, 0, p, p)
-    v, start = take_vector(work, start, p)
-    u, start = take_vector(work, start, p)
-    x, start = take_vector(work, start, SECTIONS)
-    pivot, start = take_vector(work, start, SECTIONS)
-    below, start = take_vector(work, start, SECTIONS)  # counts, as floats
-    A[:] = P
-    # Householder: A <- H A H with H = I - 2 v v^T / v^T v zeroing column k below the subdiagonal
-    for k in range(p - 2):
-        norm2 = 0.0
-        for i in range(k + 1, p):
-            norm2 += A[i, k] * A[i, k]
-        if norm2 == 0.0:
-            continue
-        alpha = -np.sqrt(norm2) if A[k + 1, k] >= 0.0 else np.sqrt(norm2)
-        vv = 0.0
-        for i in range(k + 1, p):
-            v[i] = A[i, k]
-        v[k + 1] -= alpha
-        for i in range(k + 1, p):
-            vv += v[i] * v[i]
-        beta = 2.0 / vv
-        for i in range(k + 1, p):  # u = beta A v from the lower triangle of A (A symmetric)
-            u[i] = 0.0
-        for i in range(k + 1, p):
-            bv, row = beta * v[i], 0.0
-            for j in range(k + 1, i):
-                row += A[i, j] * v[j]
-                u[j] += A[i, j] * bv
-            u[i] += beta * (row + A[i, i] * v[i])
-        vu = 0.0
-        for i in range(k + 1, p):
-            vu += v[i] * u[i]
-        half = 0.5 * beta * vu
-        for i in range(k + 1, p):  # q = u - (beta/2)(v^T u) v
-            u[i] -= half * v[i]
-        for i in range(k + 1, p):  # A <- A - v q^T - q v^T, on the lower triangle
-            vi, ui = v[i], u[i]
-            for j in range(k + 1, i + 1):
-                A[i, j] -= vi * u[j] + ui * v[j]
-        A[k + 1, k] = alpha
-    # T: diagonal d_i = A[i, i], off-diagonal e_i = A[i + 1, i]; lambda_max in [max d, Gershgorin]
-    lo, hi = A[0, 0], -np.inf
-    for i in range(p):
-        radius = (abs(A[i, i - 1]) if i > 0 else 0.0) + (abs(A[i + 1, i]) if i < p - 1 else 0.0)
-        lo = max(lo, A[i, i])
-        hi = max(hi, A[i, i] + radius)
-    # multisection on the Sturm count (u: the squared off-diagonal) down to the last bit: the
-    # counts at SECTIONS points of [lo, hi] at once (independent recurrences, in parallel),
-    # from Laguerre's bracket where the Sturm counts confirm it, else from Gershgorin's
-    for i in range(p):
-        v[i] = A[i, i]
-        u[i] = A[i, i - 1] * A[i, i - 1] if i > 0 else 0.0
-    bracketed = False
-    if guess > 0.0:  # the counts at guess (1 - 1e-2), ..., guess (1 - 1e-14), guess (1 + 1e-13)
-        for k in range(SECTIONS - 1):
-            x[k] = guess * (1.0 - 10.0 ** (-2 * (k + 1)))
-        x[SECTIONS - 1] = guess * (1.0 + 1e-13)
-        _eigenvalues_below(v, u, x, pivot, below)
-        if below[0] < p and below[SECTIONS - 1] == p:
-            new_lo, new_hi = x[0], x[SECTIONS - 1]
-            for k in range(SECTIONS):
-                if below[k] < p:
-                    new_lo = x[k]
-                elif x[k] < new_hi:
-                    new_hi = x[k]
-            if lo <= new_lo and new_hi <= hi:
-                lo, hi, bracketed = new_lo, new_hi, True
-    if not bracketed or (hi - lo) > 1e-13 * hi:  # Laguerre from the bracket's upper end
-        lower, upper = _laguerre_bracket(v, u, hi)
-        margin = 4.0 * EPSILON * max(abs(lower), abs(upper))
-        x[0], x[1] = lower - margin, upper + margin
-        _eigenvalues_below(v, u, x[:2], pivot[:2], below[:2])
-        if below[0] < p and below[1] == p and lo <= x[0] and x[1] <= hi:
-            lo, hi = x[0], x[1]
-    while True:
-        step = (hi - lo) / (SECTIONS + 1)
-        for k in range(SECTIONS):
-            x[k] = lo + (k + 1) * step
-        if not (lo < x[0] and x[SECTIONS - 1] < hi):
-            return hi
-        _eigenvalues_below(v, u, x, pivot, below)
-        new_lo, new_hi = lo, hi
-        for k in range(SECTIONS):  # lambda_max lies above every x with fewer than p below
-            if below[k] < p:
-                new_lo = x[k]
-            elif x[k] < new_hi:
-                new_hi = x[k]
-        if new_lo == lo and new_hi == hi:
-            return hi
-        lo, hi = new_lo, new_hi
-
-
-@njit(cache=True)
-def _laguerre_bracket(d, e2, x):
-    """[lower, upper] around the largest eigenvalue of the tridiagonal T (diagonal d, squared
-    off-diagonal e2, e2[0] = 0) from Laguerre's iteration started at x above every eigenvalue
-    (it stays above and converges cubically to a simple largest eigenvalue). At such an x,
-    G = sum_j 1/(x - l_j) and H = sum_j 1/(x - l_j)^2 (from the pivots q_i of T - x I and their
-    x-derivatives: G = sum q_i'/q_i, H = sum (q_i'/q_i)^2 - q_i''/q_i) bound it:
-    x - G/H <= l_max <= x - p/(G + sqrt((p - 1)(p H - G^2))) (the Laguerre step). Stops when
-    the bracket is down to 1e-13 relative or after LAGUERRE_STEPS steps (a cluster of
-    eigenvalues at the top converges linearly); the caller checks it on the Sturm counts."""
-    p = d.shape[0]
-    lower, upper = -np.inf, x
-    for _ in range(LAGUERRE_STEPS):
-        q, dq, ddq, G, H = 1.0, 0.0, 0.0, 0.0, 0.0
-        for i in range(p):
-            r = e2[i] / q
-            q, dq, ddq = d[i] - x - r, -1.0 + r * dq / q, r * (ddq / q - 2.0 * (dq / q) ** 2)
-            if q == 0.0:
-                q = -EPSILON * (abs(x) + EPSILON)
-            g = dq / q
-            G += g
-            H += g * g - ddq / q
-        if not (G > 0.0 and H > 0.0):
-            break
-        lower = max(lower, x - G / H)
-        x = x - p / (G + np.sqrt(max((p - 1) * (p * H - G * G), 0.0)))
-        upper = min(upper, x)
-        if upper - lower <= 1e-13 * abs(upper):
-            break
-    return lower, upper
-
-
-@njit(cache=True)
-def _eigenvalues_below(d, e2, x, pivot, below):
-    """Sturm counts of the tridiagonal T (diagonal d, squared off-diagonal e2, e2[0] = 0) at
-    the points x: below[k], the negative pivots of T - x_k I, is the number of eigenvalues
-    below x_k."""
-    pivot[:] = 1.0
-    below[:] = 0.0
-    for i in range(d.shape[0]):
-        for k in range(x.shape[0]):
-            q = d[i] - x[k] - e2[i] / pivot[k]
-            if q == 0.0:
-                q = -EPSILON * (abs(x[k]) + EPSILON)
-            pivot[k] = q
-            if q < 0.0:
-                below[k] += 1.0
 
 
 @njit(cache=True)
@@ -366,10 +178,11 @@ def forgetting_rate(kind, forgetting, k0, norm):
 
 
 @njit(cache=True)
-def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm, work):
+def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm, norm_state, tolerance, work):
     """P at the next sample (``estimation.kernels.gain_matrix_step`` with mu = exp(-lambda T),
-    c = (1 - mu) / lambda, or c = T for lambda = 0) and ||P||; ``work`` holds
-    ``gain_matrix_work_size(n, p)`` values. Returns (ok, ||P||, lambda)."""
+    c = (1 - mu) / lambda, or c = T for lambda = 0) and ||P|| (``largest_eigenvalue_tracked``
+    with its ``norm_state`` and ``tolerance``, updated only when the step succeeded); ``work``
+    holds ``gain_matrix_work_size(n, p)`` values. Returns (ok, ||P||, lambda)."""
     if kind == GRADIENT:
         return True, norm, 0.0
     lam = forgetting_rate(kind, forgetting, k0, norm)
@@ -384,5 +197,6 @@ def gain_matrix_update(kind, P, W, PWt, dt, forgetting, k0, norm, work):
     T, start = take_matrix(work, start, p, p)
     if not gain_matrix_step(P, W, PWt, mu, c, S, K, T):
         return False, norm, lam
-    # ||P+|| <= ||P|| / mu (P+ = (P - P W^T S^-1 W P) / mu): the multisection's guess
-    return True, largest_eigenvalue_near(P, work[start:], norm / mu), lam
+    # ||P+|| <= ||P|| / mu (P+ = (P - P W^T S^-1 W P) / mu): the guess of the exact kernel
+    return True, largest_eigenvalue_tracked(P, norm_state, mu, norm / mu, tolerance,
+                                            work[start:]), lam

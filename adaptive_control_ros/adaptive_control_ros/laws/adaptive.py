@@ -355,8 +355,8 @@ class IndirectLaw(_BoundedLaw):
             regressors, applied_effort, self._s, self._minus_kd, self._a, self.sliding_variable,
             self.parameter_estimate, self.effort, f.lambda_f, f.mu, f.b, f.c, f.started, f.Z,
             f.X_prev, f.y, f.W, self.prediction_error, gm.P, gm.code, gm.dt, gm.forgetting,
-            gm.k0, gm.norm, self._hR, self._h, self.uses_tracking_error, self._lower,
-            self._upper, self._bounded, self._work)
+            gm.k0, gm.norm, gm.norm_state, gm.norm_tolerance, self._hR, self._h,
+            self.uses_tracking_error, self._lower, self._upper, self._bounded, self._work)
         if status == kernels.PREDICTION_UPDATE_FAILED:
             raise np.linalg.LinAlgError("I + W U singular: a^ not updated")
         if status == kernels.GAIN_MATRIX_FAILED:

@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit
 
 from ..estimation import kernels as estimation
+from ..estimation.work_arrays import take_matrix, take_vector
 from ..model import kernels as model
 from .stepping import LawSnapshot
 
@@ -104,31 +105,33 @@ def prediction_error_work_size(n: int, p: int) -> int:
 @njit(cache=True)
 def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable, estimate, tau,
                           lambda_f, mu_f, b_f, c_f, started, Z, X_prev, y, W, e, P, kind, dt,
-                          forgetting, k0, norm, hR, h, tracking, lower, upper, bounded, work):
+                          forgetting, k0, norm, norm_state, tolerance, hR, h, tracking, lower,
+                          upper, bounded, work):
     """One step of the indirect (``tracking`` False) or composite law after the regressor
     (``regressors`` = (Y, Yp, Yg) stacked, 3 x n x p), from s of this sample: W, y (the
     filter's state Z, X_prev, y, W), tau = Y a^ - KD s, e = W a^ - y, a^ <- a^ - k1 T P Y^T s
-    (composite), the prediction update of a^, P and ||P||, the projection of a^. The new state
-    is computed in ``work`` (``prediction_error_work_size(n, p)`` values) and written back only
-    when every solve succeeded (transactional: a^, P, the filter, tau, s, the recorded
-    estimate, e). Returns (status, ||P||, lambda) with status OK or the stage that failed."""
+    (composite), the prediction update of a^, P and ||P|| (tracked within ``tolerance`` from
+    ``norm_state``), the projection of a^. The new state is computed in ``work``
+    (``prediction_error_work_size(n, p)`` values) and written back only when every solve
+    succeeded (transactional: a^, P, ||P||'s state, the filter, tau, s, the recorded estimate,
+    e). Returns (status, ||P||, lambda) with status OK or the stage that failed."""
     n, p = W.shape
     Y, Yp, Yg = regressors[0], regressors[1], regressors[2]
-    Z1, start = estimation.take_matrix(work, 0, n, p)
-    X1, start = estimation.take_matrix(work, start, n, p)
-    W1, start = estimation.take_matrix(work, start, n, p)
-    PWt, start = estimation.take_matrix(work, start, p, n)
-    U, start = estimation.take_matrix(work, start, p, n)
-    P1, start = estimation.take_matrix(work, start, p, p)
-    S, start = estimation.take_matrix(work, start, n, n)
-    y1, start = estimation.take_vector(work, start, n)
-    tau1, start = estimation.take_vector(work, start, n)
-    e1, start = estimation.take_vector(work, start, n)
-    Wb, start = estimation.take_vector(work, start, n)
-    estimate1, start = estimation.take_vector(work, start, p)
-    a1, start = estimation.take_vector(work, start, p)
-    Ys, start = estimation.take_vector(work, start, p)
-    PYs, start = estimation.take_vector(work, start, p)
+    Z1, start = take_matrix(work, 0, n, p)
+    X1, start = take_matrix(work, start, n, p)
+    W1, start = take_matrix(work, start, n, p)
+    PWt, start = take_matrix(work, start, p, n)
+    U, start = take_matrix(work, start, p, n)
+    P1, start = take_matrix(work, start, p, p)
+    S, start = take_matrix(work, start, n, n)
+    y1, start = take_vector(work, start, n)
+    tau1, start = take_vector(work, start, n)
+    e1, start = take_vector(work, start, n)
+    Wb, start = take_vector(work, start, n)
+    estimate1, start = take_vector(work, start, p)
+    a1, start = take_vector(work, start, p)
+    Ys, start = take_vector(work, start, p)
+    PYs, start = take_vector(work, start, p)
     Z1[:], X1[:], y1[:], W1[:] = Z, X_prev, y, W
     model.filter_step(Yp, Yg, applied, lambda_f, mu_f, b_f, c_f, started, Z1, X1, y1, W1)
     slotine_li_effort(Y, a, minus_kd, s, estimate1, tau1)
@@ -144,7 +147,7 @@ def prediction_error_step(regressors, applied, s, minus_kd, a, sliding_variable,
     if not estimation.prediction_update(a1, PWt, hR, W1, y1, U, S, Wb):
         return PREDICTION_UPDATE_FAILED, norm, 0.0
     ok, norm1, lam = estimation.gain_matrix_update(kind, P1, W1, PWt, dt, forgetting, k0, norm,
-                                                   work[start:])
+                                                   norm_state, tolerance, work[start:])
     if not ok:
         return GAIN_MATRIX_FAILED, norm, 0.0
     project(a1, lower, upper, bounded)

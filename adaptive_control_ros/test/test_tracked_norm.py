@@ -1,0 +1,115 @@
+"""||P|| tracked from step to step (issue 25, ``estimation.top_eigenvalue``): never below the
+exact value and at most NORM_TOLERANCE above it, on random gain matrix updates and on the UR5's
+and the Panda's composite runs, where most steady steps avoid the O(p^3) solve; a Ritz vector
+on the wrong eigenvector is refused; tolerance 0 is the exact kernel; and the laws'
+trajectories equal those with the exact ||P|| on every step (no ROS)."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.linalg import lapack
+
+from adaptive_control_ros.build import build_law, build_plant, build_reference, ros_parameters
+from adaptive_control_ros.estimation.estimators import GainMatrix
+from adaptive_control_ros.estimation.top_eigenvalue import (NORM_TOLERANCE, eigen_work_size,
+                                                            initial_norm_state,
+                                                            largest_eigenvalue_near,
+                                                            largest_eigenvalue_tracked,
+                                                            norm_work_size)
+from adaptive_control_ros.runner import run_closed_loop
+
+ROOT = Path(__file__).resolve().parents[2]
+ROUNDING = 4e-15  # the exact kernel's own distance from dsyev (2.2e-15 at most measured)
+
+
+def _top_two(P):
+    values = lapack.dsyev(P, compute_v=0)[0]
+    return values[-1], (values[-2] if values.size > 1 else -np.inf)
+
+
+@pytest.mark.parametrize("p", [1, 2, 16, 50])
+def test_tracked_norm_bounds_the_largest_eigenvalue_over_random_updates(p):
+    """BGF updates with random regressors W (n = 3 rows, often rank-deficient, scaled over
+    four decades): after every step ||P|| lies in [lambda_1, lambda_1 (1 + tolerance)] and the
+    carried bound of the second eigenvalue is above lambda_2."""
+    rng = np.random.default_rng(p)
+    gm = GainMatrix("bgf", np.eye(p), 1e-3, forgetting=100.0, k0=10.0)
+    n = 3
+    for step in range(3000):
+        W = rng.normal(size=(n, p)) * 10.0 ** rng.uniform(-2, 2)
+        if step % 3 == 0:
+            W[1:] = 0.0  # one direction only
+        gm.step(W, gm.P @ W.T)
+        top, second = _top_two(gm.P)
+        assert top * (1 - ROUNDING) <= gm.norm <= top * (1 + NORM_TOLERANCE + ROUNDING)
+        assert gm.norm_state[p] >= second - ROUNDING * top
+    if p > 2:
+        assert gm.norm_state[p + 1] < 0.5 * 3000  # most steps certified without the exact solve
+
+
+def test_a_ritz_value_below_the_second_bound_is_refused():
+    """Lanczos started on an eigenvector stays in it (an invariant subspace, zero residual):
+    from the third eigenvector of a diagonal P its Rayleigh quotient is lambda_3, below the
+    bound of the second eigenvalue, so Temple's inequality does not apply (a negative gap,
+    however small the residual) and the exact kernel gives lambda_1."""
+    values = np.linspace(1.0, 8.0, 16)
+    values[-1] = 9.0
+    P = np.diag(values)
+    state = initial_norm_state(P)
+    state[:16] = np.eye(16)[13]  # the eigenvector of lambda_3 = values[13]
+    norm = largest_eigenvalue_tracked(P, state, 1.0, 9.0 * (1 + 1e-9), NORM_TOLERANCE,
+                                      np.empty(norm_work_size(16)))
+    assert norm == pytest.approx(9.0, rel=1e-14)
+    assert state[-1] == 1.0  # one exact solve
+
+
+def test_zero_tolerance_is_the_exact_kernel():
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(36, 36))
+    P = A @ A.T + np.eye(36)
+    exact = largest_eigenvalue_near(P, np.empty(eigen_work_size(36)), 0.0)
+    state = initial_norm_state(P)
+    tracked = largest_eigenvalue_tracked(P, state, 1.0, exact * (1 + 1e-12), 0.0,
+                                         np.empty(norm_work_size(36)))
+    assert tracked == largest_eigenvalue_near(P, np.empty(eigen_work_size(36)), exact * (1 + 1e-12))
+    assert state[-1] == 1.0
+
+
+def _composite_run(robot: str, duration: float, tolerance=None):
+    law = build_law(ros_parameters(ROOT / f"adaptive_control_ros/config/{robot}_composite.yaml",
+                                   "controller"))
+    if tolerance is not None:
+        law.gain_matrix.norm_tolerance = tolerance
+    plant = build_plant(ros_parameters(ROOT / f"plant_sim_ros/config/{robot}.yaml", "plant"))
+    reference = build_reference(ros_parameters(ROOT / f"trajectory_ros/config/{robot}_fourier.yaml",
+                                               "trajectory"))
+    norms = []
+
+    class Recorded:
+        def __getattr__(self, name):
+            return getattr(law, name)
+
+        def compute(self, *args):
+            effort = law.compute(*args)
+            norms.append((law.gain_matrix.norm, _top_two(law.gain_matrix.P)[0]))
+            return effort
+
+    log = run_closed_loop(plant, Recorded(), reference, duration)
+    return log, np.array(norms), law.gain_matrix.norm_state[-1]
+
+
+@pytest.mark.parametrize("robot", ["ur5", "panda"])
+def test_composite_trajectories_equal_the_exact_norms(robot):
+    """6 s of the Fourier path: the BGF cluster at k0 of the start (about 2 s, the exact solve
+    on each step) and the steady part after it, where most steps take the tracked bound; joints
+    and efforts as with the exact ||P|| on every step (measured 2026-12-25: 9e-16 rad and
+    4e-13 N m over 13.3 s)."""
+    tracked, norms, exact_solves = _composite_run(robot, 6.0)
+    exact, _, all_solves = _composite_run(robot, 6.0, tolerance=0.0)
+    assert all_solves == len(norms)
+    steady = norms[3000:]
+    assert np.all(steady[:, 0] >= steady[:, 1] * (1 - ROUNDING))
+    assert np.all(norms[:, 0] <= norms[:, 1] * (1 + NORM_TOLERANCE + ROUNDING))
+    assert exact_solves < 0.6 * len(norms)
+    assert np.abs(tracked.q - exact.q).max() <= 1e-12
+    assert np.abs(tracked.effort - exact.effort).max() <= 1e-12 * np.abs(exact.effort).max()
