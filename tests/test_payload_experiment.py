@@ -43,7 +43,7 @@ def _tool_error_inprocess(law: str) -> tuple[np.ndarray, np.ndarray]:
                          "payload_attach_time": PICKUP})
     overrides = {"a0_model_scale": 1.0}
     if law in ("indirect", "composite"):
-        overrides.update(p0=[100.0], k0=10000.0, lambda0=100.0, lambda_f=50.0)
+        overrides.update(p0=[100.0], k0=30000.0, lambda0=300.0, lambda_f=100.0)
     controller = build_law({**ros_parameters(config / f"ur5_{law}.yaml", "controller"), **overrides})
     reference = build_reference(ros_parameters(ROOT / "trajectory_ros/config/ur5_fourier.yaml",
                                                "trajectory"))

@@ -190,8 +190,11 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
             samples.append(b - a)
     medians = {k: float(np.median(v[100:]) * 1e6) for k, v in parts.items()}
     total = stats_us(timed.times[100:])
-    return {"robot": robot, "parameters": int(law.parameter_estimate.size), "parts_median_us": medians,
-            "compute": total}
+    row = {"robot": robot, "parameters": int(law.parameter_estimate.size), "parts_median_us": medians,
+           "compute": total}
+    if hasattr(law.gain_matrix, "norm_state"):  # issue 25: ||P|| tracked, exact on this share
+        row["exact_norm_share"] = float(law.gain_matrix.norm_state[-1] / len(timed.inputs))
+    return row
 
 
 def composite_breakdown_numpy(robot: str = "arm3", duration: float = 2.0) -> dict:

@@ -612,10 +612,14 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             f"(issue 14: numba kernels, one call each for the errors, the regressor's assembly "
             f"and the whole update): errors {parts['errors and s (kernel)']:.1f} us, the "
             f"{regressor_text}, the step kernel "
-            f"{parts['step kernel (filter, effort, e, a^, P, ||P||)']:.0f} us of which ||P|| "
-            f"{parts['of which ||P|| (kernel)']:.0f} us (Householder tridiagonalisation and a "
+            f"{parts['step kernel (filter, effort, e, a^, P, ||P||)']:.0f} us, the exact ||P|| "
+            f"kernel alone {parts['of which ||P|| (kernel)']:.0f} us (Householder tridiagonalisation and a "
             "Sturm multisection, equal to dsyev to a few 1e-16; numba's eigvalsh and Eigen's "
-            "solver took 16-19 us on 16 x 16); the rest is arithmetic and the dispatch of the "
+            "solver took 16-19 us on 16 x 16"
+            + (f"; since issue 25 the step tracks ||P|| in O(p^2) and takes that exact solve on "
+               f"{100 * bd['exact_norm_share']:.0f} % of these steps" if "exact_norm_share" in bd
+               else "")
+            + "); the rest is arithmetic and the dispatch of the "
             "compiled calls"
             + (f" (numba unboxes every argument: a call of 31 arrays and scalars costs "
                f"{costs['numba_call_31_args_us']:.1f} us before its first flop, one of none "
@@ -647,9 +651,12 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             f"{na['inverse_iteration']['median_error']:.1g} but up to "
             f"{na['inverse_iteration']['max_error']:.1g} where the largest eigenvalues cross. "
             "BGF's forgetting rate follows ||P|| at every step, so an error of 1e-6 changes the "
-            "trajectories by far more than 1e-9; a certified variant needs a second Cholesky "
-            "and costs as many numpy calls as the exact solve takes, so ||P|| stays exact "
-            "(the kernel above, equal to dsyev to a few 1e-16).\n")
+            "trajectories by far more than 1e-9. What the step does since issue 25 "
+            "(`estimation/top_eigenvalue.py`): Lanczos from the last Ritz vector, and Temple's "
+            "inequality with a bound of the second eigenvalue carried from step to step "
+            "(the update gives P+ <= P / mu) certify an upper bound at most 1e-13 above "
+            "||P||; where the top eigenvalues cluster, the exact kernel above (section 'The "
+            "cost at scale').\n")
 
     add("### In-process runner\n")
     ip = r["in_process"]

@@ -38,6 +38,14 @@ def _step(results: Optional[dict], robot: str, law: str) -> Optional[dict]:
     return None
 
 
+def _steady(results: Optional[dict], robot: str, law: str) -> Optional[dict]:
+    """The law's step on the arm over law_steps' steady window (after the start-up)."""
+    for row in (results or {}).get("law_steps", {}).get("steady", []):
+        if row["robot"] == robot and row["law"] == law:
+            return row
+    return None
+
+
 def _median(results, robot, law) -> Optional[float]:
     row = _step(results, robot, law)
     return None if row is None else row["median_us"]
@@ -73,12 +81,21 @@ def target_rows(r: dict, b: Optional[dict]) -> list[str]:
                     f"{_ba(value, _median(b, arm, 'composite'), 1, ' us')} | "
                     f"{_met(value <= TARGETS['composite_step_us'])} |")
         arm_rows = [row for row in r["law_steps"]["steps"] if row["robot"] in ARMS]
-        worst = max(arm_rows, key=lambda row: row["median_us"])
-        within = sum(row["median_us"] <= TARGETS["every_law_us"] for row in arm_rows)
-        add(f"| controller step, every law on UR5 and Panda: the largest median (issue 25) | <= "
-            f"{TARGETS['every_law_us']:.0f} us | {worst['median_us']:.1f} us ({worst['law']} on "
-            f"{worst['robot']}; {within} of {len(arm_rows)} within) | "
-            f"{_met(worst['median_us'] <= TARGETS['every_law_us'])} |")
+        add(_every_law_row(arm_rows, "first 2 s of the path"))
+        for arm in ARMS:
+            row = _steady(r, arm, "composite")
+            if row is not None:
+                window = "-".join(f"{t:g}" for t in row["window_s"])
+                add(f"| controller step, composite on {arm}, median after the start-up (sim "
+                    f"{window} s; the exact norm of P on {100 * row['exact_norm_share']:.0f} % of its "
+                    f"steps) (issue 25) | <= {TARGETS['composite_step_us']:.0f} us | "
+                    f"{_ba(row['median_us'], _get(_steady(b, arm, 'composite'), 'median_us'), 1, ' us')} | "
+                    f"{_met(row['median_us'] <= TARGETS['composite_step_us'])} |")
+        steady = [row for row in r["law_steps"].get("steady", []) if row["robot"] in ARMS]
+        if steady:
+            replaced = {(row["robot"], row["law"]) for row in steady}
+            add(_every_law_row([row for row in arm_rows if (row["robot"], row["law"]) not in replaced]
+                               + steady, "indirect and composite after the start-up"))
     ip = _scale_row(r, "in_process", "ur5")
     if ip:
         add(f"| in-process runner, UR5 composite (issue 25) | >= {TARGETS['in_process_ur5']:.0f}x "
@@ -110,6 +127,15 @@ def target_rows(r: dict, b: Optional[dict]) -> list[str]:
             f"{'n/a' if growth is None else f'{100 * growth:+.1f} %'} | "
             f"{_met(_soak_ok(soak))} |")
     return lines
+
+
+def _every_law_row(rows: list[dict], window: str) -> str:
+    worst = max(rows, key=lambda row: row["median_us"])
+    within = sum(row["median_us"] <= TARGETS["every_law_us"] for row in rows)
+    return (f"| controller step, every law on UR5 and Panda, {window}: the largest median "
+            f"(issue 25) | <= {TARGETS['every_law_us']:.0f} us | {worst['median_us']:.1f} us "
+            f"({worst['law']} on {worst['robot']}; {within} of {len(rows)} within) | "
+            f"{_met(worst['median_us'] <= TARGETS['every_law_us'])} |")
 
 
 def _realtime_ok(run: dict) -> bool:
@@ -187,6 +213,26 @@ def section(r: dict, b: Optional[dict]) -> list[str]:
                      f"{rt.get('missed_commands', 'n/a')}")
         add("| " + " | ".join(cells) + " |")
     add("")
+    steady = r["law_steps"].get("steady", [])
+    if steady:
+        window = "-".join(f"{t:g}" for t in steady[0]["window_s"])
+        add(f"The steps with a gain matrix on the arms after the start-up (`law_steps.py`: sim "
+            f"{window} s of the same runs, fastest of {steady[0]['repeats']} replays). ||P|| is "
+            "tracked within 1e-13 above its exact value (`estimation/top_eigenvalue.py`): "
+            "Lanczos from the last step's Ritz vector and Temple's bound in O(p^2), the exact "
+            "O(p^3) solve where the top eigenvalues of P cluster. From P(0) = I that is every "
+            "step of the first 2-3 s, where BGF holds 15-45 eigenvalues within 1e-3 of k0: the "
+            "table above (first 2 s) is that start-up.\n")
+        add("| robot | law | median / p99 (us) | steps with the exact norm of P |")
+        add("|---|---|---:|---:|")
+        for row in steady:
+            before = _steady(b, row["robot"], row["law"])
+            cell = f"{row['median_us']:.1f} / {row['p99_us']:.0f}"
+            if before is not None:
+                cell = f"{before['median_us']:.1f} / {before['p99_us']:.0f} -> **{cell}**"
+            add(f"| {row['robot']} | {row['law']} | {cell} | "
+                f"{100 * row['exact_norm_share']:.0f} % |")
+        add("")
     parts = [(robot, _scale_row(r, "in_process", robot)) for robot in robots]
     parts = [(robot, row["breakdown"]) for robot, row in parts if row and "breakdown" in row]
     if parts:
