@@ -59,6 +59,20 @@ def eigen_work_size(p: int) -> int:
 
 
 @njit(cache=True)
+def _exact_work(work, p):
+    """The exact kernel's arrays in ``work``: A (p x p), the tridiagonal's diagonal and squared
+    off-diagonal (p each), the multisection's points, pivots and counts (SECTIONS each), and
+    the index after them."""
+    A, start = take_matrix(work, 0, p, p)
+    d, start = take_vector(work, start, p)
+    e2, start = take_vector(work, start, p)
+    x, start = take_vector(work, start, SECTIONS)
+    pivot, start = take_vector(work, start, SECTIONS)
+    below, start = take_vector(work, start, SECTIONS)  # counts, as floats
+    return A, d, e2, x, pivot, below, start
+
+
+@njit(cache=True)
 def largest_eigenvalue(P, work):
     """||P||, the largest eigenvalue of the symmetric P (p x p); ``work`` holds
     ``eigen_work_size(p)`` values: A (p x p, ends as the tridiagonal T in its diagonal and
@@ -76,12 +90,7 @@ def largest_eigenvalue_near(P, work, guess):
     where the largest eigenvalues cluster, as BGF's do near k0); the multisection then ends
     on the same last bit, to a few ulps. ``guess`` 0: Laguerre's bracket."""
     p = P.shape[0]
-    A, start = take_matrix(work, 0, p, p)
-    v, start = take_vector(work, start, p)
-    u, start = take_vector(work, start, p)
-    x, start = take_vector(work, start, SECTIONS)
-    pivot, start = take_vector(work, start, SECTIONS)
-    below, start = take_vector(work, start, SECTIONS)  # counts, as floats
+    A, v, u, x, pivot, below, _ = _exact_work(work, p)
     A[:] = P
     # Householder: A <- H A H with H = I - 2 v v^T / v^T v zeroing column k below the subdiagonal
     for k in range(p - 2):
@@ -248,20 +257,14 @@ def largest_eigenvalue_tracked(P, state, mu, guess, tolerance, work):
     ``guess`` = ||P_old|| / mu, an upper bound of ||P||. ``work`` holds ``norm_work_size(p)``
     values. ``tolerance`` 0: the exact kernel on every step. Updates ``state``."""
     p = P.shape[0]
+    _, d, e2, x, pivot, below, end = _exact_work(work, p)
     second = state[p] / mu + 4.0 * p * EPSILON * guess  # every eigenvalue of P <= P_old / mu
     state[p] = second
     if tolerance > 0.0 and guess - second > MIN_GAP * guess:
-        lanczos_work = work[p * p + 2 * p + 3 * SECTIONS:]  # after the exact kernel's
-        bound = _lanczos_bound(P, state[:p], second, tolerance, lanczos_work)
+        bound = _lanczos_bound(P, state[:p], second, tolerance, work[end:])
         if bound > 0.0:
             return bound
-    norm = largest_eigenvalue_near(P, work, guess)
-    A, start = take_matrix(work, 0, p, p)
-    d, start = take_vector(work, start, p)
-    e2, start = take_vector(work, start, p)
-    x, start = take_vector(work, start, SECTIONS)
-    pivot, start = take_vector(work, start, SECTIONS)
-    below, start = take_vector(work, start, SECTIONS)
+    norm = largest_eigenvalue_near(P, work, guess)  # leaves its tridiagonal in d, e2
     state[p] = _second_eigenvalue_bound(d, e2, norm, x, pivot, below)
     state[p + 1] += 1.0
     return norm
