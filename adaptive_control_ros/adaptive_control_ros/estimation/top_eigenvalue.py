@@ -284,33 +284,21 @@ def _lanczos_bound(P, ritz, second, tolerance, work):
     e2, start = take_vector(work, start, LANCZOS_STEPS)
     y, start = take_vector(work, start, LANCZOS_STEPS)
     c, start = take_vector(work, start, LANCZOS_STEPS)
-    size = 0.0
-    for i in range(p):
-        size += ritz[i] * ritz[i]
+    size = _dot(ritz, ritz)
     if not (size > 0.0 and math.isfinite(size)):
         ritz[:] = 1.0
-        size = float(p)
-    scale = 1.0 / math.sqrt(size)
-    for i in range(p):
-        Q[0, i] = ritz[i] * scale
+    Q[0] = ritz
+    _normalise(Q[0])
     steps = LANCZOS_STEPS
     for j in range(LANCZOS_STEPS):
         np.dot(P, Q[j], w)  # BLAS dgemv
-        a = 0.0
-        for i in range(p):
-            a += Q[j, i] * w[i]
-        alpha[j] = a
+        alpha[j] = _dot(Q[j], w)
         for _ in range(2):  # w <- w minus its part in the Krylov basis (twice: full orthogonality)
             for k in range(j + 1):
-                overlap = 0.0
-                for i in range(p):
-                    overlap += Q[k, i] * w[i]
+                overlap = _dot(Q[k], w)
                 for i in range(p):
                     w[i] -= overlap * Q[k, i]
-        b = 0.0
-        for i in range(p):
-            b += w[i] * w[i]
-        beta[j] = math.sqrt(b)
+        beta[j] = math.sqrt(_dot(w, w))
         e2[j] = beta[j - 1] * beta[j - 1] if j > 0 else 0.0
         theta = _tridiagonal_top_pair(alpha[:j + 1], beta[:j + 1], e2[:j + 1], y[:j + 1], c)
         residual = beta[j] * abs(y[j])  # |P x - theta x| of the Ritz pair, in exact arithmetic
@@ -327,17 +315,10 @@ def _lanczos_bound(P, ritz, second, tolerance, work):
         for k in range(steps):
             s += y[k] * Q[k, i]
         x[i] = s
-    size = 0.0
-    for i in range(p):
-        size += x[i] * x[i]
-    scale = 1.0 / math.sqrt(size)
-    for i in range(p):
-        x[i] *= scale
-        ritz[i] = x[i]
+    _normalise(x)
+    ritz[:] = x
     np.dot(P, x, w)
-    theta = 0.0
-    for i in range(p):
-        theta += x[i] * w[i]
+    theta = _dot(x, w)
     r2 = 0.0
     for i in range(p):
         r = w[i] - theta * x[i]
@@ -373,13 +354,25 @@ def _tridiagonal_top_pair(d, b, e2, y, c):
             y[i] = (y[i] - b[i - 1] * y[i - 1]) / pivot
         for i in range(m - 2, -1, -1):
             y[i] -= c[i] * y[i + 1]
-        size = 0.0
-        for i in range(m):
-            size += y[i] * y[i]
-        scale = 1.0 / math.sqrt(size)
-        for i in range(m):
-            y[i] *= scale
+        _normalise(y)
     return theta
+
+
+@njit(cache=True)
+def _dot(a, b):
+    """sum_i a_i b_i, in index order."""
+    total = 0.0
+    for i in range(a.shape[0]):
+        total += a[i] * b[i]
+    return total
+
+
+@njit(cache=True)
+def _normalise(v):
+    """v <- v / |v|."""
+    scale = 1.0 / math.sqrt(_dot(v, v))
+    for i in range(v.shape[0]):
+        v[i] *= scale
 
 
 @njit(cache=True)
