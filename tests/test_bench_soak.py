@@ -61,7 +61,11 @@ def _results(scale_us: float) -> dict:
               "median_us": scale_us * p * (2.0 if law in ("indirect", "composite") else 1.0)}
              for robot, (n, p) in robots.items()
              for law in ("computed_torque", "direct", "indirect", "composite", "pid")]
-    return {"law_steps": {"steps": steps},
+    steady = [{"robot": robot, "law": law, "parameters": robots[robot][1], "window_s": [4.0, 6.0],
+               "repeats": 3, "exact_norm_share": 0.0, "median_us": scale_us * robots[robot][1],
+               "p99_us": 2 * scale_us * robots[robot][1]}
+              for robot in ("ur5", "panda") for law in ("indirect", "composite")]
+    return {"law_steps": {"steps": steps, "steady": steady},
             "scale": {"in_process": {"rtf": [{"robot": r, "real_time_factor": 100.0 / p}
                                              for r, (_, p) in robots.items()]},
                       "lockstep": [{"robot": r, "composed": c, "cycles_per_s": 5000.0 / p * (2 if c else 1)}
@@ -73,8 +77,10 @@ def _results(scale_us: float) -> dict:
 
 def test_the_cost_table_has_a_row_per_robot_and_the_targets_their_verdicts():
     after, before = _results(0.5), _results(1.0)
-    table = [line for line in report_scale.section(after, before) if line.startswith("| ")]
-    rows = {line.split(" | ")[0][2:]: line for line in table[1:]}
+    lines = report_scale.section(after, before)
+    first = next(i for i, line in enumerate(lines) if line.startswith("| "))
+    table = lines[first:lines.index("", first)]  # the cost table; the steady rows' follow it
+    rows = {line.split(" | ")[0][2:]: line for line in table[2:]}  # after the header and rule
     assert set(rows) == {"tr_robot", "arm3", "ur5", "panda"}
     assert "| 6 | 36 | 36.0 -> **18.0** |" in rows["ur5"]  # computed torque, before -> after
     assert "72.0 -> **36.0** | 18.0 |" in rows["ur5"]  # composite, then the PID family
@@ -84,7 +90,14 @@ def test_the_cost_table_has_a_row_per_robot_and_the_targets_their_verdicts():
     verdict = {line.split(" | ")[0]: line.rsplit(" | ", 1)[1] for line in targets}
     assert verdict["| controller step, composite on ur5, median (issue 25)"] == "yes |"  # 36 us
     assert verdict["| controller step, composite on panda, median (issue 25)"] == "**no** |"  # 50
-    assert verdict["| controller step, every law on UR5 and Panda: the largest median "
-                   "(issue 25)"] == "yes |"  # 50 us
+    assert verdict["| controller step, every law on UR5 and Panda, first 2 s of the path: the "
+                   "largest median (issue 25)"] == "yes |"  # 50 us
+    steady = [line for line in targets if "after the start-up (sim 4-6 s" in line]
+    assert [line.rsplit(" | ", 1)[1] for line in steady] == ["yes |", "yes |"]  # 18, 25 us
+    assert "36.0 us -> **18.0 us**" in steady[0] and "0 % of its steps" in steady[0]
+    assert verdict["| controller step, every law on UR5 and Panda, indirect and composite after "
+                   "the start-up: the largest median (issue 25)"] == "yes |"  # 25 us
+    steady_table = [line for line in lines[lines.index("", first) + 1:] if line.startswith("| ")]
+    assert "| panda | composite | 50.0 / 100 -> **25.0 / 50** | 0 % |" in steady_table
     assert verdict["| in-process runner, UR5 composite (issue 25)"] == "**no** |"  # 2.8x
     assert verdict["| lockstep graph, UR5 composite, composed, with the recorder (issue 25)"] == "**no** |"
