@@ -1,5 +1,6 @@
-"""||P||, the largest eigenvalue of the estimators' symmetric positive-definite gain matrix P:
-exact (``largest_eigenvalue``), and tracked from step to step within a certified tolerance
+"""||P||, the largest eigenvalue of the estimators' symmetric positive-definite gain matrix P
+(what BGF's forgetting rate lambda0 (1 - ||P|| / k0) reads, report eq. 2.20-2.21): exact
+(``largest_eigenvalue``), and tracked from step to step within a certified tolerance
 (``largest_eigenvalue_tracked``, what the gain matrix update uses). Compiled (numba
 ``@njit(cache=True)``), over preallocated work arrays.
 
@@ -236,7 +237,7 @@ def norm_state_size(p: int) -> int:
 
 def norm_work_size(p: int) -> int:
     """Length of ``largest_eigenvalue_tracked``'s work array for a p x p matrix."""
-    return eigen_work_size(p) + (LANCZOS_STEPS + 2) * p + 5 * LANCZOS_STEPS
+    return eigen_work_size(p) + (LANCZOS_STEPS + 1) * p + 5 * LANCZOS_STEPS
 
 
 def initial_norm_state(P: np.ndarray) -> np.ndarray:
@@ -278,7 +279,6 @@ def _lanczos_bound(P, ritz, second, tolerance, work):
     p = P.shape[0]
     Q, start = take_matrix(work, 0, LANCZOS_STEPS, p)
     w, start = take_vector(work, start, p)
-    x, start = take_vector(work, start, p)
     alpha, start = take_vector(work, start, LANCZOS_STEPS)
     beta, start = take_vector(work, start, LANCZOS_STEPS)
     e2, start = take_vector(work, start, LANCZOS_STEPS)
@@ -310,13 +310,13 @@ def _lanczos_bound(P, ritz, second, tolerance, work):
             break
         for i in range(p):
             Q[j + 1, i] = w[i] / beta[j]
-    for i in range(p):  # the Ritz vector x = Q^T y, then its Rayleigh quotient and residual
+    x = ritz  # the new Ritz vector x = Q^T y in its place, then its Rayleigh quotient and residual
+    for i in range(p):
         s = 0.0
         for k in range(steps):
             s += y[k] * Q[k, i]
         x[i] = s
     _normalise(x)
-    ritz[:] = x
     np.dot(P, x, w)
     theta = _dot(x, w)
     r2 = 0.0
@@ -392,7 +392,7 @@ def _second_eigenvalue_bound(d, e2, top, x, pivot, below):
         _eigenvalues_below(d, e2, x, pivot, below)
         new_lo, new_hi = lo, hi
         for k in range(SECTIONS):
-            if below[k] <= p - 2:  # two eigenvalues at or above x[k]: the second is
+            if below[k] <= p - 2:  # two eigenvalues at or above x[k]: the second is too
                 new_lo = x[k]
             elif x[k] < new_hi:
                 new_hi = x[k]
