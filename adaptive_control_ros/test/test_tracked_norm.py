@@ -1,8 +1,10 @@
 """||P|| tracked from step to step (issue 25, ``estimation.top_eigenvalue``): never below the
 exact value and at most NORM_TOLERANCE above it, on random gain matrix updates and on the UR5's
-and the Panda's composite runs, where most steady steps avoid the O(p^3) solve; a Ritz vector
-on the wrong eigenvector is refused; tolerance 0 is the exact kernel; and the laws'
-trajectories equal those with the exact ||P|| on every step (no ROS)."""
+and the Panda's composite runs, where nearly every step avoids the exact O(p^3) solve; a
+clustered top (BGF's start-up) is certified by the shifted Cholesky factorisation; a Ritz vector
+on the wrong eigenvector is refused by Temple's bound and by the factorisation; tolerance 0 is
+the exact kernel; and the laws' trajectories equal those with the exact ||P|| on every step (no
+ROS)."""
 from pathlib import Path
 
 import numpy as np
@@ -11,7 +13,9 @@ from scipy.linalg import lapack
 
 from adaptive_control_ros.build import build_law, build_plant, build_reference, ros_parameters
 from adaptive_control_ros.estimation.estimators import GainMatrix
-from adaptive_control_ros.estimation.top_eigenvalue import (NORM_TOLERANCE, eigen_work_size,
+from adaptive_control_ros.estimation.top_eigenvalue import (NORM_TOLERANCE,
+                                                            SECOND_BOUND_RENEWAL,
+                                                            eigen_work_size,
                                                             initial_norm_state,
                                                             largest_eigenvalue_near,
                                                             largest_eigenvalue_tracked,
@@ -44,7 +48,7 @@ def test_tracked_norm_bounds_the_largest_eigenvalue_over_random_updates(p):
         assert top * (1 - ROUNDING) <= gm.norm <= top * (1 + NORM_TOLERANCE + ROUNDING)
         assert gm.norm_state[p] >= second - ROUNDING * top
     if p > 2:
-        assert gm.norm_state[p + 1] < 0.5 * 3000  # most steps certified without the exact solve
+        assert gm.norm_state[-1] < 0.5 * 3000  # most steps certified without the exact solve
 
 
 def test_a_ritz_value_below_the_second_bound_is_refused():
@@ -61,6 +65,65 @@ def test_a_ritz_value_below_the_second_bound_is_refused():
                                       np.empty(norm_work_size(16)))
     assert norm == pytest.approx(9.0, rel=1e-14)
     assert state[-1] == 1.0  # one exact solve
+
+
+def _clustered(p=50, cluster=20, width=1e-6):
+    """P = Q diag(values) Q^T: the top ``cluster`` eigenvalues evenly within ``width``
+    (relative) below 10, as BGF's at k0 = 10 in its start-up, the rest in [0.1, 5]."""
+    rng = np.random.default_rng(11)
+    values = np.concatenate([np.sort(rng.uniform(0.1, 5.0, p - cluster)),
+                             10.0 * (1.0 - width * np.linspace(1.0, 0.0, cluster))])
+    Q = np.linalg.qr(rng.normal(size=(p, p)))[0]
+    P = (Q * values) @ Q.T
+    return 0.5 * (P + P.T), Q, rng
+
+
+def _stale_state(P, ritz):
+    """The tracked state with ``ritz`` and a bound of the second eigenvalue at ||P|| (no gap
+    for Temple's bound), renewed 0 steps ago."""
+    state = initial_norm_state(P)
+    state[:P.shape[0]] = ritz
+    state[P.shape[0]] = _top_two(P)[0]
+    return state
+
+
+def test_a_clustered_top_is_certified_by_cholesky_without_the_exact_kernel():
+    """20 eigenvalues within 1e-6 of ||P|| and no gap known: from a random Ritz vector and the
+    carried guess 1e-9 above ||P||, inverse iteration and the shifted Cholesky factorisation
+    give ||P|| within the tolerance, with no exact solve; the refusals: a guess below ||P||
+    (sigma0 I - P indefinite) and a Ritz vector on a low eigenvector (an invariant subspace:
+    its Rayleigh quotient is far below ||P||, sigma1 I - P indefinite) take the exact kernel."""
+    P, Q, rng = _clustered()
+    top, second = _top_two(P)
+    assert top - second < 1e-6 * top
+    work = np.empty(norm_work_size(50))
+    state = _stale_state(P, rng.normal(size=50))
+    norm = largest_eigenvalue_tracked(P, state, 1.0, top * (1 + 1e-9), NORM_TOLERANCE, work)
+    assert top * (1 - ROUNDING) <= norm <= top * (1 + NORM_TOLERANCE + ROUNDING)
+    assert state[-1] == 0.0
+    assert abs(state[:50] @ Q[:, -1]) > 1 - 1e-6  # the new Ritz vector: the top eigenvector
+    diagonal = np.diag(np.linalg.eigvalsh(P))  # e_3 spans an invariant subspace exactly
+    for matrix, guess, ritz in ((P, top * (1 - 1e-7), Q[:, -1]),
+                                (diagonal, top * (1 + 1e-9), np.eye(50)[3])):
+        state = _stale_state(matrix, ritz)
+        norm = largest_eigenvalue_tracked(matrix, state, 1.0, guess, NORM_TOLERANCE, work)
+        assert norm == pytest.approx(top, rel=ROUNDING)
+        assert state[-1] == 1.0
+
+
+def test_a_stale_second_bound_is_renewed_by_the_exact_kernel():
+    """After SECOND_BOUND_RENEWAL steps with no gap known, the exact kernel runs in place of the
+    Cholesky certificate and renews the bound of the second eigenvalue from its Sturm counts:
+    below ||P||, above lambda_2."""
+    P, Q, rng = _clustered(cluster=5, width=1e-2)
+    top, second = _top_two(P)
+    state = _stale_state(P, rng.normal(size=50))
+    state[51] = SECOND_BOUND_RENEWAL
+    norm = largest_eigenvalue_tracked(P, state, 1.0, top * (1 + 1e-9), NORM_TOLERANCE,
+                                      np.empty(norm_work_size(50)))
+    assert norm == pytest.approx(top, rel=ROUNDING)
+    assert state[-1] == 1.0 and state[51] == 0.0
+    assert second - ROUNDING * top <= state[50] < top * (1 - 1e-3)
 
 
 def test_zero_tolerance_is_the_exact_kernel():
@@ -100,16 +163,17 @@ def _composite_run(robot: str, duration: float, tolerance=None):
 
 @pytest.mark.parametrize("robot", ["ur5", "panda"])
 def test_composite_trajectories_equal_the_exact_norms(robot):
-    """6 s of the Fourier path: the BGF cluster at k0 of the start (about 2 s, the exact solve
-    on each step) and the steady part after it, where most steps take the tracked bound; joints
-    and efforts as with the exact ||P|| on every step (measured 2026-12-25: 9e-16 rad and
-    4e-13 N m over 13.3 s)."""
+    """6 s of the Fourier path: the BGF cluster at k0 of the start (about 2 s, the Cholesky
+    certificate, the exact solve every SECOND_BOUND_RENEWAL steps) and the steady part after
+    it, where most steps take Temple's bound; under 5 % of the steps take the exact solve
+    (measured 2026-12-25: 65 of 6000 on the UR5, 93 on the Panda); joints and efforts as with
+    the exact ||P|| on every step (measured: 9e-16 rad, 1.0e-12 and 2.3e-13 N m)."""
     tracked, norms, exact_solves = _composite_run(robot, 6.0)
     exact, _, all_solves = _composite_run(robot, 6.0, tolerance=0.0)
     assert all_solves == len(norms)
     steady = norms[3000:]
     assert np.all(steady[:, 0] >= steady[:, 1] * (1 - ROUNDING))
     assert np.all(norms[:, 0] <= norms[:, 1] * (1 + NORM_TOLERANCE + ROUNDING))
-    assert exact_solves < 0.6 * len(norms)
+    assert exact_solves < 0.05 * len(norms)
     assert np.abs(tracked.q - exact.q).max() <= 1e-12
     assert np.abs(tracked.effort - exact.effort).max() <= 1e-12 * np.abs(exact.effort).max()

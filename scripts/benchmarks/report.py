@@ -655,7 +655,9 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             "(`estimation/top_eigenvalue.py`): Lanczos from the last Ritz vector, and Temple's "
             "inequality with a bound of the second eigenvalue carried from step to step "
             "(the update gives P+ <= P / mu) certify an upper bound at most 1e-13 above "
-            "||P||; where the top eigenvalues cluster, the exact kernel above (section 'The "
+            "||P||; where the top eigenvalues cluster, the Cholesky factorisation of "
+            "sigma I - P certifies sigma, after inverse iteration at the carried bound "
+            "(O(p^3 / 3) twice); the exact kernel above where neither holds (section 'The "
             "cost at scale').\n")
 
     add("### In-process runner\n")

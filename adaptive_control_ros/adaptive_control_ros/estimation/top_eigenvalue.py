@@ -26,9 +26,19 @@
   ``|r|^2 >= (1 - c1^2) g^2``)
   ``theta <= ||P|| <= theta + |r|^2 / (g - |r|^2 / g)``.
   That bound, plus 4 p eps theta for rounding, is taken when it is within ``tolerance`` of
-  theta; else (the top eigenvalues clustered within MIN_GAP, or Lanczos not converged) the exact
-  kernel, which also renews b2 from its tridiagonal's Sturm counts.
-  ``state`` holds the Ritz vector (p), b2 and the count of exact solves.
+  theta. Where it is not (the top eigenvalues clustered within MIN_GAP, as BGF's are at k0 for
+  the first 2-3 s from P(0) = I, or Lanczos not converged), a shifted Cholesky certificate
+  (``_shifted_cholesky_bound``, O(p^3 / 3) flops, two factorisations at most): if
+  ``sigma I - P = L L^T`` has positive pivots, every eigenvalue of P lies below sigma. Inverse
+  iteration ``x <- (sigma0 I - P)^-1 x`` with sigma0 = ``guess``, just above ||P||, converges
+  at the rate (sigma0 - lambda_1) / (sigma0 - lambda_2), fast in the cluster however close
+  lambda_2 is, since lambda_1 is closer still to sigma0; the factorisation at sigma0 already
+  bounds ||P|| when ``theta = x^T P x`` is within ``tolerance`` of sigma0, else the one at
+  ``sigma1 = theta (1 + tolerance / 2)``. The exact kernel runs where neither holds, and where b2
+  has been stale (no gap) for SECOND_BOUND_RENEWAL steps: it renews b2 from its tridiagonal's
+  Sturm counts.
+  ``state`` holds the Ritz vector (p), b2, the steps since the exact kernel and the count of
+  exact solves.
 """
 from __future__ import annotations
 
@@ -52,6 +62,11 @@ MIN_GAP = 1e-3
 kernel at once (Temple's bound would need a residual Lanczos does not reach)."""
 SECOND_BOUND_PASSES = 4
 """Multisection passes of the second eigenvalue's bound after an exact solve (9^-4 of ||P||)."""
+SECOND_BOUND_RENEWAL = 32
+"""Steps with a stale bound of the second eigenvalue (no gap for Temple's bound) after which the
+exact kernel runs to renew it, in place of the Cholesky certificate."""
+INVERSE_ITERATIONS = 3
+"""Steps of inverse iteration before the Cholesky certificate's Rayleigh quotient."""
 
 
 def eigen_work_size(p: int) -> int:
@@ -231,8 +246,8 @@ def _eigenvalues_below(d, e2, x, pivot, below):
 
 def norm_state_size(p: int) -> int:
     """Length of the tracked ||P||'s state: the Ritz vector (p), the bound of the second
-    eigenvalue and the count of exact solves."""
-    return p + 2
+    eigenvalue, the steps since the exact kernel and the count of exact solves (last)."""
+    return p + 3
 
 
 def norm_work_size(p: int) -> int:
@@ -242,7 +257,8 @@ def norm_work_size(p: int) -> int:
 
 def initial_norm_state(P: np.ndarray) -> np.ndarray:
     """The tracked ||P||'s state for P (at the start and on a reset; numpy, not per step): the
-    top eigenvector, the second eigenvalue plus 4 p eps ||P|| (-inf for p = 1), no exact solve."""
+    top eigenvector, the second eigenvalue plus 4 p eps ||P|| (-inf for p = 1), renewed 0 steps
+    ago, no exact solve."""
     p = P.shape[0]
     values, vectors = np.linalg.eigh(P)
     state = np.zeros(norm_state_size(p))
@@ -261,14 +277,89 @@ def largest_eigenvalue_tracked(P, state, mu, guess, tolerance, work):
     _, d, e2, x, pivot, below, end = _exact_work(work, p)
     second = state[p] / mu + 4.0 * p * EPSILON * guess  # every eigenvalue of P <= P_old / mu
     state[p] = second
-    if tolerance > 0.0 and guess - second > MIN_GAP * guess:
-        bound = _lanczos_bound(P, state[:p], second, tolerance, work[end:])
-        if bound > 0.0:
-            return bound
+    state[p + 1] += 1.0
+    if tolerance > 0.0:
+        gap = guess - second > MIN_GAP * guess
+        if gap:
+            bound = _lanczos_bound(P, state[:p], second, tolerance, work[end:])
+            if bound > 0.0:
+                return bound
+        if gap or state[p + 1] < SECOND_BOUND_RENEWAL:
+            A, _ = take_matrix(work, 0, p, p)  # the exact kernel's A, free until it runs
+            bound = _shifted_cholesky_bound(P, state[:p], guess, tolerance, A, d)
+            if bound > 0.0:
+                return bound
     norm = largest_eigenvalue_near(P, work, guess)  # leaves its tridiagonal in d, e2
     state[p] = _second_eigenvalue_bound(d, e2, norm, x, pivot, below)
-    state[p + 1] += 1.0
+    state[p + 1] = 0.0
+    state[p + 2] += 1.0
     return norm
+
+
+@njit(cache=True)
+def _shifted_cholesky_bound(P, ritz, guess, tolerance, L, w):
+    """An upper bound of ||P|| within ``tolerance`` of a Rayleigh quotient, certified by the
+    Cholesky factorisation of sigma I - P (module docstring), from INVERSE_ITERATIONS steps of
+    inverse iteration at sigma0 = ``guess`` (1 + 4 p eps) started at ``ritz`` (the last Ritz
+    vector, replaced by the new one); -1 where neither factorisation certifies one. L (p x p)
+    and w (p): work."""
+    p = P.shape[0]
+    sigma = guess * (1.0 + 4.0 * p * EPSILON)
+    if not _cholesky_shifted(P, sigma, L):
+        return -1.0
+    size = _dot(ritz, ritz)
+    if not (size > 0.0 and math.isfinite(size)):
+        ritz[:] = 1.0
+    for _ in range(INVERSE_ITERATIONS):
+        _cholesky_solve(L, ritz)
+        _normalise(ritz)
+    np.dot(P, ritz, w)  # BLAS dgemv
+    theta = _dot(ritz, w)
+    if not theta > 0.0:
+        return -1.0
+    if sigma - theta <= tolerance * theta:
+        return sigma
+    sigma = theta * (1.0 + 0.5 * tolerance)
+    if _cholesky_shifted(P, sigma, L):
+        return sigma + 4.0 * p * EPSILON * theta
+    return -1.0
+
+
+@njit(cache=True)
+def _cholesky_shifted(P, sigma, L):
+    """L L^T = sigma I - P from P's lower triangle (L lower, by rows: the inner products run
+    over contiguous rows); False at the first pivot that is not positive (an eigenvalue of P
+    at or above sigma, up to rounding)."""
+    p = P.shape[0]
+    for i in range(p):
+        for j in range(i + 1):
+            s = -P[i, j]
+            for k in range(j):
+                s -= L[i, k] * L[j, k]
+            if j < i:
+                L[i, j] = s / L[j, j]
+            else:
+                s += sigma
+                if not s > 0.0:
+                    return False
+                L[i, i] = math.sqrt(s)
+    return True
+
+
+@njit(cache=True)
+def _cholesky_solve(L, b):
+    """b <- (L L^T)^-1 b: forward, then back substitution."""
+    p = L.shape[0]
+    for i in range(p):
+        s = b[i]
+        for k in range(i):
+            s -= L[i, k] * b[k]
+        b[i] = s / L[i, i]
+    for i in range(p - 1, -1, -1):
+        s = b[i]
+        for k in range(i + 1, p):
+            s -= L[k, i] * b[k]
+        b[i] = s / L[i, i]
 
 
 @njit(cache=True)
