@@ -285,8 +285,8 @@ def largest_eigenvalue_tracked(P, state, mu, guess, tolerance, work):
             if bound > 0.0:
                 return bound
         if gap or state[p + 1] < SECOND_BOUND_RENEWAL:
-            A, _ = take_matrix(work, 0, p, p)  # the exact kernel's A, free until it runs
-            bound = _shifted_cholesky_bound(P, state[:p], guess, tolerance, A, d)
+            A, _ = take_matrix(work, 0, p, p)  # the exact kernel's A and d, free until it runs
+            bound = _shifted_cholesky_bound(P, state[:p], guess, tolerance, A, d, e2)
             if bound > 0.0:
                 return bound
     norm = largest_eigenvalue_near(P, work, guess)  # leaves its tridiagonal in d, e2
@@ -297,21 +297,21 @@ def largest_eigenvalue_tracked(P, state, mu, guess, tolerance, work):
 
 
 @njit(cache=True)
-def _shifted_cholesky_bound(P, ritz, guess, tolerance, L, w):
+def _shifted_cholesky_bound(P, ritz, guess, tolerance, L, w, inverse):
     """An upper bound of ||P|| within ``tolerance`` of a Rayleigh quotient, certified by the
     Cholesky factorisation of sigma I - P (module docstring), from INVERSE_ITERATIONS steps of
     inverse iteration at sigma0 = ``guess`` (1 + 4 p eps) started at ``ritz`` (the last Ritz
-    vector, replaced by the new one); -1 where neither factorisation certifies one. L (p x p)
-    and w (p): work."""
+    vector, replaced by the new one); -1 where neither factorisation certifies one. L (p x p),
+    w and inverse (p): work."""
     p = P.shape[0]
     sigma = guess * (1.0 + 4.0 * p * EPSILON)
-    if not _cholesky_shifted(P, sigma, L):
+    if not _cholesky_shifted(P, sigma, L, inverse):
         return -1.0
     size = _dot(ritz, ritz)
     if not (size > 0.0 and math.isfinite(size)):
         ritz[:] = 1.0
     for _ in range(INVERSE_ITERATIONS):
-        _cholesky_solve(L, ritz)
+        _cholesky_solve(L, inverse, ritz)
         _normalise(ritz)
     np.dot(P, ritz, w)  # BLAS dgemv
     theta = _dot(ritz, w)
@@ -320,46 +320,48 @@ def _shifted_cholesky_bound(P, ritz, guess, tolerance, L, w):
     if sigma - theta <= tolerance * theta:
         return sigma
     sigma = theta * (1.0 + 0.5 * tolerance)
-    if _cholesky_shifted(P, sigma, L):
+    if _cholesky_shifted(P, sigma, L, inverse):
         return sigma + 4.0 * p * EPSILON * theta
     return -1.0
 
 
 @njit(cache=True)
-def _cholesky_shifted(P, sigma, L):
+def _cholesky_shifted(P, sigma, L, inverse):
     """L L^T = sigma I - P from P's lower triangle (L lower, by rows: the inner products run
-    over contiguous rows); False at the first pivot that is not positive (an eigenvalue of P
-    at or above sigma, up to rounding)."""
+    over contiguous rows; ``inverse`` holds 1 / L_jj, so that no division waits on the one
+    before); False at the first pivot that is not positive (an eigenvalue of P at or above
+    sigma, up to rounding)."""
     p = P.shape[0]
     for i in range(p):
-        for j in range(i + 1):
+        for j in range(i):
             s = -P[i, j]
             for k in range(j):
                 s -= L[i, k] * L[j, k]
-            if j < i:
-                L[i, j] = s / L[j, j]
-            else:
-                s += sigma
-                if not s > 0.0:
-                    return False
-                L[i, i] = math.sqrt(s)
+            L[i, j] = s * inverse[j]
+        s = sigma - P[i, i]
+        for k in range(i):
+            s -= L[i, k] * L[i, k]
+        if not s > 0.0:
+            return False
+        L[i, i] = math.sqrt(s)
+        inverse[i] = 1.0 / L[i, i]
     return True
 
 
 @njit(cache=True)
-def _cholesky_solve(L, b):
-    """b <- (L L^T)^-1 b: forward, then back substitution."""
+def _cholesky_solve(L, inverse, b):
+    """b <- (L L^T)^-1 b: forward, then back substitution (``inverse``: 1 / L_jj)."""
     p = L.shape[0]
     for i in range(p):
         s = b[i]
         for k in range(i):
             s -= L[i, k] * b[k]
-        b[i] = s / L[i, i]
+        b[i] = s * inverse[i]
     for i in range(p - 1, -1, -1):
         s = b[i]
         for k in range(i + 1, p):
             s -= L[k, i] * b[k]
-        b[i] = s / L[i, i]
+        b[i] = s * inverse[i]
 
 
 @njit(cache=True)
