@@ -92,6 +92,10 @@ def main() -> None:
     parser.add_argument("--soak", type=float, nargs="?", const=30.0, metavar="MINUTES",
                         help="only the soak: realtime composed at 1 kHz on the UR5 composite "
                              "case for MINUTES (default 30)")
+    parser.add_argument("--soak-wait", choices=("spin", "timer"), default="spin",
+                        help="the soak plant's realtime_wait (default spin: polled deadlines; "
+                             "at 1 kHz composed the plant's rclpy timer misses more ticks, "
+                             "the realtime_composed rows of the same run compare both)")
     parser.add_argument("--no-doc", action="store_true")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "performance.md")
     args = parser.parse_args()
@@ -230,10 +234,11 @@ def soak(runner: Runner, args, results: dict, out: Path) -> None:
     minutes = args.soak
     if minutes <= 0:
         raise SystemExit(f"--soak: {minutes:g} minutes; a positive number expected")
-    log(f"soak: realtime composed {SOAK_RATE_HZ:g} Hz, {SOAK_ROBOT} composite, {minutes:g} min")
+    log(f"soak: realtime composed {SOAK_RATE_HZ:g} Hz (realtime_wait {args.soak_wait}), "
+        f"{SOAK_ROBOT} composite, {minutes:g} min")
     run = runner.run("soak", "realtime.py", "--robot", SOAK_ROBOT, "--composed", "--rates",
-                     str(SOAK_RATE_HZ), "--duration", str(minutes * 60.0), "--per-minute",
-                     "--workdir", str(out / "soak"))
+                     str(SOAK_RATE_HZ), "--wait", args.soak_wait, "--duration",
+                     str(minutes * 60.0), "--per-minute", "--workdir", str(out / "soak"))
     soak_result = {"machine": {**results["machine"], "loadavg_end": list(os.getloadavg())},
                    "minutes": minutes, "load": runner.load["soak"], **run["runs"][0]}
     (out / "soak.json").write_text(json.dumps(soak_result, indent=1))
