@@ -101,3 +101,22 @@ def test_the_cost_table_has_a_row_per_robot_and_the_targets_their_verdicts():
     assert "| panda | composite | 50.0 / 100 -> **25.0 / 50** | 0 % |" in steady_table
     assert verdict["| in-process runner, UR5 composite (issue 25)"] == "**no** |"  # 2.8x
     assert verdict["| lockstep graph, UR5 composite, composed, with the recorder (issue 25)"] == "**no** |"
+
+
+def test_the_soak_row_and_section_name_how_the_plant_waited():
+    """``bench.sh --soak-wait``: the row and the section say which realtime_wait ran (a soak
+    of before the option: the timer)."""
+    for recorded, shown in ((None, "timer"), ("spin", "spin"), ("timer", "timer")):
+        soak = dict(_soak(999.5, 300.0, 0, 100_000), minutes=1.0, achieved_rate_hz=999.5,
+                    jitter_p99_us=300.0, missed_ticks=0, commands_per_state=1.0,
+                    machine={"date": "2026-12-25", "nproc": 2, "cpu": "AMD EPYC",
+                             "loadavg": [0.5], "loadavg_end": [0.6]},
+                    load={"busy_cores": 0.9, "other_cores": 0.0, "steal_cores": 0.0})
+        if recorded:
+            soak["wait"] = recorded
+        row = next(line for line in report_scale.target_rows({"soak": soak}, None)
+                   if line.startswith("| soak"))
+        assert f"(realtime_wait {shown})" in row and row.endswith("| yes |")
+        section = report_scale.soak_section(soak)
+        assert f"(realtime_wait {shown})" in section[0]
+        assert f"--soak-wait {shown}`" in section[1]
