@@ -285,7 +285,7 @@ def largest_eigenvalue_tracked(P, state, mu, guess, tolerance, work):
             if bound > 0.0:
                 return bound
         if gap or state[p + 1] < SECOND_BOUND_RENEWAL:
-            A, _ = take_matrix(work, 0, p, p)  # the exact kernel's A and d, free until it runs
+            A, _ = take_matrix(work, 0, p, p)  # the exact kernel's A, d and e2: free until it runs
             bound = _shifted_cholesky_bound(P, state[:p], guess, tolerance, A, d, e2)
             if bound > 0.0:
                 return bound
