@@ -8,7 +8,7 @@
 # loop nodes in one container process); --composed also runs the lockstep repeat and variants
 # composed. --soak [MINUTES] runs only the soak row instead (realtime composed at 1 kHz on the UR5
 # composite case, default 30 minutes: DIR/soak.json, and the doc when DIR/results.json exists);
-# --soak-wait spin|timer: the soak plant's realtime_wait (default spin).
+# --soak-wait timer|spin: the soak plant's realtime_wait (default timer, the plant's default).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"

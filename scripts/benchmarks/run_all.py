@@ -92,10 +92,11 @@ def main() -> None:
     parser.add_argument("--soak", type=float, nargs="?", const=30.0, metavar="MINUTES",
                         help="only the soak: realtime composed at 1 kHz on the UR5 composite "
                              "case for MINUTES (default 30)")
-    parser.add_argument("--soak-wait", choices=("spin", "timer"), default="spin",
-                        help="the soak plant's realtime_wait (default spin: polled deadlines; "
-                             "at 1 kHz composed the plant's rclpy timer misses more ticks, "
-                             "the realtime_composed rows of the same run compare both)")
+    parser.add_argument("--soak-wait", choices=("timer", "spin"), default="timer",
+                        help="the soak plant's realtime_wait (default timer, the plant's "
+                             "default: a late tick stretches its period, the rate falls; spin: "
+                             "ticks on time, a late answer waits for the next period, commands "
+                             "are missed)")
     parser.add_argument("--no-doc", action="store_true")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "performance.md")
     args = parser.parse_args()
