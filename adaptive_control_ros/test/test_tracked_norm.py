@@ -167,8 +167,8 @@ def test_composite_trajectories_equal_the_exact_norms(robot):
     certificate, the exact solve every SECOND_BOUND_RENEWAL steps) and the steady part after
     it, where most steps take Temple's bound; under 5 % of the steps take the exact solve
     (measured 2026-12-25: 65 of 6000 on the UR5, 93 on the Panda); joints and efforts as with
-    the exact ||P|| on every step (measured: 9e-16 rad, 1.0e-12 and 2.3e-13 N m; over
-    13.3 s 3.1e-12 and 3.7e-13 N m)."""
+    the exact ||P|| on every step (measured: 8.9e-16 rad on both, 3.1e-12 and 3.5e-13 N m;
+    over 13.3 s 3.1e-12 and 3.7e-13 N m)."""
     tracked, norms, exact_solves = _composite_run(robot, 6.0)
     exact, _, all_solves = _composite_run(robot, 6.0, tolerance=0.0)
     assert all_solves == len(norms)

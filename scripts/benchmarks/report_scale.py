@@ -117,7 +117,7 @@ def target_rows(r: dict, b: Optional[dict]) -> list[str]:
     soak = r.get("soak")
     if soak:
         growth = _growth(soak)
-        add(f"| soak: realtime composed 1 kHz ({_wait(soak)}), UR5 composite, {soak['minutes']:g} "
+        add(f"| soak: realtime composed 1 kHz (realtime_wait {_wait_mode(soak)}), UR5 composite, {soak['minutes']:g} "
             f"min ({soak['machine']['date']}): "
             f"worst minute's rate and p99 jitter, missed commands (watchdog outages after the "
             f"first command), memory growth (issue 25) | "
@@ -144,9 +144,10 @@ def _realtime_ok(run: dict) -> bool:
             and run["jitter_p99_us"] < TARGETS["realtime_jitter_us"])
 
 
-def _wait(soak: dict) -> str:
-    """How the soak's plant waited for its ticks (soaks before --soak-wait: its timer)."""
-    return f"realtime_wait {soak.get('wait', 'timer')}"
+def _wait_mode(soak: dict) -> str:
+    """How the soak's plant waited for its ticks, its realtime_wait (soaks before --soak-wait:
+    its timer)."""
+    return soak.get("wait", "timer")
 
 
 def _growth(soak: dict) -> Optional[float]:
@@ -261,10 +262,10 @@ def section(r: dict, b: Optional[dict]) -> list[str]:
 def soak_section(soak: dict) -> list[str]:
     """The soak's minutes and memory (``run_all.py --soak``)."""
     m = soak["machine"]
-    lines = [f"### Soak: realtime composed 1 kHz ({_wait(soak)}), UR5 composite, "
+    lines = [f"### Soak: realtime composed 1 kHz (realtime_wait {_wait_mode(soak)}), UR5 composite, "
              f"{soak['minutes']:g} minutes\n",
              f"`bash scripts/bench.sh --soak {soak['minutes']:g} --soak-wait "
-             f"{soak.get('wait', 'timer')}` on {m['date']} ({m['nproc']} "
+             f"{_wait_mode(soak)}` on {m['date']} ({m['nproc']} "
              f"cores, {m['cpu']}; load average {m['loadavg'][0]:.2f} at the start, "
              f"{m['loadavg_end'][0]:.2f} at the end; machine busy {soak['load']['busy_cores']:.2f} "
              f"cores, of which others {soak['load']['other_cores']:.2f}, stolen "
