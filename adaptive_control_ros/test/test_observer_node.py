@@ -129,7 +129,10 @@ def test_one_estimate_per_state_with_its_stamp_equal_to_the_core(ros, tmp_path):
 
 def test_bad_parameters_are_refused_with_the_reason(ros, tmp_path):
     from rclpy.parameter import Parameter
+    from rcl_interfaces.msg import SetParametersResult
     from rclpy.parameter_client import AsyncParameterClient
+
+    from adaptive_control_ros.recording.param_client import set_parameter
 
     # at start-up: the node does not start, saying why
     log = tmp_path / "bad.log"
@@ -145,10 +148,11 @@ def test_bad_parameters_are_refused_with_the_reason(ros, tmp_path):
         client = AsyncParameterClient(ros, "observer")
         assert client.wait_for_services(60.0), log.read_text()
 
-        def set_(name, value):
-            future = client.set_parameters([Parameter(name, value=value)])
-            assert spin_until(ros, future.done, 60.0)
-            return future.result().results[0]
+        def set_(name, value):  # sent again if its answer is lost (param_client.set_parameter)
+            successful, reason = set_parameter(ros, client, name,
+                                               Parameter(name, value=value).get_parameter_value(),
+                                               60.0)
+            return SetParametersResult(successful=successful, reason=reason)
 
         for name, value, reason in [
             ("filter_pole_real", [10.0, -37.27], "stable continuous pole"),

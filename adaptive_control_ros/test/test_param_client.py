@@ -143,7 +143,7 @@ def test_a_set_whose_answer_is_lost_is_not_taken_twice(tuned_node, lost, unsent,
     from rclpy.parameter import get_parameter_value
     from rclpy.parameter_client import AsyncParameterClient
 
-    from adaptive_control_ros.recording.param_client import _set
+    from adaptive_control_ros.recording.param_client import set_parameter
     from msgs_schema.testing import spin_until
 
     node, params = tuned_node
@@ -160,7 +160,7 @@ def test_a_set_whose_answer_is_lost_is_not_taken_twice(tuned_node, lost, unsent,
         assert real.wait_for_services(60.0)
         value = 321.0 + lost
         wrapped = AnswerLost(real, setter, lost=lost, unsent=unsent)
-        ok, reason = _set(setter, wrapped, "kd", get_parameter_value(str(value)), 60.0,
+        ok, reason = set_parameter(setter, wrapped, "kd", get_parameter_value(str(value)), 60.0,
                           attempt_s=0.2)
         assert ok, reason
         assert params["kd"] == value and wrapped.sets == sets

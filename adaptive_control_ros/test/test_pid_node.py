@@ -31,7 +31,10 @@ def ros(rclpy_context):
 
 def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp_path):
     from rclpy.parameter import Parameter
+    from rcl_interfaces.msg import SetParametersResult
     from rclpy.parameter_client import AsyncParameterClient
+
+    from adaptive_control_ros.recording.param_client import set_parameter
     from std_msgs.msg import Float64MultiArray
 
     from msgs_schema import qos, topics
@@ -61,10 +64,11 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
         def now():
             return states[-1]["stamp"][0] if states else -1.0
 
-        def set_(name, value):
-            future = client.set_parameters([Parameter(name, value=value)])
-            assert spin_until(ros, future.done, 60.0)
-            return future.result().results[0]
+        def set_(name, value):  # sent again if its answer is lost (param_client.set_parameter)
+            successful, reason = set_parameter(ros, client, name,
+                                               Parameter(name, value=value).get_parameter_value(),
+                                               60.0)
+            return SetParametersResult(successful=successful, reason=reason)
 
         assert spin_until(ros, lambda: now() >= 1.0, 60.0), \
             "\n".join(log.read_text() for log in logs.values())

@@ -69,7 +69,7 @@ def _call_again(node, request, timeout: float, what: str, attempt_s: float = 2.0
                 raise NoAnswer(f"no reply to {what} within {timeout} s") from None
 
 
-def _set(node, client, name: str, value, timeout: float, attempt_s: float = 2.0):
+def set_parameter(node, client, name: str, value, timeout: float, attempt_s: float = 2.0):
     """SetParameters of one value: (successful, reason). Its answer can be dropped as in
     ``_call_again``, but a set is not sent again blindly: a node announces every set it takes on
     /parameter_events, so a second set of the same value would show as a second change in the
@@ -135,7 +135,7 @@ def set_at_sim_time(node, args: argparse.Namespace) -> int:
     current = _call_again(node, lambda: plant.get_parameters(["pause_at"]), args.timeout,
                           "get_parameters")
     if parameter_value_to_python(current.values[0]) != args.at:
-        ok, reason = _set(node, plant, "pause_at", get_parameter_value(str(float(args.at))),
+        ok, reason = set_parameter(node, plant, "pause_at", get_parameter_value(str(float(args.at))),
                           args.timeout)
         if not ok:
             print(f"Setting parameter failed: {args.plant} cannot pause at {args.at} s: {reason}")
@@ -195,7 +195,7 @@ def run(node, args: argparse.Namespace) -> int:
         print(dump(node, client, args), end="")
         return 0
     value = get_parameter_value(args.value)
-    successful, reason = _set(node, client, args.name, value, args.timeout)
+    successful, reason = set_parameter(node, client, args.name, value, args.timeout)
     if successful:
         print(f"Set parameter successful: {args.name} = {parameter_value_to_python(value)}")
         return 0
