@@ -1,5 +1,6 @@
 """The compiled (numba) kernels of issue 14 against their textbook forms, and their start-up:
-||P|| against LAPACK dsyev (random, clustered and equal eigenvalues), the Slotine-Li errors and
+||P|| against LAPACK dsyev (random, clustered and equal eigenvalues), the in-place Cholesky
+factorisation against numpy's, the Slotine-Li errors and
 effort, the PID family's steps against their equations, ``warm_up`` leaving a law as it was and
 compiling every kernel of its step, and a new process loading the kernels from the on-disk cache
 instead of compiling them, and a control step that allocates nothing in its kernels (no ROS)."""
@@ -13,6 +14,7 @@ import pytest
 from scipy.linalg import lapack
 
 from adaptive_control_ros.build import build_law
+from adaptive_control_ros.estimation.cholesky import cholesky_lower
 from adaptive_control_ros.estimation.top_eigenvalue import (eigen_work_size, largest_eigenvalue,
                                                             largest_eigenvalue_near)
 from adaptive_control_ros.laws import kernels
@@ -32,6 +34,34 @@ def _clustered(rng, p: int) -> np.ndarray:
     ev[: p // 2] *= rng.uniform(0, 1)
     P = (Q * ev) @ Q.T
     return (P + P.T) / 2
+
+
+@pytest.mark.parametrize("p", [1, 7, 36, 50])
+def test_cholesky_in_place_is_numpys_factor_and_refuses_what_is_not_positive_definite(p):
+    """The lower triangle becomes numpy's L (A = L L^T), the upper one stays as it was; a
+    matrix with an eigenvalue at -1e-12 of its scale, or a NaN, is refused. ``sigma I - P``
+    with sigma 1e-12 above ||P|| factorises and 1e-12 below it does not: the certificate of
+    the tracked ||P||."""
+    rng = np.random.default_rng(p)
+    Q, _ = np.linalg.qr(rng.normal(size=(p, p)))
+    ev = rng.uniform(0.1, 1.0, p)
+    A = (Q * ev) @ Q.T
+    A = (A + A.T) / 2
+    work = A.copy()
+    work[np.triu_indices(p, 1)] = 7.0  # the upper triangle is not read, and left as it was
+    assert cholesky_lower(work)
+    L = np.linalg.cholesky(A)
+    assert np.abs(np.tril(work) - L).max() <= 1e-14
+    assert np.all(work[np.triu_indices(p, 1)] == 7.0)
+    top = ev.max()
+    for shift, factorises in ((top * (1 + 1e-12), True), (top * (1 - 1e-12), False)):
+        assert cholesky_lower(shift * np.eye(p) - A) is factorises
+    for entry in (np.nan, np.inf):
+        for i, j in ((p - 1, p - 1), (p - 1, 0)):
+            bad = A.copy()
+            bad[i, j] = bad[j, i] = entry
+            assert not cholesky_lower(bad)
+    assert not cholesky_lower(-A)
 
 
 @pytest.mark.parametrize("p", [1, 2, 3, 16])

@@ -10,7 +10,7 @@ disk next to this file (``__pycache__``): a fresh clone compiles once, later pro
   to step within NORM_TOLERANCE above the exact value, in O(p^2) on most steps).
 - ``gain_matrix_step``: ``P <- (P - P W^T (mu/c I + W P W^T)^-1 W P) / mu`` (the inversion lemma
   of ``P^-1 <- mu P^-1 + c W^T W``), symmetrised as ``Q + Q^T`` with ``Q`` half of it; its
-  p x p product by BLAS (dgemm).
+  p x p product by BLAS (dgemm), its n x n factorisation by LAPACK (dpotrf, ``cholesky``).
 - ``gain_matrix_update``: the rate lambda of the period (0: sls; lambda0: efls;
   lambda0 (1 - ||P|| / k0) clipped at 0: bgf; gradient: P fixed), mu = exp(-lambda T),
   c = (1 - mu) / lambda (T for lambda = 0), the step and ||P|| (tracked:
@@ -25,6 +25,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .cholesky import cholesky_lower
 from .top_eigenvalue import largest_eigenvalue_tracked, norm_work_size
 from .work_arrays import take_matrix
 
@@ -39,23 +40,14 @@ def gain_matrix_work_size(n: int, p: int) -> int:
 
 @njit(cache=True)
 def cholesky_solve(S, B, X):
-    """X = S^-1 B for a symmetric positive-definite S (n x n, overwritten by its Cholesky
-    factor L, S = L L^T) and B (n x m). Returns False when S is not positive definite. The
-    substitutions run over the m columns in the innermost loop (independent sums, each in
-    the order of the textbook loop: x_i = (b_i - sum_k<i L_ik x_k) / L_ii)."""
+    """X = S^-1 B for a symmetric positive-definite S (n x n, C order, its lower triangle
+    overwritten by the Cholesky factor L, S = L L^T: ``cholesky.cholesky_lower``) and B
+    (n x m). Returns False when S is not positive definite. The substitutions run over the m
+    columns in the innermost loop (independent sums, each in the order of the textbook loop:
+    x_i = (b_i - sum_k<i L_ik x_k) / L_ii)."""
     n, m = B.shape
-    for j in range(n):
-        d = S[j, j]
-        for k in range(j):
-            d -= S[j, k] * S[j, k]
-        if not d > 0.0:
-            return False
-        S[j, j] = np.sqrt(d)
-        for i in range(j + 1, n):
-            v = S[i, j]
-            for k in range(j):
-                v -= S[i, k] * S[j, k]
-            S[i, j] = v / S[j, j]
+    if not cholesky_lower(S):
+        return False
     for i in range(n):  # L Z = B, then L^T X = Z
         for c in range(m):
             X[i, c] = B[i, c]

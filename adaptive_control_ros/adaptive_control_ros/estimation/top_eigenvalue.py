@@ -28,7 +28,8 @@
   That bound, plus 4 p eps theta for rounding, is taken when it is within ``tolerance`` of
   theta. Where it is not (the top eigenvalues clustered within MIN_GAP, as BGF's are at k0 for
   the first 2-3 s from P(0) = I, or Lanczos not converged), a shifted Cholesky certificate
-  (``_shifted_cholesky_bound``, O(p^3 / 3) flops, two factorisations at most): if
+  (``_shifted_cholesky_bound``, O(p^3 / 3) flops, two factorisations at most, by LAPACK's
+  dpotrf: ``cholesky.cholesky_lower``): if
   ``sigma I - P = L L^T`` has positive pivots, every eigenvalue of P lies below sigma. Inverse
   iteration ``x <- (sigma0 I - P)^-1 x`` with sigma0 = ``guess``, just above ||P||, converges
   at the rate (sigma0 - lambda_1) / (sigma0 - lambda_2), fast in the cluster however close
@@ -47,6 +48,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .cholesky import cholesky_lower
 from .work_arrays import take_matrix, take_vector
 
 EPSILON = np.finfo(np.float64).eps
@@ -327,23 +329,17 @@ def _shifted_cholesky_bound(P, ritz, guess, tolerance, L, w, inverse):
 
 @njit(cache=True)
 def _cholesky_shifted(P, sigma, L, inverse):
-    """L L^T = sigma I - P from P's lower triangle (L lower, by rows: the inner products run
-    over contiguous rows; ``inverse`` holds 1 / L_jj, so that no division waits on the one
-    before); False at the first pivot that is not positive (an eigenvalue of P at or above
-    sigma, up to rounding)."""
+    """L L^T = sigma I - P from P's lower triangle (L lower, by rows; LAPACK's dpotrf,
+    ``cholesky.cholesky_lower``), and ``inverse`` = 1 / L_jj for the substitutions; False when
+    a pivot is not positive (an eigenvalue of P at or above sigma, up to rounding)."""
     p = P.shape[0]
     for i in range(p):
         for j in range(i):
-            s = -P[i, j]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s * inverse[j]
-        s = sigma - P[i, i]
-        for k in range(i):
-            s -= L[i, k] * L[i, k]
-        if not s > 0.0:
-            return False
-        L[i, i] = math.sqrt(s)
+            L[i, j] = -P[i, j]
+        L[i, i] = sigma - P[i, i]
+    if not cholesky_lower(L):
+        return False
+    for i in range(p):
         inverse[i] = 1.0 / L[i, i]
     return True
 
