@@ -344,9 +344,13 @@ def _cholesky_shifted(P, sigma, L, inverse):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"reassoc", "contract"})
 def _cholesky_solve(L, inverse, b):
-    """b <- (L L^T)^-1 b: forward, then back substitution (``inverse``: 1 / L_jj)."""
+    """b <- (L L^T)^-1 b (``inverse``: 1 / L_jj): forward substitution by rows, then back
+    substitution by rows of L too (x_i = b_i / L_ii, then b_k -= L_ik x_i for k < i), so that
+    both read L contiguously; the sums may be reassociated (vectorised): this is inverse
+    iteration, whose vector the certificate does not trust (theta is recomputed from P, and
+    only a factorisation certifies)."""
     p = L.shape[0]
     for i in range(p):
         s = b[i]
@@ -354,17 +358,19 @@ def _cholesky_solve(L, inverse, b):
             s -= L[i, k] * b[k]
         b[i] = s * inverse[i]
     for i in range(p - 1, -1, -1):
-        s = b[i]
-        for k in range(i + 1, p):
-            s -= L[k, i] * b[k]
-        b[i] = s * inverse[i]
+        x = b[i] * inverse[i]
+        b[i] = x
+        for k in range(i):
+            b[k] -= L[i, k] * x
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"reassoc", "contract"})
 def _lanczos_bound(P, ritz, second, tolerance, work):
     """Temple's upper bound of ||P|| from Lanczos started at ``ritz`` (the last Ritz vector,
     replaced by the new one), given ``second`` >= the second eigenvalue: the bound when it is
-    within ``tolerance`` of the Rayleigh quotient, else -1."""
+    within ``tolerance`` of the Rayleigh quotient, else -1. The sums may be reassociated
+    (vectorised): the Krylov basis only has to make a good x; the bound is Temple's for that x,
+    with theta = x^T P x in index order (``_dot``) and 4 p eps theta for its rounding."""
     p = P.shape[0]
     Q, start = take_matrix(work, 0, LANCZOS_STEPS, p)
     w, start = take_vector(work, start, p)
@@ -384,7 +390,9 @@ def _lanczos_bound(P, ritz, second, tolerance, work):
         alpha[j] = _dot(Q[j], w)
         for _ in range(2):  # w <- w minus its part in the Krylov basis (twice: full orthogonality)
             for k in range(j + 1):
-                overlap = _dot(Q[k], w)
+                overlap = 0.0
+                for i in range(p):
+                    overlap += Q[k, i] * w[i]
                 for i in range(p):
                     w[i] -= overlap * Q[k, i]
         beta[j] = math.sqrt(_dot(w, w))
