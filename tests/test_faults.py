@@ -30,6 +30,7 @@ from adaptive_control_ros.runner import run_closed_loop
 from msgs_schema import qos, rclpy_compat, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT, Layout, SchemaError, reference_layout
 from msgs_schema.lockstep import time_msg_ns
+from msgs_schema.parameter_calls import call_again, set_parameter
 from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched
 from test_inprocess_equals_ros import (
     CONTROLLER_CONFIG, PLANT_CONFIG, TRAJECTORY_CONFIG, at_stamps, experiment, rows_by_stamp,
@@ -513,27 +514,29 @@ def test_bad_parameters_refused_with_reason_old_value_kept(ros, tmp_path):
                     "--params-file", str(CONTROLLER_CONFIG))
         graph.start("observer", "adaptive_control_ros", "observer_node", "-p", "model:=tr_robot")
 
-        def call(future):
-            assert probe.spin_until(future.done, 30), graph.logs()
-            return future.result()
+        # each set and get sent again if its answer is lost (parameter_calls), on the probe's
+        # executor
+        def set_(client, param):
+            return set_parameter(probe.spinner, client, param.name,
+                                 param.to_parameter_msg().value, 30)
 
         def values(client, names):
-            return [parameter_value_to_python(v) for v in call(client.get_parameters(names)).values]
+            return [parameter_value_to_python(v) for v in call_again(
+                probe.spinner, lambda: client.get_parameters(names), 30, "get_parameters").values]
 
         refused = {}
         for node, (accepted, bad) in REFUSALS.items():
             client = AsyncParameterClient(probe, node)
             assert client.wait_for_services(timeout_sec=60), graph.logs()
-            (result,) = call(client.set_parameters([accepted])).results
-            assert result.successful, (node, result.reason)
+            successful, reason = set_(client, accepted)
+            assert successful, (node, reason)
             names = sorted({p.name for p, _ in bad} | {accepted.name})
             before = values(client, names)
             assert before[names.index(accepted.name)] == pytest.approx(accepted.value)
             for param, reason in bad:
-                (result,) = call(client.set_parameters([param])).results
-                refused[(node, param.name, repr(param.value))] = result.reason
-                assert not result.successful and reason in result.reason, (node, param,
-                                                                           result.reason)
+                successful, why = set_(client, param)
+                refused[(node, param.name, repr(param.value))] = why
+                assert not successful and reason in why, (node, param, why)
             assert values(client, names) == before, (node, names)
         alive = graph.alive()
     assert all(alive.values()), graph.logs()

@@ -132,7 +132,7 @@ def test_bad_parameters_are_refused_with_the_reason(ros, tmp_path):
     from rcl_interfaces.msg import SetParametersResult
     from rclpy.parameter_client import AsyncParameterClient
 
-    from adaptive_control_ros.recording.param_client import set_parameter
+    from msgs_schema.parameter_calls import set_parameter
 
     # at start-up: the node does not start, saying why
     log = tmp_path / "bad.log"
@@ -148,7 +148,7 @@ def test_bad_parameters_are_refused_with_the_reason(ros, tmp_path):
         client = AsyncParameterClient(ros, "observer")
         assert client.wait_for_services(60.0), log.read_text()
 
-        def set_(name, value):  # sent again if its answer is lost (param_client.set_parameter)
+        def set_(name, value):  # sent again if its answer is lost (parameter_calls.set_parameter)
             successful, reason = set_parameter(ros, client, name,
                                                Parameter(name, value=value).get_parameter_value(),
                                                60.0)

@@ -143,7 +143,7 @@ def test_a_set_whose_answer_is_lost_is_not_taken_twice(tuned_node, lost, unsent,
     from rclpy.parameter import get_parameter_value
     from rclpy.parameter_client import AsyncParameterClient
 
-    from adaptive_control_ros.recording.param_client import set_parameter
+    from msgs_schema.parameter_calls import set_parameter
     from msgs_schema.testing import spin_until
 
     node, params = tuned_node

@@ -34,7 +34,7 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
     from rcl_interfaces.msg import SetParametersResult
     from rclpy.parameter_client import AsyncParameterClient
 
-    from adaptive_control_ros.recording.param_client import set_parameter
+    from msgs_schema.parameter_calls import set_parameter
     from std_msgs.msg import Float64MultiArray
 
     from msgs_schema import qos, topics
@@ -64,7 +64,7 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
         def now():
             return states[-1]["stamp"][0] if states else -1.0
 
-        def set_(name, value):  # sent again if its answer is lost (param_client.set_parameter)
+        def set_(name, value):  # sent again if its answer is lost (parameter_calls.set_parameter)
             successful, reason = set_parameter(ros, client, name,
                                                Parameter(name, value=value).get_parameter_value(),
                                                60.0)

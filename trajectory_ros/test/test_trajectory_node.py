@@ -16,6 +16,7 @@ from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import reference_layout
+from msgs_schema.parameter_calls import set_parameter
 from msgs_schema.testing import NodeProcess, spin_until, rclpy_for_module
 from trajectory_ros.generators import Schedule, make_trajectory
 
@@ -81,12 +82,13 @@ class LockstepPlant:
         """The latest reference received with ``stamp``, or None."""
         return next((r for r in reversed(self.references) if r["stamp"][0] == stamp), None)
 
-    def set(self, **values):
+    def set(self, name, value):
+        """(successful, reason) of setting one value; sent again if its answer is lost
+        (``parameter_calls.set_parameter``)."""
         client = AsyncParameterClient(self.node, "trajectory")
         assert client.wait_for_services(60.0)
-        future = client.set_parameters([Parameter(k, value=v) for k, v in values.items()])
-        rclpy.spin_until_future_complete(self.node, future, timeout_sec=60.0)
-        return future.result().results
+        return set_parameter(self.node, client, name,
+                             Parameter(name, value=value).to_parameter_msg().value, 60.0)
 
 
 @pytest.mark.parametrize("ahead", [True, False])
@@ -137,16 +139,16 @@ def test_parameter_changes_rephased_or_refused(ros, tmp_path):
             "trajectory": ("sines", "read-only"),
         }
         for name, (value, reason) in refused.items():
-            (result,) = plant.set(**{name: value})
-            assert not result.successful and reason in result.reason, (name, result.reason)
+            successful, why = plant.set(name, value)
+            assert not successful and reason in why, (name, why)
         # the running reference is unchanged
         plant.step(201)
         np.testing.assert_array_equal(plant.reference_at(plant.stamp(202))["position"],
                                       g(plant.stamp(202))[0])
         # a new angular speed is re-phased: the position goes on from where it was (from the
         # reference after the one published ahead, 0.202 s)
-        (result,) = plant.set(omega=2.0)
-        assert result.successful, result.reason
+        successful, why = plant.set("omega", 2.0)
+        assert successful, why
         faster = make_trajectory("tr_circle", "tr_robot", omega=2.0)
         expected = Schedule(g).replaced(faster, 0.0, 1.0, 0.202)
         for k in range(202, 400):

@@ -31,11 +31,12 @@ import rclpy
 import yaml
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
-from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType
 from rclpy.parameter import get_parameter_value, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.utilities import remove_ros_args
+
+from msgs_schema.parameter_calls import NoAnswer, call_again, set_parameter
 
 TYPE_NAMES = {
     getattr(ParameterType, name): name[len("PARAMETER_"):].lower()
@@ -44,69 +45,9 @@ TYPE_NAMES = {
 """ParameterType value -> ``double``, ``integer_array``, ... (``not_set`` for 0)."""
 
 
-class NoAnswer(RuntimeError):
-    """The node's parameter services are absent or did not reply in time."""
-
-
-def _call(node, future, timeout: float, what: str):
-    rclpy.spin_until_future_complete(node, future, timeout_sec=timeout)
-    if not future.done():
-        raise NoAnswer(f"no reply to {what} within {timeout} s")
-    return future.result()
-
-
-def _call_again(node, request, timeout: float, what: str, attempt_s: float = 2.0):
-    """A request that may be sent twice (it changes nothing), sent again until answered: a
-    service whose response writer has not yet matched this client's reader drops the answer
-    ("failed to send response (timeout)" in its log; seen with the plant's get_parameters)."""
-    deadline = time.monotonic() + timeout
-    while True:
-        left = deadline - time.monotonic()
-        try:
-            return _call(node, request(), max(0.1, min(attempt_s, left)), what)
-        except NoAnswer:
-            if time.monotonic() >= deadline:
-                raise NoAnswer(f"no reply to {what} within {timeout} s") from None
-
-
-def set_parameter(node, client, name: str, value, timeout: float, attempt_s: float = 2.0):
-    """SetParameters of one value: (successful, reason). Its answer can be dropped as in
-    ``_call_again``, but a set is not sent again blindly: a node announces every set it takes on
-    /parameter_events, so a second set of the same value would show as a second change in the
-    bag and the live view. After each attempt without an answer, get_parameters (harmless to
-    repeat) tells whether the node already holds the value; only if it does not is the set sent
-    again, and a late answer to an earlier attempt is taken as well."""
-    deadline = time.monotonic() + timeout
-    attempts = []
-    while True:
-        attempts.append(client.set_parameters([ParameterMsg(name=name, value=value)]))
-        end = min(deadline, time.monotonic() + attempt_s)
-        while not any(f.done() for f in attempts) and time.monotonic() < end:
-            rclpy.spin_once(node, timeout_sec=0.05)
-        answered = next((f for f in attempts if f.done()), None)
-        if answered is not None:
-            result = answered.result().results[0]
-            return result.successful, result.reason
-        if time.monotonic() >= deadline:
-            raise NoAnswer(f"no reply to set_parameters within {timeout} s")
-        held = _call_again(node, lambda: client.get_parameters([name]),
-                           max(0.1, deadline - time.monotonic()), "get_parameters").values[0]
-        if _same_value(held, value):
-            return True, ""  # taken; its answer was lost
-
-
-def _same_value(held, requested) -> bool:
-    """The node holds the requested value (an integer requested for a double parameter counts,
-    as the node accepts it)."""
-    types = (held.type, requested.type)
-    return (types[0] == types[1] or types == (ParameterType.PARAMETER_DOUBLE,
-                                              ParameterType.PARAMETER_INTEGER)) and \
-        parameter_value_to_python(held) == parameter_value_to_python(requested)
-
-
 def _resume(node, resume, status: dict, timeout: float, attempt_s: float = 2.0) -> str:
     """Trigger the plant's ``~/resume`` until it answers or its status shows it running again
-    (the answer of a resume that was carried out can be dropped as in ``_call_again``; sending
+    (the answer of a resume that was carried out can be dropped as in ``parameter_calls``; sending
     it again then gets "not paused", so the status says whether it was)."""
     deadline = time.monotonic() + timeout
     while True:
@@ -132,7 +73,7 @@ def set_at_sim_time(node, args: argparse.Namespace) -> int:
     plant = AsyncParameterClient(node, args.plant)
     if not plant.wait_for_services(timeout_sec=args.timeout):
         raise NoAnswer(f"plant {args.plant} not found within {args.timeout} s")
-    current = _call_again(node, lambda: plant.get_parameters(["pause_at"]), args.timeout,
+    current = call_again(node, lambda: plant.get_parameters(["pause_at"]), args.timeout,
                           "get_parameters")
     if parameter_value_to_python(current.values[0]) != args.at:
         ok, reason = set_parameter(node, plant, "pause_at", get_parameter_value(str(float(args.at))),
@@ -167,12 +108,12 @@ def run(node, args: argparse.Namespace) -> int:
             f"{args.timeout} s"
         )
     if args.command == "list":
-        result = _call_again(node, client.list_parameters, args.timeout, "list_parameters")
+        result = call_again(node, client.list_parameters, args.timeout, "list_parameters")
         for name in sorted(result.result.names):
             print(f"  {name}")
         return 0
     if args.command == "get":
-        values = _call_again(node, lambda: client.get_parameters([args.name]), args.timeout,
+        values = call_again(node, lambda: client.get_parameters([args.name]), args.timeout,
                              "get_parameters").values
         if not values or values[0].type == ParameterType.PARAMETER_NOT_SET:
             print(f"Parameter not set: {args.node} has no parameter {args.name}")
@@ -180,7 +121,7 @@ def run(node, args: argparse.Namespace) -> int:
         print(f"{TYPE_NAMES[values[0].type]} {args.name} = {parameter_value_to_python(values[0])}")
         return 0
     if args.command == "describe":
-        descriptors = _call_again(node, lambda: client.describe_parameters([args.name]),
+        descriptors = call_again(node, lambda: client.describe_parameters([args.name]),
                                   args.timeout, "describe_parameters").descriptors
         if not descriptors or descriptors[0].type == ParameterType.PARAMETER_NOT_SET:
             print(f"Parameter not set: {args.node} has no parameter {args.name}")
@@ -210,16 +151,16 @@ def run(node, args: argparse.Namespace) -> int:
 
 def _accepted(node, client, args) -> str:
     """What the parameter takes, from its descriptor: type and description."""
-    (d,) = _call_again(node, lambda: client.describe_parameters([args.name]), args.timeout,
+    (d,) = call_again(node, lambda: client.describe_parameters([args.name]), args.timeout,
                        "describe_parameters").descriptors
     return f"{args.name} takes a {TYPE_NAMES[d.type].replace('_', ' ')}: {d.description}"
 
 
 def dump(node, client, args) -> str:
     """Every parameter of ``args.node`` as a params file of its own section."""
-    names = sorted(_call_again(node, client.list_parameters, args.timeout,
+    names = sorted(call_again(node, client.list_parameters, args.timeout,
                                "list_parameters").result.names)
-    values = _call_again(node, lambda: client.get_parameters(names), args.timeout,
+    values = call_again(node, lambda: client.get_parameters(names), args.timeout,
                          "get_parameters").values
     fqn = "/" + args.node.lstrip("/")
     content = {fqn: {"ros__parameters": {
