@@ -8,15 +8,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from rcl_interfaces.srv import SetParameters
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from adaptive_control_ros.build import LAWS, build_law, make_gains
 from msgs_schema import qos, topics
 from msgs_schema.layouts import Encoder, Layout, controller_state_layout, reference_layout, stamp_seconds
+from msgs_schema.parameter_calls import set_parameter
 from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until, wait_matched
 from trajectory_ros.generators import make_trajectory
 
@@ -60,7 +62,7 @@ class Harness(Node):
             self.create_subscription(Float64MultiArray, topics.CONTROLLER_STATE,
                                      lambda m: self.controller.append(layout.decode(m)),
                                      qos.LOOP)]
-        self.client = self.create_client(SetParameters, "/controller/set_parameters")
+        self.client = AsyncParameterClient(self, "controller")
 
     def _on_state(self, msg: JointState) -> None:
         stamp = stamp_seconds(msg.header.stamp)
@@ -111,12 +113,13 @@ class Harness(Node):
                                                   "acceleration": ddq}))
 
     def set_parameters(self, **values):
-        assert self.client.wait_for_service(timeout_sec=60.0)
-        request = SetParameters.Request(parameters=[
-            Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
-        future = self.client.call_async(request)
-        assert spin_until(self, future.done, 20.0)
-        return future.result().results[0]
+        """The result of setting one value, sent again if its answer is lost
+        (``parameter_calls.set_parameter``)."""
+        ((name, value),) = values.items()
+        assert self.client.wait_for_services(timeout_sec=60.0)
+        ok, reason = set_parameter(self, self.client, name,
+                                   Parameter(name, value=value).to_parameter_msg().value, 60.0)
+        return SetParametersResult(successful=ok, reason=reason)
 
     def answered(self) -> dict[float, np.ndarray]:
         """Effort of each answered stamp (from /controller/state, which carries the stamp)."""

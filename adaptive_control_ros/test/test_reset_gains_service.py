@@ -11,6 +11,7 @@ from std_srvs.srv import Trigger
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import controller_state_layout, reference_layout
+from msgs_schema.parameter_calls import call_again
 from msgs_schema.testing import NodeProcess, rclpy_for_module, spin_until
 
 CONFIG = Path(__file__).resolve().parents[2] / "adaptive_control_ros" / "config" / "arm3_autotuning_pid.yaml"
@@ -49,9 +50,11 @@ def test_reset_gains_service_restores_the_initial_gain(ros, tmp_path):
                 step(k)
             tuned = states[-1]["gain"]
             assert np.all(tuned > 0.1 + 1.0)  # K^' = Gamma s^2 = 3000 * 4 per second
-            future = client.call_async(Trigger.Request())
-            rclpy.spin_until_future_complete(node, future, timeout_sec=60)
-            assert future.result().success
+            # sent again if its answer is lost (a second reset before the next step changes
+            # nothing)
+            answer = call_again(node, lambda: client.call_async(Trigger.Request()), 60,
+                                "reset_gains")
+            assert answer.success
             step(20)
             # reset to K^(0) = 0.1, then one tuning step Gamma s^2 T with s = Kp e + KI int(e)
             # below 2.3 here: at most 3000 * 2.3^2 * 1e-3 = 15.9 above K^(0)

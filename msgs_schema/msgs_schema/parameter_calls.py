@@ -88,10 +88,14 @@ def set_parameter(spinner, client, name: str, value, timeout: float, attempt_s: 
             return True, ""  # taken; its answer was lost
 
 
+TAKEN_AS = {(ParameterType.PARAMETER_DOUBLE, ParameterType.PARAMETER_INTEGER),
+            (ParameterType.PARAMETER_DOUBLE_ARRAY, ParameterType.PARAMETER_INTEGER_ARRAY)}
+"""(held, requested) types a node takes as the same: integers for a declared double."""
+
+
 def same_value(held, requested) -> bool:
-    """The node holds the requested value (an integer requested for a double parameter counts,
-    as the node accepts it)."""
+    """The node holds the requested value (integers requested for a double parameter count, as
+    the node accepts them)."""
     types = (held.type, requested.type)
-    return (types[0] == types[1] or types == (ParameterType.PARAMETER_DOUBLE,
-                                              ParameterType.PARAMETER_INTEGER)) and \
+    return (types[0] == types[1] or types in TAKEN_AS) and \
         parameter_value_to_python(held) == parameter_value_to_python(requested)

@@ -6,15 +6,17 @@ import time
 import numpy as np
 import pytest
 import rclpy
-from rcl_interfaces.srv import SetParameters
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT
+from msgs_schema.parameter_calls import set_parameter
 from msgs_schema.testing import NodeProcess, executable, spin_until, rclpy_for_module
 
 pytestmark = pytest.mark.ros
@@ -186,26 +188,24 @@ def test_realtime_watchdog_holds_the_safe_effort(ros, tmp_path, wait):
 def test_bad_parameters_refused_with_reason_old_value_kept(ros):
     node = Node("param_tester")
     with NodeProcess("plant_sim_ros", "plant_node", ["--ros-args", "-p", "model:=tr_robot"]):
-        client = node.create_client(SetParameters, "/plant/set_parameters")
-        assert client.wait_for_service(timeout_sec=60)
+        client = AsyncParameterClient(node, "plant")
+        assert client.wait_for_services(timeout_sec=60)
 
-        def set_params(*params):
-            req = SetParameters.Request(parameters=[p.to_parameter_msg() for p in params])
-            future = client.call_async(req)
-            rclpy.spin_until_future_complete(node, future, timeout_sec=60)
-            return [r for r in future.result().results]
+        def set_params(param):  # sent again if its answer is lost (parameter_calls)
+            ok, reason = set_parameter(node, client, param.name, param.to_parameter_msg().value, 60)
+            return SetParametersResult(successful=ok, reason=reason)
 
-        (r,) = set_params(Parameter("command_timeout", Parameter.Type.DOUBLE, -1.0))
+        r = set_params(Parameter("command_timeout", Parameter.Type.DOUBLE, -1.0))
         assert not r.successful and "out of range" in r.reason  # rclpy checks the descriptor range
-        (r,) = set_params(Parameter("joint_damping", Parameter.Type.DOUBLE_ARRAY, [1.0]))
+        r = set_params(Parameter("joint_damping", Parameter.Type.DOUBLE_ARRAY, [1.0]))
         assert not r.successful and "2 expected" in r.reason
-        (r,) = set_params(Parameter("timeout_action", Parameter.Type.STRING, "explode"))
+        r = set_params(Parameter("timeout_action", Parameter.Type.STRING, "explode"))
         assert not r.successful and "not one of" in r.reason
-        (r,) = set_params(Parameter("model", Parameter.Type.STRING, "arm3"))
+        r = set_params(Parameter("model", Parameter.Type.STRING, "arm3"))
         assert not r.successful and "read-only" in r.reason
-        (r,) = set_params(Parameter("joint_damping", Parameter.Type.INTEGER_ARRAY, [0, 100]))
+        r = set_params(Parameter("joint_damping", Parameter.Type.INTEGER_ARRAY, [0, 100]))
         assert r.successful  # integers accepted where doubles are declared
-        (r,) = set_params(Parameter("command_timeout", Parameter.Type.INTEGER, 2))
+        r = set_params(Parameter("command_timeout", Parameter.Type.INTEGER, 2))
         assert r.successful
     node.destroy_node()
 
@@ -278,7 +278,7 @@ def test_pause_at_holds_the_state_until_resume(ros):
     node = Commander(10**6, pd_policy, "pauser")
     args = ["--ros-args", "-p", "model:=tr_robot", "-p", "stop_after:=0.2",
             "-p", "wait_for_subscribers:=1", "-p", "pause_at:=0.1"]
-    setter = node.create_client(SetParameters, "/plant/set_parameters")
+    setter = AsyncParameterClient(node, "plant")
     resume = node.create_client(Trigger, "/plant/resume")
     with NodeProcess("plant_sim_ros", "plant_node", args) as plant:
         paused = lambda: node.status and node.status[-1]["paused"][0] == 1.0  # noqa: E731
@@ -288,11 +288,11 @@ def test_pause_at_holds_the_state_until_resume(ros):
         assert spin_until(node, lambda: len(node.status) > n_status, 30)  # its next report
         assert node.status[-1]["paused"][0] == 1.0
         assert max(s[0] for s in node.states) == 99_000_000  # state 0.1 s held unpublished
-        future = setter.call_async(SetParameters.Request(parameters=[
-            Parameter("pause_at", Parameter.Type.DOUBLE, 0.05).to_parameter_msg()]))
-        rclpy.spin_until_future_complete(node, future, timeout_sec=30)
-        (r,) = future.result().results
-        assert not r.successful and "already" in r.reason, r.reason
+        assert setter.wait_for_services(timeout_sec=60)
+        successful, reason = set_parameter(  # sent again if its answer is lost (parameter_calls)
+            node, setter, "pause_at",
+            Parameter("pause_at", Parameter.Type.DOUBLE, 0.05).to_parameter_msg().value, 30)
+        assert not successful and "already" in reason, reason
         future = resume.call_async(Trigger.Request())
         rclpy.spin_until_future_complete(node, future, timeout_sec=30)
         assert future.result().success, future.result().message
