@@ -34,17 +34,20 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
     from rcl_interfaces.msg import SetParametersResult
     from rclpy.parameter_client import AsyncParameterClient
 
-    from msgs_schema.parameter_calls import set_parameter
+    from msgs_schema.parameter_calls import call_again, call_until_taken, set_parameter
     from std_msgs.msg import Float64MultiArray
 
     from msgs_schema import qos, topics
-    from msgs_schema.layouts import controller_state_layout
+    from msgs_schema.layouts import PLANT_STATUS_LAYOUT, controller_state_layout
     from trajectory_ros.generators import make_trajectory
 
     layout = controller_state_layout(3, 0, 1)
     states = []
     ros.create_subscription(Float64MultiArray, topics.CONTROLLER_STATE,
                             lambda msg: states.append(layout.decode(msg)), qos.LOOP)
+    status = []
+    ros.create_subscription(Float64MultiArray, topics.PLANT_STATUS,
+                            lambda msg: status.append(PLANT_STATUS_LAYOUT.decode(msg)), qos.LOOP)
     start = make_trajectory("arm_lines", "arm3")(0.0)[0]   # the path's first way-point
     from std_srvs.srv import Trigger
 
@@ -80,21 +83,21 @@ def test_raising_k1_mid_run_lowers_the_error_and_bad_values_are_refused(ros, tmp
         ]:
             result = set_(name, value)
             assert not result.successful and reason in result.reason, (name, result.reason)
-        future = client.get_parameters(["k1"])
-        assert spin_until(ros, future.done, 60.0)
-        assert future.result().values[0].double_value == 0.0        # the old value kept
+        held = call_again(ros, lambda: client.get_parameters(["k1"]), 60.0, "get_parameters")
+        assert held.values[0].double_value == 0.0        # the old value kept
 
         # the plant holds the state of SWITCH until k1 is set (pause_at): the first step with
         # k1 = 50 is SWITCH, on any machine
         resume = ros.create_client(Trigger, "/plant/resume")
-        assert spin_until(ros, lambda: now() >= SWITCH - 0.001 - 1e-9, 60.0), logs["plant"].read_text()
+        assert resume.wait_for_service(timeout_sec=60.0)
+        paused = lambda: bool(status) and status[-1]["paused"][0] == 1.0  # noqa: E731
+        assert spin_until(ros, lambda: paused() and now() >= SWITCH - 0.001 - 1e-9, 60.0), \
+            logs["plant"].read_text()
+        assert now() == pytest.approx(SWITCH - 0.001)  # the state of SWITCH held unpublished
         assert set_("k1", 50.0).successful
-
-        def resumed():  # refused until the plant has reached the pause
-            future = resume.call_async(Trigger.Request())
-            return spin_until(ros, future.done, 60.0) and future.result().success
-
-        assert spin_until(ros, resumed, 60.0), logs["plant"].read_text()
+        answer = call_until_taken(ros, lambda: resume.call_async(Trigger.Request()),
+                                  lambda: not paused(), 60.0, "resume")
+        assert answer is None or answer.success, answer.message
         assert spin_until(ros, lambda: plant.proc.poll() is not None and now() >= END - 1e-9, 60.0)
     assert plant.proc.returncode == 0
 

@@ -8,6 +8,9 @@ does not cover that half of the match. So:
 
 - ``call_again``: a request that changes nothing (get, list, describe) is sent again until
   one is answered;
+- ``call_until_taken``: a request that changes the node (the plant's resume, attach_payload)
+  is sent again only while the caller's ``taken()`` (the node's status, a parameter it sets)
+  shows the change has not happened;
 - ``set_parameter``: a set is not sent again blindly (a node announces every set it takes on
   /parameter_events, so a second set of the same value would show as a second change in a bag
   and the live view). After each attempt without an answer, get_parameters tells whether the
@@ -61,6 +64,24 @@ def call_again(spinner, request, timeout: float, what: str, attempt_s: float = 2
         try:
             return call(spinner, request(), max(0.1, min(attempt_s, left)), what)
         except NoAnswer:
+            if time.monotonic() >= deadline:
+                raise NoAnswer(f"no reply to {what} within {timeout} s") from None
+
+
+def call_until_taken(spinner, request, taken, timeout: float, what: str,
+                     attempt_s: float = 2.0):
+    """The answer to ``request()`` (a call that changes the node), or None where an attempt
+    went unanswered and ``taken()`` then shows its change; sent again every ``attempt_s`` while
+    neither, for at most ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while True:
+        left = deadline - time.monotonic()
+        try:
+            return call(spinner, request(), max(0.1, min(attempt_s, left)), what)
+        except NoAnswer:
+            spin_once(spinner)  # the change's evidence, sent with the lost answer
+            if taken():
+                return None
             if time.monotonic() >= deadline:
                 raise NoAnswer(f"no reply to {what} within {timeout} s") from None
 

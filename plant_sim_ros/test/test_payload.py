@@ -122,35 +122,35 @@ def test_plant_node_payload_service_sets_the_pick_up_time_and_a_bad_payload_is_r
     """~/attach_payload sets payload_attach_time to the sim time, through the parameter (so the
     bag's parameter events have it); an unphysical inertia set at run time is refused and the
     old value kept."""
-    from rcl_interfaces.srv import GetParameters, SetParameters
+    from rclpy.node import Node
     from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
     from std_srvs.srv import Trigger
 
-    from rclpy.node import Node
-
-    from msgs_schema.testing import NodeProcess, spin_until
+    from msgs_schema.parameter_calls import call_again, call_until_taken, set_parameter
+    from msgs_schema.testing import NodeProcess
 
     node = Node("payload_tester")
     with NodeProcess("plant_sim_ros", "plant_node",
                      ["--ros-args", "-p", "model:=ur5", "-p", "payload_mass:=2.0"]):
         attach = node.create_client(Trigger, "/plant/attach_payload")
-        setter = node.create_client(SetParameters, "/plant/set_parameters")
-        getter = node.create_client(GetParameters, "/plant/get_parameters")
-        assert spin_until(node, lambda: attach.service_is_ready() and setter.service_is_ready()
-                          and getter.service_is_ready(), timeout=60)
+        plant = AsyncParameterClient(node, "plant")
+        assert attach.wait_for_service(timeout_sec=60) and plant.wait_for_services(timeout_sec=60)
 
-        def call(client, request):
-            future = client.call_async(request)
-            assert spin_until(node, future.done, timeout=30)
-            return future.result()
+        def held(name):  # (parameter_calls: sent again if the answer is lost)
+            got = call_again(node, lambda: plant.get_parameters([name]), 30, "get_parameters")
+            return got.values[0]
 
-        answer = call(attach, Trigger.Request())
-        assert answer.success and answer.message == "payload_attach_time = 0.000000 s"
-        got = call(getter, GetParameters.Request(names=["payload_attach_time"]))
-        assert got.values[0].double_value == 0.0
+        assert held("payload_attach_time").double_value == -1.0  # never, until attached
+        answer = call_until_taken(node, lambda: attach.call_async(Trigger.Request()),
+                                  lambda: held("payload_attach_time").double_value == 0.0, 30,
+                                  "attach_payload")
+        assert answer is None or (answer.success
+                                  and answer.message == "payload_attach_time = 0.000000 s")
+        assert held("payload_attach_time").double_value == 0.0
         bad = Parameter("payload_inertia", Parameter.Type.DOUBLE_ARRAY, [1.0, 1.0, 3.0])
-        (result,) = call(setter, SetParameters.Request(parameters=[bad.to_parameter_msg()])).results
-        assert not result.successful and "not those of a body" in result.reason
-        got = call(getter, GetParameters.Request(names=["payload_inertia"]))
-        assert list(got.values[0].double_array_value) == [0.0]
+        successful, reason = set_parameter(node, plant, bad.name,
+                                           bad.to_parameter_msg().value, 30)
+        assert not successful and "not those of a body" in reason
+        assert list(held("payload_inertia").double_array_value) == [0.0]
     node.destroy_node()

@@ -16,7 +16,7 @@ from std_msgs.msg import Float64MultiArray
 
 from msgs_schema import qos, topics
 from msgs_schema.layouts import PLANT_STATUS_LAYOUT
-from msgs_schema.parameter_calls import set_parameter
+from msgs_schema.parameter_calls import call_until_taken, set_parameter
 from msgs_schema.testing import NodeProcess, executable, spin_until, rclpy_for_module
 
 pytestmark = pytest.mark.ros
@@ -293,9 +293,9 @@ def test_pause_at_holds_the_state_until_resume(ros):
             node, setter, "pause_at",
             Parameter("pause_at", Parameter.Type.DOUBLE, 0.05).to_parameter_msg().value, 30)
         assert not successful and "already" in reason, reason
-        future = resume.call_async(Trigger.Request())
-        rclpy.spin_until_future_complete(node, future, timeout_sec=30)
-        assert future.result().success, future.result().message
+        answer = call_until_taken(node, lambda: resume.call_async(Trigger.Request()),
+                                  lambda: not paused(), 30, "resume")  # (parameter_calls)
+        assert answer is None or answer.success, answer.message
         assert spin_until(node, lambda: plant.proc.poll() is not None, 60)
     assert plant.proc.returncode == 0
     assert sorted({s[0] for s in node.states}) == [k * 1_000_000 for k in range(201)]

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from typing import Optional, Sequence
 
 import rclpy
@@ -36,7 +35,7 @@ from rclpy.parameter import get_parameter_value, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.utilities import remove_ros_args
 
-from msgs_schema.parameter_calls import NoAnswer, call_again, set_parameter
+from msgs_schema.parameter_calls import NoAnswer, call_again, call_until_taken, set_parameter
 
 TYPE_NAMES = {
     getattr(ParameterType, name): name[len("PARAMETER_"):].lower()
@@ -45,21 +44,14 @@ TYPE_NAMES = {
 """ParameterType value -> ``double``, ``integer_array``, ... (``not_set`` for 0)."""
 
 
-def _resume(node, resume, status: dict, timeout: float, attempt_s: float = 2.0) -> str:
+def _resume(node, resume, status: dict, timeout: float) -> str:
     """Trigger the plant's ``~/resume`` until it answers or its status shows it running again
-    (the answer of a resume that was carried out can be dropped as in ``parameter_calls``; sending
-    it again then gets "not paused", so the status says whether it was)."""
-    deadline = time.monotonic() + timeout
-    while True:
-        future = resume.call_async(Trigger.Request())
-        rclpy.spin_until_future_complete(node, future, timeout_sec=attempt_s)
-        if future.done():
-            return future.result().message
-        rclpy.spin_once(node, timeout_sec=0.1)
-        if status.get("paused", [1.0])[0] == 0.0:
-            return f"resumed (status at sim time {status['stamp'][0]:.6f} s)"
-        if time.monotonic() >= deadline:
-            raise NoAnswer(f"no reply to resume within {timeout} s")
+    (``parameter_calls.call_until_taken``: sent again after a dropped answer, it would get "not
+    paused")."""
+    answer = call_until_taken(node, lambda: resume.call_async(Trigger.Request()),
+                              lambda: status.get("paused", [1.0])[0] == 0.0, timeout, "resume")
+    return answer.message if answer is not None else \
+        f"resumed (status at sim time {status['stamp'][0]:.6f} s)"
 
 
 def set_at_sim_time(node, args: argparse.Namespace) -> int:
