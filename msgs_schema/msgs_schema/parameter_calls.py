@@ -58,14 +58,7 @@ def call(spinner, future, timeout: float, what: str):
 def call_again(spinner, request, timeout: float, what: str, attempt_s: float = 2.0):
     """``request()`` (a call that changes nothing) sent again every ``attempt_s`` until
     answered, for at most ``timeout`` s."""
-    deadline = time.monotonic() + timeout
-    while True:
-        left = deadline - time.monotonic()
-        try:
-            return call(spinner, request(), max(0.1, min(attempt_s, left)), what)
-        except NoAnswer:
-            if time.monotonic() >= deadline:
-                raise NoAnswer(f"no reply to {what} within {timeout} s") from None
+    return call_until_taken(spinner, request, lambda: False, timeout, what, attempt_s)
 
 
 def call_until_taken(spinner, request, taken, timeout: float, what: str,
