@@ -303,6 +303,11 @@ SOAK_BOUND = (
     "which the law's step is 45-70 us and MuJoCo's 6 us; the rest is rclpy's publishing, taking "
     "and dispatching of the three nodes' messages. A timer tick that comes late stretches its "
     "period (missed ticks, the rate falls); a polled tick on time leaves the controller's answer "
-    "to the next period (missed commands). Neither meets all of the soak's targets here; a "
+    "to the next period (missed commands). Taking the sending off the loop's thread does not "
+    "help: with RMW_FASTRTPS_PUBLICATION_MODE=ASYNCHRONOUS (20 s runs alternated with the "
+    "default synchronous mode, timer wait, the same day) 983.0 and 983.8 Hz, p99 996 and 985 us, "
+    "105 and 117 periods without a command, against 995.4 and 996.2 Hz, p99 599 and 630 us and "
+    "none synchronous: each delivery, the plant's own command too, then waits for Fast DDS's "
+    "sending thread. Neither meets all of the soak's targets here; a "
     "faster law step does not change that, fewer messages per cycle (the plant and the law "
     "behind one node) or rclcpp would.")
