@@ -161,7 +161,7 @@ def test_a_set_whose_answer_is_lost_is_not_taken_twice(tuned_node, lost, unsent,
         value = 321.0 + lost
         wrapped = AnswerLost(real, setter, lost=lost, unsent=unsent)
         ok, reason = set_parameter(setter, wrapped, "kd", get_parameter_value(str(value)), 60.0,
-                          attempt_s=0.2)
+                               attempt_s=0.2)
         assert ok, reason
         assert params["kd"] == value and wrapped.sets == sets
         assert spin_until(setter, lambda: value in events, 60.0), events

@@ -66,10 +66,10 @@ def set_at_sim_time(node, args: argparse.Namespace) -> int:
     if not plant.wait_for_services(timeout_sec=args.timeout):
         raise NoAnswer(f"plant {args.plant} not found within {args.timeout} s")
     current = call_again(node, lambda: plant.get_parameters(["pause_at"]), args.timeout,
-                          "get_parameters")
+                         "get_parameters")
     if parameter_value_to_python(current.values[0]) != args.at:
         ok, reason = set_parameter(node, plant, "pause_at", get_parameter_value(str(float(args.at))),
-                          args.timeout)
+                                   args.timeout)
         if not ok:
             print(f"Setting parameter failed: {args.plant} cannot pause at {args.at} s: {reason}")
             return 1
@@ -106,7 +106,7 @@ def run(node, args: argparse.Namespace) -> int:
         return 0
     if args.command == "get":
         values = call_again(node, lambda: client.get_parameters([args.name]), args.timeout,
-                             "get_parameters").values
+                            "get_parameters").values
         if not values or values[0].type == ParameterType.PARAMETER_NOT_SET:
             print(f"Parameter not set: {args.node} has no parameter {args.name}")
             return 1
@@ -114,7 +114,7 @@ def run(node, args: argparse.Namespace) -> int:
         return 0
     if args.command == "describe":
         descriptors = call_again(node, lambda: client.describe_parameters([args.name]),
-                                  args.timeout, "describe_parameters").descriptors
+                                 args.timeout, "describe_parameters").descriptors
         if not descriptors or descriptors[0].type == ParameterType.PARAMETER_NOT_SET:
             print(f"Parameter not set: {args.node} has no parameter {args.name}")
             return 1
@@ -144,16 +144,16 @@ def run(node, args: argparse.Namespace) -> int:
 def _accepted(node, client, args) -> str:
     """What the parameter takes, from its descriptor: type and description."""
     (d,) = call_again(node, lambda: client.describe_parameters([args.name]), args.timeout,
-                       "describe_parameters").descriptors
+                      "describe_parameters").descriptors
     return f"{args.name} takes a {TYPE_NAMES[d.type].replace('_', ' ')}: {d.description}"
 
 
 def dump(node, client, args) -> str:
     """Every parameter of ``args.node`` as a params file of its own section."""
     names = sorted(call_again(node, client.list_parameters, args.timeout,
-                               "list_parameters").result.names)
+                              "list_parameters").result.names)
     values = call_again(node, lambda: client.get_parameters(names), args.timeout,
-                         "get_parameters").values
+                        "get_parameters").values
     fqn = "/" + args.node.lstrip("/")
     content = {fqn: {"ros__parameters": {
         name: parameter_value_to_python(value) for name, value in zip(names, values)}}}
