@@ -201,7 +201,9 @@ def test_a_control_step_allocates_nothing_in_its_kernels(values):
     starts, hence a process of its own), and each array handed to a compiled call from Python
     counts once too. Over 200 closed-loop steps, the count grows by exactly the arrays the law
     hands to its kernels: the kernels allocate nothing (their work arrays are the law's own,
-    preallocated)."""
+    preallocated). The law is built, and so its kernels compiled, before the counting
+    wrappers replace the modules' dispatchers: a kernel compiled after would find a Python
+    function where it calls another kernel (with no on-disk cache yet, say)."""
     script = (
         "import json, sys\n"
         "import numpy as np\n"
@@ -217,11 +219,11 @@ def test_a_control_step_allocates_nothing_in_its_kernels(values):
         "            handed[0] += sum(isinstance(x, np.ndarray) for x in (a if isinstance(a, tuple) else (a,)))\n"
         "        return kernel(*args)\n"
         "    return call\n"
+        "law = build_law(json.loads(sys.argv[1]))  # compiled (warm_up) before the wrapping\n"
         "for module in (kernels, model, tree):\n"
         "    for name, f in list(vars(module).items()):\n"
         "        if isinstance(f, CPUDispatcher):\n"
         "            setattr(module, name, counted(f))\n"
-        "law = build_law(json.loads(sys.argv[1]))\n"
         "states = np.random.default_rng(0).uniform(-1, 1, (200, 6, law.n))\n"
         "before, handed[0] = rtsys.get_allocation_stats().alloc, 0\n"
         "for s in states:\n"

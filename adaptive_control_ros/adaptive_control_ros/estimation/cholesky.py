@@ -8,9 +8,8 @@ lower triangle, the upper triangle left as it was; False when A is not positive 
 (LAPACK's info > 0: a pivot not positive), and where a pivot came out NaN or infinite (OpenBLAS's
 dpotrf passes a NaN pivot, which compares false with 0; the compiled loop it replaced refused
 it, and so does this, from the diagonal of L, O(n)). A row-major lower triangle is a column-major
-upper one, so dpotrf runs with uplo 'U' (A = U^T U, U = L^T). Measured (2026-12-25, AMD EPYC,
-2 cores): 5.4-5.7 us at n = 50 and 3.2 us at n = 36, against 8.5-9.0 and 3.6-4.0 us for the
-compiled row-by-row loop it replaced; 0.2 us at n = 7.
+upper one, so dpotrf runs with uplo 'U' (A = U^T U, U = L^T). Its cost against the compiled
+loop it replaced: docs/adaptive_control.md (the tracked ||P||).
 """
 from __future__ import annotations
 
