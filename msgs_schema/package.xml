@@ -19,6 +19,7 @@
   <exec_depend>python3-pytest</exec_depend>  <!-- msgs_schema.testing, the graph tests' helpers -->
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>  <!-- test_intra_process: /clock messages copied -->
 
   <export>
     <build_type>ament_python</build_type>

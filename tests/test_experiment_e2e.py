@@ -3,8 +3,10 @@ five nodes as `ros2 run` does, records a rosbag2 bag, changes a gain mid-run wit
 scripts/param.sh, and analyses the bags; the test checks the bag and the summary against its
 own reading of the bag."""
 import json
+import re
 import subprocess
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 import pytest
@@ -27,8 +29,10 @@ PLANT=(--params-file "$CONFIG_PLANT/tr_robot.yaml")
 TRAJECTORY=(--params-file "$CONFIG_TRAJ/tr_circle.yaml")
 CONTROLLER=(--params-file "$CONFIG_CTRL/tr_computed_torque.yaml" -p "a0:=[2.5, 1.25, 1.1666666666666667]")
 run_case fixed {duration}
-COMPOSED=1  # the same case with the loop nodes in one container process
+COMPOSED=1  # the same case with the loop nodes in one container process: intra-process
 run_case composed {duration}
+INTRA_PROCESS=0  # ... and through the middleware
+run_case composed_dds {duration}
 COMPOSED=0
 SET_AT=({set_at} /controller kd "[400.0, 400.0]")
 run_case retuned {duration}
@@ -48,7 +52,7 @@ def experiment(tmp_path_factory):
 
 
 def test_bag_holds_every_topic_and_one_message_per_step(experiment):
-    for case in ("fixed", "retuned", "composed"):
+    for case in ("fixed", "retuned", "composed", "composed_dds"):
         bag = read_bag(experiment / case / "bag")
         counts = bag.counts
         status = bag.arrays(topics.PLANT_STATUS).fields
@@ -80,6 +84,29 @@ def test_bag_holds_every_topic_and_one_message_per_step(experiment):
         js = bag.joint_states()
         assert np.all(np.diff(js.t) >= 0)
         np.testing.assert_allclose(np.unique(js.t), np.arange(STEPS + 1) * 1e-3, atol=1e-12)
+
+
+def _deliveries(case_dir: Path) -> Optional[dict]:
+    """The container's closing ``intra-process deliveries: TOPIC N, ...`` line as a dict."""
+    found = re.search(r"intra-process deliveries: (.*)",
+                      (case_dir / "logs" / "container.log").read_text())
+    if found is None:
+        return None
+    return {topic: int(n) for topic, n in (item.rsplit(" ", 1)
+                                           for item in found.group(1).split(", "))}
+
+
+def test_composed_messages_reach_each_subscriber_in_the_process_once(experiment):
+    """Intra-process: every state reached the trajectory and the controller, every reference
+    the controller and every command the plant, each exactly once (the recorder's bag counts
+    what was published); through the middleware, nothing went that way."""
+    counts = read_bag(experiment / "composed" / "bag").counts
+    delivered = _deliveries(experiment / "composed")
+    assert delivered is not None
+    assert delivered[topics.JOINT_STATES] == 2 * counts[topics.JOINT_STATES]
+    assert delivered[topics.REFERENCE] == counts[topics.REFERENCE]
+    assert delivered[topics.EFFORT_COMMANDS] == counts[topics.EFFORT_COMMANDS]
+    assert _deliveries(experiment / "composed_dds") is None
 
 
 def test_summary_equals_what_the_bag_gives(experiment):
@@ -131,10 +158,12 @@ def _by_stamp(t, *columns):
     return [np.asarray(c)[first] for c in (t, *columns)]
 
 
-def test_composed_run_equals_the_separate_processes_bit_for_bit(experiment):
-    """--composed (trajectory, controller and plant in one container process) against one
-    process per node, same case: every loop value in the bags identical to the bit."""
-    separate, composed = (read_bag(experiment / case / "bag") for case in ("fixed", "composed"))
+@pytest.mark.parametrize("case", ["composed", "composed_dds"])
+def test_composed_run_equals_the_separate_processes_bit_for_bit(experiment, case):
+    """--composed (trajectory, controller and plant in one container process; their messages
+    to each other intra-process, or through the middleware) against one process per node, same
+    case: every loop value in the bags identical to the bit."""
+    separate, composed = (read_bag(experiment / name / "bag") for name in ("fixed", case))
     a, b = separate.joint_states(), composed.joint_states()
     for x, y in zip(_by_stamp(a.t, a.position, a.velocity, a.effort),
                     _by_stamp(b.t, b.position, b.velocity, b.effort)):

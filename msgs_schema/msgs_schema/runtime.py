@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Callable, Optional, Sequence
@@ -32,7 +33,9 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import get_rmw_implementation_identifier
 
+from .intra_process import IntraProcess, check_middleware, use_participant_profile
 from .param_sources import missing_params_file, user_arguments
 from .parameters import check_undeclared
 
@@ -79,10 +82,12 @@ POLL_CALL_S = 150e-6
 it on the steady clock alone, so that a tick is not late by a call."""
 
 
-def _spin_ticking(executor, tickers: Sequence, running: Callable[[], bool]) -> None:
+def _spin_ticking(executor, tickers: Sequence, running: Callable[[], bool],
+                  deliver: Callable[[], None]) -> None:
     """Spin ``executor`` while ``running()``, ticking each ``deadlines.DeadlineTicker`` at its
     deadline: poll the executor (``spin_once`` with timeout 0) until ``POLL_CALL_S`` before the
-    next deadline, then wait for it on the steady clock and poll the tickers."""
+    next deadline, then wait for it on the steady clock and poll the tickers; ``deliver`` (the
+    intra-process deliveries) after each."""
     start = time.monotonic()
     for ticker in tickers:
         ticker.start(start)
@@ -95,13 +100,19 @@ def _spin_ticking(executor, tickers: Sequence, running: Callable[[], bool]) -> N
         else:
             while time.monotonic() < deadline:
                 pass
+        deliver()
         now = time.monotonic()
         for ticker in tickers:
             ticker.poll(now)
+        deliver()
 
 
 def run_node(factory: Callable[[], object], args: Optional[list[str]] = None) -> int:
     return run_nodes([factory], args)
+
+
+def _no_deliveries() -> None:
+    """The ``deliver`` of a process without intra-process delivery."""
 
 
 def _node_args(factory, args: list[str]) -> list[str]:
@@ -123,9 +134,13 @@ def _help(factories: Sequence, program: Optional[str]) -> str:
     return "\n\n".join(texts)
 
 
-def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str]] = None) -> int:
+def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str]] = None,
+              intra_process: bool = False) -> int:
     """``run_node`` for several nodes in one process on one EventsExecutor (composition: see
-    adaptive_control_ros.nodes.container); the process ends when one of them has finished."""
+    adaptive_control_ros.nodes.container); the process ends when one of them has finished.
+    ``intra_process``: the nodes' messages to each other go by ``intra_process.IntraProcess``,
+    run between two executor calls (refused, exit code 2, on a middleware other than Fast
+    DDS)."""
     argv = list(sys.argv if args is None else args)
     program = Path(argv[0]).name if args is None and argv else None
     name_of = lambda factory: program or getattr(factory, "__name__", "node")  # noqa: E731
@@ -137,7 +152,21 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
         if missing is not None:
             print(f"{name_of(factory)}: no params file {missing}", file=sys.stderr)
             return 2
-    stop = init_tool(args)
+    with tempfile.TemporaryDirectory(prefix="intra_process_") as profile_dir:
+        if intra_process:
+            use_participant_profile(Path(profile_dir))
+        stop = init_tool(args)
+        if intra_process:
+            try:
+                check_middleware(get_rmw_implementation_identifier())
+            except ValueError as err:
+                print(f"{name_of(factories[0])}: {err}", file=sys.stderr)
+                rclpy.try_shutdown()
+                return 2
+        return _run(factories, argv, name_of, stop, intra_process)
+
+
+def _run(factories, argv, name_of, stop, intra_process: bool) -> int:
     nodes = []
     try:
         for factory in factories:
@@ -153,18 +182,23 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
     executor = EventsExecutor()
     for node in nodes:
         executor.add_node(node)
+    deliveries = IntraProcess(nodes) if intra_process else None
+    deliver = deliveries.deliver if deliveries else _no_deliveries
+    queued = (lambda: bool(deliveries.queue)) if deliveries else (lambda: False)  # noqa: E731
     finished = lambda: any(getattr(node, "finished", False) for node in nodes)  # noqa: E731
     tickers = [ticker for node in nodes for ticker in getattr(node, "deadline_tickers", ())]
     try:
         running = lambda: not stop and rclpy.ok() and not finished()  # noqa: E731
         if tickers:
-            _spin_ticking(executor, tickers, running)
+            _spin_ticking(executor, tickers, running, deliver)
         while running():  # (no tickers)
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT_S)
+            deliver()
+            executor.spin_once(timeout_sec=0.0 if queued() else SPIN_TIMEOUT_S)
         if finished():
             deadline = time.monotonic() + LINGER_S
             while time.monotonic() < deadline:
-                executor.spin_once(timeout_sec=0.05)
+                deliver()
+                executor.spin_once(timeout_sec=0.0 if queued() else 0.05)
             acked_by = time.monotonic() + ACK_TIMEOUT_S  # one budget for all publishers
             for publisher in (p for node in nodes for p in node.publishers):
                 left = max(0.0, acked_by - time.monotonic())
@@ -172,6 +206,8 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        if deliveries:
+            nodes[0].get_logger().info(deliveries.summary())
         try:
             for node in nodes:
                 if hasattr(node, "on_stop"):

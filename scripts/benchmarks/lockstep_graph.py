@@ -40,7 +40,7 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
               profile_s: float = 0.0, recorder: bool = True, trajectory_sim_time: bool = False,
               publish_ahead: bool = True, live_view: bool = False,
               composed: bool = False, loop_env: Optional[dict] = None,
-              recorder_env: Optional[dict] = None) -> dict:
+              recorder_env: Optional[dict] = None, intra_process: bool = False) -> dict:
     files = case_files(robot, law, workdir / "params")
     bag = workdir / "bag"
     shutil.rmtree(bag, ignore_errors=True)  # this benchmark's own bag of an earlier run
@@ -68,7 +68,7 @@ def run_graph(robot: str, law: str, duration: float, observer: bool, workdir: Pa
                       ["--params-file", str(files["plant"]),
                        "-p", f"stop_after:={duration}", "-p", "wait_for_subscribers:=3"]))
         if composed:  # one container process (it ends with the plant)
-            segments = []
+            segments = ["--use-intra-process-comms"] if intra_process else []
             for _, package, exe, args in nodes:
                 segments += [f"{package}/{exe}", "--ros-args", *args, "--"]
             graph.start("loop", "adaptive_control_ros", "container", segments[:-1],
@@ -298,6 +298,8 @@ def main() -> None:
     parser.add_argument("--composed", action="store_true",
                         help="trajectory, [observer,] controller and plant in one container "
                              "process (the recorder in its own)")
+    parser.add_argument("--intra-process", action="store_true",
+                        help="composed: the container's --use-intra-process-comms")
     parser.add_argument("--live-view", action="store_true",
                         help="live_view beside the graph, with a viewer subscribed to everything")
     parser.add_argument("--loop-env", nargs="+", default=[], metavar="NAME=VALUE",
@@ -317,11 +319,11 @@ def main() -> None:
                        recorder=not args.no_recorder,
                        trajectory_sim_time=args.trajectory_sim_time,
                        publish_ahead=not args.no_publish_ahead, live_view=args.live_view,
-                       composed=args.composed,
+                       composed=args.composed, intra_process=args.intra_process,
                        loop_env=dict(v.split("=", 1) for v in args.loop_env),
                        recorder_env=dict(v.split("=", 1) for v in args.recorder_env))
     result.update(loop_env=args.loop_env, live_view=args.live_view, robot=args.robot, law=args.law, observer=args.observer,
-                  composed=args.composed,
+                  composed=args.composed, intra_process=args.intra_process,
                   recorder=not args.no_recorder, trajectory_sim_time=args.trajectory_sim_time,
                   publish_ahead=not args.no_publish_ahead,
                   duration_sim_s=args.duration, workdir=str(workdir))

@@ -38,7 +38,7 @@ command take up to a few seconds; only the periods after the loop closed are mea
 
 def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = False,
             wait: str = "timer", robot: str = "tr_robot", law: str = "composite",
-            per_minute: bool = False) -> dict:
+            per_minute: bool = False, intra_process: bool = False) -> dict:
     """One realtime run at ``rate_hz`` of ``law`` on ``robot``'s case; ``composed``:
     trajectory, controller and the plant's tick in one container process; ``wait``: the
     plant's realtime_wait (timer or spin); ``per_minute``: figures per wall minute and the
@@ -89,7 +89,7 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
         ]
         with graph:
             if composed:
-                segments = []
+                segments = ["--use-intra-process-comms"] if intra_process else []
                 for _, package, exe, args in nodes:
                     segments += [f"{package}/{exe}", "--ros-args", *args, "--"]
                 plant = graph.start("loop", "adaptive_control_ros", "container", segments[:-1],
@@ -141,6 +141,7 @@ def measure(rate_hz: float, duration: float, workdir: Path, composed: bool = Fal
     return _periods(arrival, np.array(sources) * 1e-9, period, start, command) | extra | {
         "robot": robot, "law": law, "wall_limited": wall_limited,
         "rate_hz": rate_hz, "duration_sim_s": duration, "composed": composed, "wait": wait,
+        "intra_process": intra_process,
         "plant_process_cores": ((cpu[-1][1] - cpu[0][1]) / (cpu[-1][0] - cpu[0][0])
                                 if len(cpu) > 1 and cpu[-1][0] > cpu[0][0] else None),
         "watchdog_outages": _watchdog_outages(controller_log, commands[0] * 1e-9),
@@ -233,6 +234,8 @@ def main() -> None:
     parser.add_argument("--workdir", type=Path, default=None)
     parser.add_argument("--composed", action="store_true",
                         help="trajectory, controller and plant in one container process")
+    parser.add_argument("--intra-process", action="store_true",
+                        help="composed: the container's --use-intra-process-comms")
     parser.add_argument("--wait", choices=("timer", "spin"), default="timer",
                         help="the plant's realtime_wait: an rclpy timer, or polling")
     parser.add_argument("--robot", default="tr_robot", choices=tuple(ROBOT_CASES))
@@ -252,9 +255,10 @@ def main() -> None:
         log(f"sleeping to 500 Hz deadlines: p99 lateness {floor['lateness_p99_us']:.0f} us")
     for rate in args.rates:
         log(f"realtime {args.robot} {args.law} {rate:g} Hz, {args.duration} s"
-            f"{' composed' if args.composed else ''}, realtime_wait {args.wait}")
+            f"{' composed' if args.composed else ''}"
+            f"{', intra-process' if args.intra_process else ''}, realtime_wait {args.wait}")
         r = measure(rate, args.duration, workdir / f"{rate:g}Hz", args.composed, args.wait,
-                    args.robot, args.law, args.per_minute)
+                    args.robot, args.law, args.per_minute, args.intra_process)
         log(f"  {r['achieved_rate_hz']:.1f} Hz, jitter p99 {r['jitter_p99_us']:.0f} us, "
             f"send-side {r['send_jitter_p99_us']:.0f} us, missed ticks {r['missed_ticks']}, "
             f"missed commands {r['missed_commands']}, plant's "

@@ -65,9 +65,18 @@ def _realtime(results: dict, rate: float, key: str = "realtime") -> Optional[dic
 
 
 def _realtime_composed_runs(results: dict) -> list[dict]:
-    """The composed realtime runs, the timer's then the polling plant's (realtime_wait spin)."""
-    return [row for key in ("realtime_composed", "realtime_composed_spin")
+    """The composed realtime runs, the timer's then the polling plant's (realtime_wait spin),
+    through the middleware and then intra-process."""
+    return [row for key in ("realtime_composed", "realtime_composed_spin",
+                            "realtime_composed_ipc", "realtime_composed_ipc_spin")
             for row in (results.get(key) or {}).get("runs", [])]
+
+
+def _nodes(row: dict) -> str:
+    """How a realtime run's nodes ran: processes, composed, composed intra-process."""
+    if not row.get("composed"):
+        return "processes"
+    return "composed, intra-process" if row.get("intra_process") else "composed"
 
 
 def _get(d, *keys):
@@ -197,7 +206,7 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
             f"{_ba(rt1000['jitter_p99_us'], _get(_realtime(b, 1000.0), 'jitter_p99_us'), 0, ' us')} "
             f"(achieved {rt1000['achieved_rate_hz']:.1f} Hz) | - |")
     for row in _realtime_composed_runs(r):
-        add(f"| realtime composed (trajectory, controller, plant tick in one process; "
+        add(f"| realtime {_nodes(row)} (trajectory, controller, plant tick in one process; "
             f"realtime_wait {row.get('wait', 'timer')}) "
             f"{row['rate_hz']:g} Hz over {row['duration_sim_s']:g} s: achieved rate, p99 period "
             f"jitter of the arrivals at a subscriber in another process (issue 13) | "
@@ -257,7 +266,8 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         rows.append(("full graph, composed, again (run-to-run spread)" if r.get("composed") else
                      "full graph, again (run-to-run spread)", r["lockstep"][2], _get(b, "lockstep", 2)))
     for k, label in ((3, "full graph, composed (loop nodes in one container process)"),
-                     (4, "full graph + observer, composed")):
+                     (4, "full graph + observer, composed"),
+                     (5, "full graph, composed, intra-process (--use-intra-process-comms)")):
         if len(r["lockstep"]) > k:
             rows.append((label, r["lockstep"][k], _get(b, "lockstep", k)))
     for label, row, brow in rows:
@@ -270,7 +280,8 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
         "controller -> plant does; the trajectory publishes each reference one period ahead, "
         "publish_ahead, beside that path):\n")
     cpu_rows = [("full graph", lock), ("+ observer", lock_obs)]
-    cpu_rows += [(label, r["lockstep"][k]) for k, label in ((3, "composed"), (4, "composed + observer"))
+    cpu_rows += [(label, r["lockstep"][k]) for k, label in (
+        (3, "composed"), (4, "composed + observer"), (5, "composed, intra-process"))
                  if len(r["lockstep"]) > k]
     procs = list(dict.fromkeys(p for _, row in cpu_rows for p in row["cpu_us_per_cycle"]))
     add("| graph | " + " | ".join(procs) + " | sum | 2 cores / sum (cycles/s) |")
@@ -379,7 +390,7 @@ def write_report(r: dict, before: Optional[dict], doc: Path) -> None:
     add("|---|---|---|---:|---:|---|---|---:|---:|---:|")
     for row in r["realtime"]["runs"] + _realtime_composed_runs(r):
         p = row["period_us"]
-        add(f"| {'composed' if row.get('composed') else 'processes'} | {row.get('wait', 'timer')} "
+        add(f"| {_nodes(row)} | {row.get('wait', 'timer')} "
             f"| {row['rate_hz']:g} Hz | {row['duration_sim_s']:g} | {row['achieved_rate_hz']:.1f} "
             f"| {p['median']:.0f} / {p['p99']:.0f} / {p['max']:.0f} | {row['jitter_p50_us']:.0f} / "
             f"{row['jitter_p99_us']:.0f} | {row['send_jitter_p99_us']:.0f} | {row['missed_ticks']} "

@@ -103,13 +103,13 @@ def target_rows(r: dict, b: Optional[dict]) -> list[str]:
             f"{_met(ip['real_time_factor'] >= TARGETS['in_process_ur5'])} |")
     lock = _scale_row(r, "lockstep", "ur5", composed=True)
     if lock:
-        add(f"| lockstep graph, UR5 composite, composed, with the recorder (issue 25) | >= "
+        add(f"| lockstep graph, UR5 composite, {_composed(lock)}, with the recorder (issue 25) | >= "
             f"{TARGETS['lockstep_ur5_composed']:.0f} cycles/s | "
             f"{_ba(lock['cycles_per_s'], _get(_scale_row(b, 'lockstep', 'ur5', True), 'cycles_per_s'), 0)} | "
             f"{_met(lock['cycles_per_s'] >= TARGETS['lockstep_ur5_composed'])} |")
     rt = _scale_row(r, "realtime", "ur5")
     if rt:
-        add(f"| realtime composed 1 kHz, UR5 composite, {rt['duration_sim_s']:g} s: achieved rate, "
+        add(f"| realtime {_composed(rt)} 1 kHz, UR5 composite, {rt['duration_sim_s']:g} s: achieved rate, "
             f"p99 period jitter, missed commands (issue 25) | >= {TARGETS['realtime_rate']:.0f} Hz, "
             f"< {TARGETS['realtime_jitter_us'] / 1000:g} ms | {rt['achieved_rate_hz']:.1f} Hz, "
             f"{rt['jitter_p99_us']:.0f} us, {rt.get('missed_commands', 'n/a')} | "
@@ -117,7 +117,7 @@ def target_rows(r: dict, b: Optional[dict]) -> list[str]:
     soak = r.get("soak")
     if soak:
         growth = _growth(soak)
-        add(f"| soak: realtime composed 1 kHz (realtime_wait {_wait_mode(soak)}), UR5 composite, {soak['minutes']:g} "
+        add(f"| soak: realtime {_composed(soak)} 1 kHz (realtime_wait {_wait_mode(soak)}), UR5 composite, {soak['minutes']:g} "
             f"min ({soak['machine']['date']}): "
             f"worst minute's rate and p99 jitter, missed commands (watchdog outages after the "
             f"first command), memory growth (issue 25) | "
@@ -137,6 +137,11 @@ def _every_law_row(rows: list[dict], window: str) -> str:
             f"(issue 25) | <= {TARGETS['every_law_us']:.0f} us | {worst['median_us']:.1f} us "
             f"({worst['law']} on {worst['robot']}; {within} of {len(rows)} within) | "
             f"{_met(worst['median_us'] <= TARGETS['every_law_us'])} |")
+
+
+def _composed(row: dict) -> str:
+    """``composed`` or ``composed, intra-process`` (the container's --use-intra-process-comms)."""
+    return "composed, intra-process" if row.get("intra_process") else "composed"
 
 
 def _realtime_ok(run: dict) -> bool:
@@ -190,7 +195,9 @@ def section(r: dict, b: Optional[dict]) -> list[str]:
         "real-time factor (`in_process.py --scale`: run_closed_loop, 6 s, fastest of 3), its "
         "lockstep graph with the recorder in separate processes and composed (`lockstep_graph.py "
         "--robot`, cycles per wall second) and realtime composed at 1 kHz (`realtime.py --robot "
-        "--composed --rates 1000`: achieved rate, p99 period jitter, periods without a command). "
+        "--composed --rates 1000`: achieved rate, p99 period jitter, periods without a command); "
+        "composed runs with the container's intra-process delivery (`--intra-process`) where the "
+        "row says so, as the experiments' --composed does since issue 25. "
         "Cases: each robot's package configs (TR-robot: tr_robot.yaml, tr_circle, tr_*.yaml; "
         "arm3: arm3_choi.yaml, arm_lines, the laws' defaults; UR5 and Panda: ur5.yaml / "
         "panda.yaml, their fourier paths, ur5_*.yaml / panda_*.yaml). PID family: the largest "
@@ -262,10 +269,10 @@ def section(r: dict, b: Optional[dict]) -> list[str]:
 def soak_section(soak: dict) -> list[str]:
     """The soak's minutes and memory (``run_all.py --soak``)."""
     m = soak["machine"]
-    lines = [f"### Soak: realtime composed 1 kHz (realtime_wait {_wait_mode(soak)}), UR5 composite, "
+    lines = [f"### Soak: realtime {_composed(soak)} 1 kHz (realtime_wait {_wait_mode(soak)}), UR5 composite, "
              f"{soak['minutes']:g} minutes\n",
              f"`bash scripts/bench.sh --soak {soak['minutes']:g} --soak-wait "
-             f"{_wait_mode(soak)}` on {m['date']} ({m['nproc']} "
+             f"{_wait_mode(soak)}{'' if soak.get('intra_process') else ' --soak-through-middleware'}` on {m['date']} ({m['nproc']} "
              f"cores, {m['cpu']}; load average {m['loadavg'][0]:.2f} at the start, "
              f"{m['loadavg_end'][0]:.2f} at the end; machine busy {soak['load']['busy_cores']:.2f} "
              f"cores, of which others {soak['load']['other_cores']:.2f}, stolen "

@@ -97,6 +97,9 @@ def main() -> None:
                              "default: a late tick stretches its period, the rate falls; spin: "
                              "ticks on time, a late answer waits for the next period, commands "
                              "are missed)")
+    parser.add_argument("--soak-through-middleware", action="store_true",
+                        help="the soak's container without --use-intra-process-comms (its "
+                             "nodes' messages to each other through Fast DDS, as before issue 25)")
     parser.add_argument("--no-doc", action="store_true")
     parser.add_argument("--doc", type=Path, default=ROOT / "docs" / "performance.md")
     args = parser.parse_args()
@@ -137,6 +140,10 @@ def main() -> None:
             runner.run("lockstep_observer_composed", "lockstep_graph.py", "--duration", duration,
                        "--observer", "--composed",
                        "--workdir", str(out / "lockstep_observer_composed")),
+            # issue 25: composed with intra-process delivery (as the experiments' --composed)
+            runner.run("lockstep_composed_ipc", "lockstep_graph.py", "--duration", duration,
+                       "--composed", "--intra-process",
+                       "--workdir", str(out / "lockstep_composed_ipc")),
         ]
     if "variants" in only:
         results["lockstep_variants"] = [
@@ -175,11 +182,14 @@ def main() -> None:
         results["realtime"] = runner.run("realtime", "realtime.py", "--duration",
                                          "3" if q else "8", "--sleep-floor", "2" if q else "10",
                                          "--workdir", str(out / "realtime"))
-        for wait in ("timer", "spin"):  # issue 13: realtime composed, both ways of waiting
-            name = "realtime_composed" + ("_spin" if wait == "spin" else "")
-            results[name] = runner.run(
-                name, "realtime.py", "--composed", "--wait", wait, "--duration",
-                "3" if q else "30", "--workdir", str(out / name))
+        # issue 13: realtime composed, both ways of waiting; issue 25: intra-process too
+        for ipc in (False, True):
+            for wait in ("timer", "spin"):
+                name = ("realtime_composed" + ("_ipc" if ipc else "")
+                        + ("_spin" if wait == "spin" else ""))
+                results[name] = runner.run(
+                    name, "realtime.py", "--composed", *(["--intra-process"] if ipc else []),
+                    "--wait", wait, "--duration", "3" if q else "30", "--workdir", str(out / name))
     if "scale" in only:  # issue 25: the cost against joints and parameters
         results["scale"] = scale(runner, out, q)
     if "live_view" in only:
@@ -221,10 +231,11 @@ def scale(runner: Runner, out: Path, quick: bool) -> dict:
             name = f"scale_lockstep_{robot}" + ("_composed" if composed else "")
             rows["lockstep"].append(runner.run(
                 name, "lockstep_graph.py", "--robot", robot, "--duration", "3" if quick else "8",
-                *(["--composed"] if composed else []), "--workdir", str(out / name)))
+                *(["--composed", "--intra-process"] if composed else []),
+                "--workdir", str(out / name)))
         name = f"scale_realtime_{robot}"
         rows["realtime"].append(runner.run(
-            name, "realtime.py", "--robot", robot, "--composed", "--rates", "1000",
+            name, "realtime.py", "--robot", robot, "--composed", "--intra-process", "--rates", "1000",
             "--duration", "3" if quick else "10", "--workdir", str(out / name)))
     return rows
 
@@ -237,7 +248,8 @@ def soak(runner: Runner, args, results: dict, out: Path) -> None:
         raise SystemExit(f"--soak: {minutes:g} minutes; a positive number expected")
     log(f"soak: realtime composed {SOAK_RATE_HZ:g} Hz (realtime_wait {args.soak_wait}), "
         f"{SOAK_ROBOT} composite, {minutes:g} min")
-    run = runner.run("soak", "realtime.py", "--robot", SOAK_ROBOT, "--composed", "--rates",
+    run = runner.run("soak", "realtime.py", "--robot", SOAK_ROBOT, "--composed",
+                     *([] if args.soak_through_middleware else ["--intra-process"]), "--rates",
                      str(SOAK_RATE_HZ), "--wait", args.soak_wait, "--duration",
                      str(minutes * 60.0), "--per-minute", "--workdir", str(out / "soak"))
     soak_result = {"machine": {**results["machine"], "loadavg_end": list(os.getloadavg())},

@@ -13,7 +13,10 @@
 #
 # --composed: the loop nodes (trajectory, [observer,] controller, plant) in one process on one
 # executor (adaptive_control_ros container: each node with exactly its own arguments, as with
-# separate processes); the recorder stays a process of its own, on the other core.
+# separate processes); the recorder stays a process of its own, on the other core. Their
+# messages to each other skip the middleware (the container's --use-intra-process-comms);
+# --no-intra-process (or INTRA_PROCESS=0 in a script) sends them through it, as between
+# processes. The values are the same either way.
 #
 # Isolation: by default every case runs inside a loopback-only network namespace
 # (scripts/ns.sh, when unshare works): nothing leaves the machine and no process outlives the
@@ -28,11 +31,13 @@ CONFIG_CTRL="$EXP_ROOT/adaptive_control_ros/config"
 OUT=""
 ISOLATE=1
 COMPOSED=0
+INTRA_PROCESS=1
 RECORDER=()
 OBSERVER=()
 SET_AT=()
 
 experiment_init() {  # experiment_init NAME "$@": parse --out DIR [--no-isolation] [--composed]
+  # [--no-intra-process]
   local name="$1"; shift
   OUT="$EXP_ROOT/results/$name"
   while [ $# -gt 0 ]; do
@@ -40,7 +45,9 @@ experiment_init() {  # experiment_init NAME "$@": parse --out DIR [--no-isolatio
       --out) OUT="$2"; shift 2 ;;
       --no-isolation) ISOLATE=0; shift ;;
       --composed) COMPOSED=1; shift ;;
-      -h|--help) echo "usage: $0 [--out DIR] [--no-isolation] [--composed]"; exit 0 ;;
+      --no-intra-process) INTRA_PROCESS=0; shift ;;
+      -h|--help) echo "usage: $0 [--out DIR] [--no-isolation] [--composed [--no-intra-process]]"
+                 exit 0 ;;
       *) echo "$0: unknown argument $1" >&2; exit 2 ;;
     esac
   done
@@ -114,6 +121,7 @@ run_case() {
     else  # one process for the loop nodes
       plant_log=logs/container.log
       printf '%q ' "$ROS2RUN" adaptive_control_ros container
+      if [ "$INTRA_PROCESS" = 1 ]; then printf '%q ' --use-intra-process-comms; fi
       if [ "${#OBSERVER[@]}" -gt 0 ]; then
         printf '%q ' adaptive_control_ros/observer_node --ros-args "${OBSERVER[@]}" --
       fi

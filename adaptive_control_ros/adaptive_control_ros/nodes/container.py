@@ -15,6 +15,12 @@ middleware (as between processes), on one EventsExecutor and one core: a lockste
 less than across processes. The process ends when one node finishes (the plant at
 ``stop_after``, after its readers have acknowledged) or on SIGINT; a node that refuses its
 start-up parameters ends it with exit code 2 and the reason.
+
+``--use-intra-process-comms`` (first, before the nodes; rclcpp's components take it as
+``use_intra_process_comms``): the nodes' messages to each other skip the middleware
+(msgs_schema.intra_process: each subscription of the container gets its copy of the Python
+message, between two executor calls), and go through it only to readers in other processes.
+The values are the same as through the middleware; the loop's thread does less per message.
 """
 from __future__ import annotations
 
@@ -33,8 +39,9 @@ COMPONENTS = {
 }
 """The nodes a container runs: ``PACKAGE/EXECUTABLE`` (as ``ros2 run`` names them) -> class."""
 
-USAGE = ("usage: container PACKAGE/EXECUTABLE [--ros-args ARGS...] [-- PACKAGE/EXECUTABLE "
-         "[--ros-args ARGS...]]...\n  nodes: " + ", ".join(COMPONENTS))
+INTRA_PROCESS_FLAG = "--use-intra-process-comms"
+USAGE = (f"usage: container [{INTRA_PROCESS_FLAG}] PACKAGE/EXECUTABLE [--ros-args ARGS...] "
+         "[-- PACKAGE/EXECUTABLE [--ros-args ARGS...]]...\n  nodes: " + ", ".join(COMPONENTS))
 
 
 def parse_segments(argv: Sequence[str]) -> list[tuple[str, list[str]]]:
@@ -68,12 +75,14 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print(USAGE)
         return 0 if argv else 2
+    intra_process = argv[0] == INTRA_PROCESS_FLAG
     try:
-        segments = parse_segments(argv)
+        segments = parse_segments(argv[1:] if intra_process else argv)
     except ValueError as err:
         print(f"container: {err}\n{USAGE}", file=sys.stderr)
         return 2
-    return run_nodes([node_factory(c, args) for c, args in segments], args=[])
+    return run_nodes([node_factory(c, args) for c, args in segments], args=[],
+                     intra_process=intra_process)
 
 
 if __name__ == "__main__":
