@@ -4,6 +4,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts" / "benchmarks"))
 
@@ -103,9 +104,11 @@ def test_the_cost_table_has_a_row_per_robot_and_the_targets_their_verdicts():
     assert verdict["| lockstep graph, UR5 composite, composed, with the recorder (issue 25)"] == "**no** |"
 
 
-def test_the_soak_row_and_section_name_how_the_plant_waited():
+@pytest.mark.parametrize("intra_process", [None, True])
+def test_the_soak_row_and_section_name_how_the_plant_waited(intra_process):
     """``bench.sh --soak-wait``: the row and the section say which realtime_wait ran (a soak
-    of before the option: the timer)."""
+    of before the option: the timer), and whether the container delivered intra-process (a
+    soak of before issue 25's option: through the middleware)."""
     for recorded, shown in ((None, "timer"), ("spin", "spin"), ("timer", "timer")):
         soak = dict(_soak(999.5, 300.0, 0, 100_000), minutes=1.0, achieved_rate_hz=999.5,
                     jitter_p99_us=300.0, missed_ticks=0, commands_per_state=1.0,
@@ -114,9 +117,14 @@ def test_the_soak_row_and_section_name_how_the_plant_waited():
                     load={"busy_cores": 0.9, "other_cores": 0.0, "steal_cores": 0.0})
         if recorded:
             soak["wait"] = recorded
+        if intra_process:
+            soak["intra_process"] = True
+        nodes = "composed, intra-process" if intra_process else "composed"
         row = next(line for line in report_scale.target_rows({"soak": soak}, None)
                    if line.startswith("| soak"))
-        assert f"(realtime_wait {shown})" in row and row.endswith("| yes |")
+        assert f"realtime {nodes} 1 kHz (realtime_wait {shown})" in row
+        assert row.endswith("| yes |")
         section = report_scale.soak_section(soak)
-        assert f"(realtime_wait {shown})" in section[0]
-        assert f"--soak-wait {shown}`" in section[1]
+        assert f"realtime {nodes} 1 kHz (realtime_wait {shown})" in section[0]
+        flag = "" if intra_process else " --soak-through-middleware"
+        assert f"--soak-wait {shown}{flag}`" in section[1]

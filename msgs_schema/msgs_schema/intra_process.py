@@ -21,8 +21,10 @@ With ``IntraProcess``:
 
 So that the middleware does not deliver the same message a second time, the container's DDS
 participant ignores its own endpoints (Fast DDS's participant property
-``fastdds.ignore_local_endpoints``, set in the profile ``participant_profile`` writes; the
-container's other endpoints, its nodes' parameter services, still serve other processes).
+``fastdds.ignore_local_endpoints``, set in the profile ``participant_profile`` writes). Its
+nodes' services still serve other processes (param.sh, the tests), but a node would get no
+answer from a service of another node in the same container: none of the project's nodes calls
+one.
 Graph queries stay the middleware's (``count_subscribers`` counts the local nodes too);
 ``Publisher.get_subscription_count`` and ``Subscription.get_publisher_count`` add the local
 ends to the middleware's matched count, as rclcpp's do.

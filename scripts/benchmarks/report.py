@@ -466,6 +466,41 @@ CRITICAL = ("plant", "controller")
 """The critical path of a lockstep cycle with publish_ahead: plant -> controller -> plant."""
 
 
+def intra_process_analysis(r: dict) -> list[str]:
+    """Issue 25: the container's intra-process delivery against the middleware, this run."""
+    if len(r["lockstep"]) < 6:
+        return []
+    dds, ipc = r["lockstep"][3], r["lockstep"][5]
+    cpu = lambda row: row["cpu_us_per_cycle"].get("loop", 0.0)  # noqa: E731
+    text = ("### Intra-process (issue 25)\n\n"
+            "`container --use-intra-process-comms` (msgs_schema/intra_process.py; the "
+            "experiments' --composed): a message from one of the container's nodes reaches the "
+            "container's subscriptions of its topic as a Python object, a copy each, between two "
+            "executor calls, and goes to Fast DDS only while a reader in another process is "
+            "matched (the container's participant ignores its own endpoints, so nothing comes "
+            "twice). A cycle then has no take in the container (the trajectory's and the "
+            "controller's /joint_states, the controller's /reference, the plant's command: four "
+            "takes, with their conversion to Python) and no publication of a topic that no "
+            "other process reads; what the recorder records is still sent to it. In this run, "
+            f"lockstep composed with the recorder: {ipc['cycles_per_s']:.0f} cycles/s and "
+            f"{cpu(ipc):.0f} us of the container's CPU per cycle intra-process, against "
+            f"{dds['cycles_per_s']:.0f} and {cpu(dds):.0f} us through the middleware "
+            f"({ipc['cycles_per_s'] / dds['cycles_per_s']:.2f}x).")
+    pairs = [(_realtime(r, 1000.0, a), _realtime(r, 1000.0, b), wait) for a, b, wait in (
+        ("realtime_composed", "realtime_composed_ipc", "timer"),
+        ("realtime_composed_spin", "realtime_composed_ipc_spin", "spin"))]
+    rows = [f"realtime_wait {wait}: {i['achieved_rate_hz']:.1f} against {d['achieved_rate_hz']:.1f} "
+            f"Hz, p99 jitter {i['jitter_p99_us']:.0f} against {d['jitter_p99_us']:.0f} us, "
+            f"{i.get('missed_commands', 'n/a')} against {d.get('missed_commands', 'n/a')} periods "
+            f"without a command, the container at {_f(i.get('plant_process_cores'), 2)} against "
+            f"{_f(d.get('plant_process_cores'), 2)} cores"
+            for d, i, wait in pairs if d and i]
+    if rows:
+        text += (" Realtime composed at 1 kHz (TR-robot composite, 30 s), intra-process against "
+                 "through the middleware: " + "; ".join(rows) + ".")
+    return [text + "\n"]
+
+
 def composed_analysis(r: dict) -> list[str]:
     """Issue 13: the composed loop against the separate processes of this run, where its time
     goes, what was tried and what would come next."""
@@ -602,6 +637,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         "costs less than filling a preallocated array.array (measured 0.7 vs 1.1 us), so the "
         "plant keeps it.\n")
     L += composed_analysis(r)
+    L += intra_process_analysis(r)
 
     add("### Controller step\n")
     comp = _step(r, "arm3", "composite")

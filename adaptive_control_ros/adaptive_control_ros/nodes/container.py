@@ -10,9 +10,9 @@ Each ``PACKAGE/EXECUTABLE`` segment (segments are separated by ``--``, which als
 ``Node(cli_args=..., use_global_arguments=False)``): its params files, ``-p`` overrides and
 ``-r`` remaps, so a ``/**`` section of one node's file does not reach its neighbours. Each node
 keeps its name, parameters and services: ``scripts/param.sh``, the recorder and the analysis see
-the graph they see with one process per node. Messages between the nodes still go through the
-middleware (as between processes), on one EventsExecutor and one core: a lockstep cycle costs
-less than across processes. The process ends when one node finishes (the plant at
+the graph they see with one process per node. Messages between the nodes go through the
+middleware (as between processes) unless ``--use-intra-process-comms`` is given, on one
+EventsExecutor and one core: a lockstep cycle costs less than across processes. The process ends when one node finishes (the plant at
 ``stop_after``, after its readers have acknowledged) or on SIGINT; a node that refuses its
 start-up parameters ends it with exit code 2 and the reason.
 
