@@ -209,6 +209,8 @@ class IntraProcess:
         local, seen = [], [None]
 
         def publish(msg) -> None:
+            if not isinstance(msg, (pub.msg_type, bytes)):  # as rclpy's publish refuses it
+                raise TypeError(f"Expected {pub.msg_type}, got {type(msg)}")
             self._update()
             if seen[0] is not self._subscriptions:  # the endpoints changed
                 seen[0] = self._subscriptions

@@ -20,6 +20,7 @@ tools take the same signal handling through ``init_tool``.
 """
 from __future__ import annotations
 
+import contextlib
 import signal
 import sys
 import tempfile
@@ -152,7 +153,9 @@ def run_nodes(factories: Sequence[Callable[[], object]], args: Optional[list[str
         if missing is not None:
             print(f"{name_of(factory)}: no params file {missing}", file=sys.stderr)
             return 2
-    with tempfile.TemporaryDirectory(prefix="intra_process_") as profile_dir:
+    profile = (tempfile.TemporaryDirectory(prefix="intra_process_") if intra_process
+               else contextlib.nullcontext())
+    with profile as profile_dir:  # the participant profile lives as long as the process
         if intra_process:
             use_participant_profile(Path(profile_dir))
         stop = init_tool(args)

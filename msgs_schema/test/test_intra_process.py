@@ -261,6 +261,9 @@ def test_deliveries_go_to_compatible_local_readers_and_to_dds_only_when_it_has_r
         ipc.deliver()
     assert states.sent == [msg] and late.got == [msg] and reader.got[-1] == msg
     assert states.get_subscription_count() == 5
+    with pytest.raises(TypeError, match="Expected .*JointState"):  # refused, as rclpy refuses it
+        states.publish(labelled_array())
+    assert not ipc.queue and len(states.sent) == 1
 
 
 def test_a_delivery_chain_yields_to_the_executor_after_its_slice(monkeypatch):
