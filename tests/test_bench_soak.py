@@ -128,3 +128,23 @@ def test_the_soak_row_and_section_name_how_the_plant_waited(intra_process):
         assert f"realtime {nodes} 1 kHz (realtime_wait {shown})" in section[0]
         flag = "" if intra_process else " --soak-through-middleware"
         assert f"--soak-wait {shown}{flag}`" in section[1]
+
+
+def test_each_configurations_last_soak_has_its_row_and_section():
+    """``bench.sh --soak`` keeps one file per realtime_wait and delivery: the doc shows each,
+    with its own verdict, and the account of the bound once."""
+    def soak(wait, rate):
+        return dict(_soak(rate, 300.0, 0, 100_000), minutes=1.0, achieved_rate_hz=rate,
+                    jitter_p99_us=300.0, missed_ticks=0, commands_per_state=1.0, wait=wait,
+                    intra_process=True,
+                    machine={"date": "2026-12-25", "nproc": 2, "cpu": "AMD EPYC",
+                             "loadavg": [0.5], "loadavg_end": [0.6]},
+                    load={"busy_cores": 0.9, "other_cores": 0.0, "steal_cores": 0.0})
+    results = {"soaks": [soak("spin", 999.5), soak("timer", 985.0)]}
+    rows = [line for line in report_scale.target_rows(results, None) if line.startswith("| soak")]
+    assert [("(realtime_wait spin)" in r, r.endswith("| yes |")) for r in rows] == [
+        (True, True), (False, False)]
+    assert "(realtime_wait timer)" in rows[1] and rows[1].endswith("| **no** |")
+    lines = report_scale.section({**_results(0.5), **results}, None)
+    assert sum(line.startswith("### Soak") for line in lines) == 2
+    assert lines.count(report_scale.SOAK_BOUND) == 1

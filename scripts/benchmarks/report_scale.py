@@ -114,8 +114,7 @@ def target_rows(r: dict, b: Optional[dict]) -> list[str]:
             f"< {TARGETS['realtime_jitter_us'] / 1000:g} ms | {rt['achieved_rate_hz']:.1f} Hz, "
             f"{rt['jitter_p99_us']:.0f} us, {rt.get('missed_commands', 'n/a')} | "
             f"{_met(_realtime_ok(rt))} |")
-    soak = r.get("soak")
-    if soak:
+    for soak in _soaks(r):
         growth = _growth(soak)
         add(f"| soak: realtime {_composed(soak)} 1 kHz (realtime_wait {_wait_mode(soak)}), UR5 composite, {soak['minutes']:g} "
             f"min ({soak['machine']['date']}): "
@@ -260,10 +259,18 @@ def section(r: dict, b: Optional[dict]) -> list[str]:
             add(f"| {robot} | " + " | ".join(f"{bd['us_per_step'][k]:.0f}" for k in names)
                 + f" | {bd['total_us_per_step']:.0f} |")
         add("")
-    soak = r.get("soak")
-    if soak:
+    soaks = _soaks(r)
+    for soak in soaks:
         lines += soak_section(soak)
+    if soaks:
+        lines += [SOAK_BOUND, ""]
     return lines
+
+
+def _soaks(results: dict) -> list[dict]:
+    """The soaks of ``results``: the last of each configuration (``soaks``), or one (``soak``,
+    results of before the configurations were kept apart)."""
+    return results.get("soaks") or ([results["soak"]] if results.get("soak") else [])
 
 
 def soak_section(soak: dict) -> list[str]:
@@ -295,7 +302,6 @@ def soak_section(soak: dict) -> list[str]:
         lines.append(f"Resident memory over {rss['seconds_between']:.0f} s: " + "; ".join(
             f"{k} {rss['start'][k] / 1024:.1f} -> {rss['end'][k] / 1024:.1f} MiB "
             f"({100 * (rss['end'][k] / rss['start'][k] - 1):+.1f} %)" for k in rss["start"]) + ".")
-    lines += ["", SOAK_BOUND]
     lines.append("")
     return lines
 
@@ -319,4 +325,9 @@ SOAK_BOUND = (
     "993.1 Hz, p99 804 and 770 us, 0.70-0.71 cores; and polling, intra-process, the "
     "controller's answer runs in the same period as the tick that it answers (the deliveries "
     "follow the tick before the executor is called again), so no command is left to the next "
-    "period.")
+    "period. The two 30-minute soaks of 2026-12-25 above, both intra-process: polling met every "
+    "target (others' work 0.00 cores); the timer kept every minute's p99 under 1 ms and missed "
+    "no command, but 5 of 30 minutes ran at 984-988 Hz while other work on the machine took "
+    "0.23 cores: a late wake-up still stretches a timer's period. So the soak's targets hold "
+    "with realtime_wait spin; the timer, the plant's default at 0.61 against 0.74 cores, stays "
+    "a few Hz short on a busy machine.")

@@ -9,8 +9,9 @@ docs/performance.md (report.py).
 
 ``--soak [MINUTES]`` (default 30) runs only the soak instead: realtime composed at 1 kHz on the
 UR5 composite case for MINUTES wall minutes (missed commands, rate and p99 jitter per minute, the
-loop process's RSS at the start and the end), into OUT/soak.json; the doc takes it from there
-(a full run's doc includes the last soak of OUT; a soak rewrites the doc of OUT/results.json).
+loop process's RSS at the start and the end), into OUT/soak_WAIT[_dds].json (one file per
+realtime_wait and delivery); the doc takes the last soak of each from there (a full run's doc
+includes them; a soak rewrites the doc of OUT/results.json).
 
 ``--source DIR`` runs the benchmarks on another source tree (DIR/<package>/<package>, e.g. a
 ``git archive`` of an older commit; put first on PYTHONPATH), for a before/after comparison;
@@ -208,11 +209,19 @@ def main() -> None:
         _write_doc(results, args, out)
 
 
+def _soak_name(wait: str, through_middleware: bool) -> str:
+    """OUT's file of the last soak of one configuration: soak_spin.json, soak_timer_dds.json..."""
+    return f"soak_{wait}{'_dds' if through_middleware else ''}.json"
+
+
 def _write_doc(results: dict, args, out: Path) -> None:
-    """docs/performance.md from ``results`` (and the last soak of OUT, if any)."""
+    """docs/performance.md from ``results`` and the last soak of each configuration in OUT
+    (their order: when they ran)."""
     before = json.loads(args.before.read_text()) if args.before else None
-    if (out / "soak.json").is_file():
-        results = {**results, "soak": json.loads((out / "soak.json").read_text())}
+    soaks = sorted((json.loads(path.read_text()) for path in out.glob("soak_*.json")),
+                   key=lambda soak: soak["machine"]["date"])
+    if soaks:
+        results = {**results, "soaks": soaks}
     from report import write_report
     write_report(results, before, args.doc)
     log(f"report in {args.doc}")
@@ -254,8 +263,9 @@ def soak(runner: Runner, args, results: dict, out: Path) -> None:
                      str(minutes * 60.0), "--per-minute", "--workdir", str(out / "soak"))
     soak_result = {"machine": {**results["machine"], "loadavg_end": list(os.getloadavg())},
                    "minutes": minutes, "load": runner.load["soak"], **run["runs"][0]}
-    (out / "soak.json").write_text(json.dumps(soak_result, indent=1))
-    log(f"soak results in {out / 'soak.json'}")
+    path = out / _soak_name(args.soak_wait, args.soak_through_middleware)
+    path.write_text(json.dumps(soak_result, indent=1))
+    log(f"soak results in {path}")
     if not args.no_doc and (out / "results.json").is_file():
         _write_doc(json.loads((out / "results.json").read_text()), args, out)
 
