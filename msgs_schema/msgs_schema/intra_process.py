@@ -39,12 +39,14 @@ from pathlib import Path
 from typing import Callable, Optional, Sequence
 
 from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.subscription import Subscription
 
 IGNORE_LOCAL_ENDPOINTS = "fastdds.ignore_local_endpoints"
 PROFILE_VARIABLES = ("FASTDDS_DEFAULT_PROFILES_FILE", "FASTRTPS_DEFAULT_PROFILES_FILE")
 """The environment variables Fast DDS 2.14 reads its XML profiles from (the first one set)."""
 FASTDDS_XMLNS = "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"
 RMW = "rmw_fastrtps_cpp"
+WITH_MESSAGE_INFO = Subscription.CallbackType.WithMessageInfo
 DELIVER_SLICE_S = 0.005
 """Wall seconds ``deliver`` runs before it returns with deliveries still queued: at most this
 long between two executor calls for a parameter set, a timer or a signal."""
@@ -75,7 +77,8 @@ def _copier(cls) -> Callable:
         if "/" in kind:
             plan.append((f"_{field}", _copy_messages if nested else copy_message))
         elif nested:
-            fixed_numbers = "[" in kind and "<" not in kind and not kind.startswith(("string", "wstring"))
+            fixed_numbers = ("[" in kind and "<" not in kind
+                             and not kind.startswith(("string", "wstring")))
             plan.append((f"_{field}", _copy_array if fixed_numbers else _copy_sequence))
         else:
             plan.append((f"_{field}", None))  # numbers and strings are immutable
@@ -173,17 +176,21 @@ class IntraProcess:
         self.nodes = list(nodes)
         self.queue: deque = deque()
         self.delivered: dict = {}
-        """Deliveries per topic so far (each to one subscription)."""
-        self._sizes = None
+        """Deliveries per subscription so far (``summary`` adds them up by topic)."""
+        # rclpy's Node keeps its endpoints in these lists (its properties are generators)
+        self._lists = [(node._publishers, node._subscriptions) for node in self.nodes]
+        self._sizes = (-1, -1)
         self._subscriptions: dict = {}
         self._update()
 
     def _update(self) -> None:
-        # rclpy's Node keeps its endpoints in these lists (its properties are generators)
-        sizes = [(len(n._publishers), len(n._subscriptions)) for n in self.nodes]
-        if sizes == self._sizes:
+        publishers = subscriptions = 0
+        for pubs, subs in self._lists:
+            publishers += len(pubs)
+            subscriptions += len(subs)
+        if (publishers, subscriptions) == self._sizes:
             return
-        self._sizes = sizes
+        self._sizes = (publishers, subscriptions)
         subscriptions = {}
         for node in self.nodes:
             for sub in node.subscriptions:
@@ -245,12 +252,12 @@ class IntraProcess:
         end = time.monotonic() + DELIVER_SLICE_S
         while queue:
             sub, msg = queue.popleft()
-            self.delivered[sub.topic_name] = self.delivered.get(sub.topic_name, 0) + 1
+            self.delivered[sub] = self.delivered.get(sub, 0) + 1
             if sub.raw and not isinstance(msg, bytes):
                 msg = serialize_message(msg)
             elif not sub.raw and isinstance(msg, bytes):
                 msg = deserialize_message(msg, sub.msg_type)
-            if sub._callback_type.name == "WithMessageInfo":
+            if sub._callback_type is WITH_MESSAGE_INFO:
                 now = time.time_ns()
                 sub.callback(msg, {"source_timestamp": now, "received_timestamp": now})
             else:
@@ -260,5 +267,8 @@ class IntraProcess:
 
     def summary(self) -> str:
         """``intra-process deliveries: TOPIC N, ...`` (the container logs it at its end)."""
+        by_topic: dict = {}
+        for sub, n in self.delivered.items():
+            by_topic[sub.topic_name] = by_topic.get(sub.topic_name, 0) + n
         return "intra-process deliveries: " + (", ".join(
-            f"{topic} {n}" for topic, n in sorted(self.delivered.items())) or "none")
+            f"{topic} {n}" for topic, n in sorted(by_topic.items())) or "none")

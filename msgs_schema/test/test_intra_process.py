@@ -193,7 +193,8 @@ class FakePublisher:
 class FakeSubscription:
     def __init__(self, topic, msg_type, qos_profile, raw=False):
         from rclpy.subscription import Subscription
-        self.topic_name, self.msg_type, self.qos_profile, self.raw = topic, msg_type, qos_profile, raw
+        self.topic_name, self.msg_type, self.qos_profile = topic, msg_type, qos_profile
+        self.raw = raw
         self._callback_type = Subscription.CallbackType.MessageOnly
         self.got = []
         self.callback = self.got.append
@@ -251,7 +252,7 @@ def test_deliveries_go_to_compatible_local_readers_and_to_dds_only_when_it_has_r
     assert [deserialize_message(b, JointState) for b in raw.got] == lossy.got
     assert other_type.got == []
     assert reader.got[0] is not lossy.got[0]        # each its own copy
-    assert ipc.delivered == {"/joint_states": 5}
+    assert ipc.summary() == "intra-process deliveries: /joint_states 5"
     # a reader in another process: DDS gets the message too; a local reader made later is served
     states.external = 1
     late = FakeSubscription("/joint_states", JointState, RELIABLE)

@@ -244,7 +244,8 @@ def scale(runner: Runner, out: Path, quick: bool) -> dict:
                 "--workdir", str(out / name)))
         name = f"scale_realtime_{robot}"
         rows["realtime"].append(runner.run(
-            name, "realtime.py", "--robot", robot, "--composed", "--intra-process", "--rates", "1000",
+            name, "realtime.py", "--robot", robot, "--composed", "--intra-process",
+            "--rates", "1000",
             "--duration", "3" if quick else "10", "--workdir", str(out / name)))
     return rows
 

@@ -12,9 +12,10 @@ Each ``PACKAGE/EXECUTABLE`` segment (segments are separated by ``--``, which als
 keeps its name, parameters and services: ``scripts/param.sh``, the recorder and the analysis see
 the graph they see with one process per node. Messages between the nodes go through the
 middleware (as between processes) unless ``--use-intra-process-comms`` is given, on one
-EventsExecutor and one core: a lockstep cycle costs less than across processes. The process ends when one node finishes (the plant at
-``stop_after``, after its readers have acknowledged) or on SIGINT; a node that refuses its
-start-up parameters ends it with exit code 2 and the reason.
+EventsExecutor and one core: a lockstep cycle costs less than across processes. The process
+ends when one node finishes (the plant at ``stop_after``, after its readers have acknowledged)
+or on SIGINT; a node that refuses its start-up parameters ends it with exit code 2 and the
+reason.
 
 ``--use-intra-process-comms`` (first, before the nodes; rclcpp's components take it as
 ``use_intra_process_comms``): the nodes' messages to each other skip the middleware
