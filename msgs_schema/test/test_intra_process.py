@@ -123,12 +123,13 @@ from msgs_schema import qos
 rclpy.init()
 node = rclpy.create_node("ipc_probe_pub")
 local = []
-node.create_subscription(Float64MultiArray, "/ipc_probe", local.append, qos.LOOP)
-pub = node.create_publisher(Float64MultiArray, "/ipc_probe", qos.LOOP)
+topic = sys.argv[2]
+node.create_subscription(Float64MultiArray, topic, local.append, qos.LOOP)
+pub = node.create_publisher(Float64MultiArray, topic, qos.LOOP)
 # the other process's reader matched (and, without the property, the local one too); the
 # graph has both readers either way
 wanted = 1 if sys.argv[1] == "ignore" else 2
-while pub.get_subscription_count() < wanted or node.count_subscribers("/ipc_probe") < 2:
+while pub.get_subscription_count() < wanted or node.count_subscribers(topic) < 2:
     rclpy.spin_once(node, timeout_sec=0.05)
 matched = pub.get_subscription_count()
 for i in range(5):
@@ -137,18 +138,23 @@ assert pub.wait_for_all_acked(Duration(seconds=60))  # every matched reader has 
 for _ in range(10):
     rclpy.spin_once(node, timeout_sec=0.0)  # what reached the local reader is taken
 print(json.dumps({"matched": matched, "local": len(local)}))
+node.destroy_node()
+rclpy.shutdown()
 """
 READER = """
+import sys
 import rclpy
 from std_msgs.msg import Float64MultiArray
 from msgs_schema import qos
 rclpy.init()
 node = rclpy.create_node("ipc_probe_sub")
 got = []
-node.create_subscription(Float64MultiArray, "/ipc_probe", got.append, qos.LOOP)
+node.create_subscription(Float64MultiArray, sys.argv[1], got.append, qos.LOOP)
 while len(got) < 5:
     rclpy.spin_once(node, timeout_sec=0.05)
 print(len(got))
+node.destroy_node()
+rclpy.shutdown()
 """
 
 
@@ -157,13 +163,15 @@ print(len(got))
 def test_fast_dds_honours_the_profile_a_local_reader_gets_nothing(mode, tmp_path):
     """With the container's profile, the middleware delivers nothing to a reader of the same
     process (the container delivers it) and everything to one in another process; without
-    it, both get every message."""
+    it, both get every message. A topic of each case's own: no reader of the other case can
+    match."""
     require_isolated_network()
+    topic = f"/ipc_probe_{mode}"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
-    reader = subprocess.Popen([sys.executable, "-c", READER], env=env, stdout=subprocess.PIPE,
-                              text=True)
+    reader = subprocess.Popen([sys.executable, "-c", READER, topic], env=env,
+                              stdout=subprocess.PIPE, text=True)
     try:
-        done = subprocess.run([sys.executable, "-c", PUBLISHER, mode], env=env,
+        done = subprocess.run([sys.executable, "-c", PUBLISHER, mode, topic], env=env,
                               capture_output=True, text=True, timeout=180)
         assert done.returncode == 0, done.stderr
         assert reader.wait(timeout=60) == 0 and reader.stdout.read().strip() == "5"
