@@ -14,7 +14,8 @@ tr_robot, ur5 and panda (those of ``--robots``).
 ``steady`` (issue 25): the laws with a gain matrix (indirect, composite) on the URDF arms, timed
 over sim seconds 4-6 of their path, after the start-up. From P(0) = I, BGF holds 15-45
 eigenvalues of P within 1e-3 of k0 for the first 2-3 s, where ||P|| takes a shifted Cholesky
-certificate (two O(p^3 / 3) factorisations) on nearly every step; after it, Temple's bound
+certificate (one O(p^3 / 3) factorisation and Temple's bound on its inverse, else two
+factorisations) on nearly every step; after it, Temple's bound
 (O(p^2), ``estimation.top_eigenvalue``) takes most steps. Each row also gives the share of
 steps of the window that took the exact solve.
 """

@@ -233,10 +233,12 @@ def section(r: dict, b: Optional[dict]) -> list[str]:
             f"{window} s of the same runs, fastest of {steady[0]['repeats']} replays). ||P|| is "
             "tracked within 1e-13 above its exact value (`estimation/top_eigenvalue.py`): "
             "Lanczos from the last step's Ritz vector and Temple's bound in O(p^2); where the "
-            "top eigenvalues of P cluster, a shifted Cholesky certificate (two factorisations "
-            "of p^3 / 3 flops, against 4 p^3 / 3 and a multisection for the exact solve). From "
-            "P(0) = I that is nearly every step of the first 2-3 s, where BGF holds 15-45 "
-            "eigenvalues within 1e-3 of k0: the table above (first 2 s) is that start-up.\n")
+            "top eigenvalues of P cluster, a shifted Cholesky certificate (one factorisation "
+            "of p^3 / 3 flops and Temple's bound on its inverse where the bound of the second "
+            "eigenvalue lies below the first, else two factorisations; against 4 p^3 / 3 and a "
+            "multisection for the exact solve). From P(0) = I that is nearly every step of the "
+            "first 2-3 s, where BGF holds 15-45 eigenvalues within 1e-3 of k0: the table above "
+            "(first 2 s) is that start-up.\n")
         add("| robot | law | median / p99 (us) | steps with the exact norm of P |")
         add("|---|---|---:|---:|")
         for row in steady:

@@ -28,18 +28,23 @@
   That bound, plus 4 p eps theta for rounding, is taken when it is within ``tolerance`` of
   theta. Where it is not (the top eigenvalues clustered within MIN_GAP, as BGF's are at k0 for
   the first 2-3 s from P(0) = I, or Lanczos not converged), a shifted Cholesky certificate
-  (``_shifted_cholesky_bound``, O(p^3 / 3) flops, two factorisations at most, by LAPACK's
-  dpotrf: ``cholesky.cholesky_lower``): if
-  ``sigma I - P = L L^T`` has positive pivots, every eigenvalue of P lies below sigma. Inverse
-  iteration ``x <- (sigma0 I - P)^-1 x`` with sigma0 = ``guess``, just above ||P||, converges
-  at the rate (sigma0 - lambda_1) / (sigma0 - lambda_2), fast in the cluster however close
-  lambda_2 is, since lambda_1 is closer still to sigma0; the factorisation at sigma0 already
+  (``_shifted_cholesky_bound``, O(p^3 / 3) flops, one factorisation on most steps, two at
+  most, by LAPACK's dpotrf: ``cholesky.cholesky_lower``): if ``sigma I - P = L L^T`` has
+  positive pivots, every eigenvalue of P lies below sigma. Inverse iteration
+  ``x <- (sigma0 I - P)^-1 x`` with sigma0 = ``guess``, just above ||P||, converges at the rate
+  (sigma0 - lambda_1) / (sigma0 - lambda_2), fast in the cluster however close lambda_2 is,
+  since lambda_1 is closer still to sigma0. The same factor then bounds ||P|| from below and
+  above through Temple's inequality on (sigma0 I - P)^-1 (``_inverse_temple_bound``, one more
+  solve, O(p^2)): its top eigenvalue 1 / (sigma0 - lambda_1) stands far above the second,
+  at most 1 / (sigma0 - b2), wherever b2 lies below lambda_1 by several times
+  sigma0 - lambda_1, as a b2 renewed to the last bits (SECOND_BOUND_PASSES) does in BGF's
+  cluster after its first few hundred steps. Where it does not, the factorisation at sigma0
   bounds ||P|| when ``theta = x^T P x`` is within ``tolerance`` of sigma0, else the one at
   ``sigma1 = theta (1 + tolerance / 2)``. The exact kernel runs where neither holds, and where b2
-  has been stale (no gap) for SECOND_BOUND_RENEWAL steps: it renews b2 from its tridiagonal's
-  Sturm counts.
-  ``state`` holds the Ritz vector (p), b2, the steps since the exact kernel and the count of
-  exact solves.
+  has served no certificate for SECOND_BOUND_RENEWAL steps (no gap): it renews b2 from its
+  tridiagonal's Sturm counts.
+  ``state`` holds the Ritz vector (p), b2, the steps since b2 was renewed or last served the
+  shifted certificate, and the count of exact solves.
 """
 from __future__ import annotations
 
@@ -60,13 +65,16 @@ NORM_TOLERANCE = 1e-13
 LANCZOS_STEPS = 12
 """Most Lanczos steps of the tracked ||P|| before the exact kernel."""
 MIN_GAP = 1e-3
-"""Below this relative gap between ||P|| and the bound of the second eigenvalue, the exact
-kernel at once (Temple's bound would need a residual Lanczos does not reach)."""
-SECOND_BOUND_PASSES = 4
-"""Multisection passes of the second eigenvalue's bound after an exact solve (9^-4 of ||P||)."""
+"""Below this relative gap between ||P|| and the bound of the second eigenvalue, the shifted
+Cholesky certificate at once (Temple's bound from Lanczos would need a residual Lanczos does not
+reach)."""
+SECOND_BOUND_PASSES = 16
+"""Multisection passes of the second eigenvalue's bound after an exact solve: to 9^-16 (5e-16)
+of ||P|| above lambda_2, so that the bound lies below lambda_1 wherever BGF's cluster has
+separated them (gaps of 1e-13 to 1e-4 of ||P|| in the Panda's first 2 s)."""
 SECOND_BOUND_RENEWAL = 32
-"""Steps with a stale bound of the second eigenvalue (no gap for Temple's bound) after which the
-exact kernel runs to renew it, in place of the Cholesky certificate."""
+"""Steps in which the bound of the second eigenvalue served no certificate (no gap) after which
+the exact kernel runs to renew it, in place of the shifted Cholesky certificate."""
 INVERSE_ITERATIONS = 3
 """Steps of inverse iteration before the Cholesky certificate's Rayleigh quotient."""
 
@@ -248,7 +256,8 @@ def _eigenvalues_below(d, e2, x, pivot, below):
 
 def norm_state_size(p: int) -> int:
     """Length of the tracked ||P||'s state: the Ritz vector (p), the bound of the second
-    eigenvalue, the steps since the exact kernel and the count of exact solves (last)."""
+    eigenvalue, the steps since that bound was renewed or last served the shifted certificate,
+    and the count of exact solves (last)."""
     return p + 3
 
 
@@ -288,7 +297,9 @@ def largest_eigenvalue_tracked(P, state, mu, guess, tolerance, work):
                 return bound
         if gap or state[p + 1] < SECOND_BOUND_RENEWAL:
             A, _ = take_matrix(work, 0, p, p)  # the exact kernel's A, d and e2: free until it runs
-            bound = _shifted_cholesky_bound(P, state[:p], guess, tolerance, A, d, e2)
+            bound, served = _shifted_cholesky_bound(P, state[:p], guess, second, tolerance, A, d, e2)
+            if served:  # b2 certified the bound: not stale
+                state[p + 1] = 0.0
             if bound > 0.0:
                 return bound
     norm = largest_eigenvalue_near(P, work, guess)  # leaves its tridiagonal in d, e2
@@ -299,32 +310,82 @@ def largest_eigenvalue_tracked(P, state, mu, guess, tolerance, work):
 
 
 @njit(cache=True)
-def _shifted_cholesky_bound(P, ritz, guess, tolerance, L, w, inverse):
-    """An upper bound of ||P|| within ``tolerance`` of a Rayleigh quotient, certified by the
-    Cholesky factorisation of sigma I - P (module docstring), from INVERSE_ITERATIONS steps of
-    inverse iteration at sigma0 = ``guess`` (1 + 4 p eps) started at ``ritz`` (the last Ritz
-    vector, replaced by the new one); -1 where neither factorisation certifies one. L (p x p),
-    w and inverse (p): work."""
+def _shifted_cholesky_bound(P, ritz, guess, second, tolerance, L, w, inverse):
+    """An upper bound of ||P|| within ``tolerance`` of a lower one, certified by the Cholesky
+    factorisation of sigma0 I - P (module docstring), from INVERSE_ITERATIONS steps of inverse
+    iteration at sigma0 = ``guess`` (1 + 4 p eps) started at ``ritz`` (the last Ritz vector,
+    replaced by the new one); then Temple's bound on (sigma0 I - P)^-1 given ``second`` >= the
+    second eigenvalue (``_inverse_temple_bound``), else a second factorisation at
+    sigma1 = theta (1 + tolerance / 2). Returns (bound, whether ``second`` certified it); bound
+    -1 where no factorisation succeeds. L (p x p), w and inverse (p): work."""
     p = P.shape[0]
     sigma = guess * (1.0 + 4.0 * p * EPSILON)
     if not _cholesky_shifted(P, sigma, L, inverse):
-        return -1.0
+        return -1.0, False
     size = _dot(ritz, ritz)
     if not (size > 0.0 and math.isfinite(size)):
         ritz[:] = 1.0
     for _ in range(INVERSE_ITERATIONS):
         _cholesky_solve(L, inverse, ritz)
         _normalise(ritz)
+    bound = _inverse_temple_bound(L, inverse, ritz, sigma, second, tolerance, w)
+    if bound > 0.0:
+        return bound, True
     np.dot(P, ritz, w)  # BLAS dgemv
     theta = _dot(ritz, w)
     if not theta > 0.0:
-        return -1.0
+        return -1.0, False
     if sigma - theta <= tolerance * theta:
-        return sigma
+        return sigma, False
     sigma = theta * (1.0 + 0.5 * tolerance)
     if _cholesky_shifted(P, sigma, L, inverse):
-        return sigma + 4.0 * p * EPSILON * theta
-    return -1.0
+        return sigma + 4.0 * p * EPSILON * theta, False
+    return -1.0, False
+
+
+@njit(cache=True)
+def _inverse_temple_bound(L, inverse, x, sigma, second, tolerance, y):
+    """An upper bound of ||P|| from the factor L L^T = M = sigma I - P (``inverse``: 1 / L_jj)
+    and a unit x near its top eigenvector, given ``second`` >= lambda_2 of P; -1 where it is
+    not within ``tolerance`` of the lower bound. The eigenvalues of M^-1 are
+    1 / (sigma - lambda_i): the largest 1 / delta_1 stands far above the second,
+    beta2 = 1 / (sigma - second), wherever lambda_1 - lambda_2 is large against
+    delta_1 = sigma - lambda_1 (BGF's cluster: gaps of 1e-6 to 1e-3 of ||P|| against a delta_1
+    of about 1e-9), so that Temple's bound (``_temple_upper``) on M^-1 from y = M^-1 x,
+    rho = x^T y and r = y - rho x is sharp: rho <= 1 / delta_1 <= t, hence
+    sigma - 1 / rho <= lambda_1 <= sigma - 1 / t. Plus 4 p eps sigma for the rounding of the
+    factorisation and the solve (their backward errors, of order p eps ||M|| <= p eps sigma,
+    move delta_1 by as much), as the factorisation certificate allows. One solve, O(p^2), in
+    place of the second factorisation."""
+    p = x.shape[0]
+    if not second < sigma:
+        return -1.0
+    y[:] = x
+    _cholesky_solve(L, inverse, y)
+    rho = _dot(x, y)
+    r2 = 0.0
+    for i in range(p):
+        r = y[i] - rho * x[i]
+        r2 += r * r
+    upper = _temple_upper(rho, r2, 1.0 / (sigma - second))
+    if not (upper > 0.0 and rho > 0.0):
+        return -1.0
+    lower = sigma - 1.0 / rho
+    bound = sigma - 1.0 / upper + 4.0 * p * EPSILON * sigma
+    return bound if lower > 0.0 and bound - lower <= tolerance * lower else -1.0
+
+
+@njit(cache=True)
+def _temple_upper(theta, r2, second):
+    """Temple's upper bound of the largest eigenvalue of a symmetric matrix from the Rayleigh
+    quotient theta of a unit x and its squared residual r2 = |A x - theta x|^2, given
+    ``second`` >= its second eigenvalue: with g = theta - second > |r|, every other eigenvalue
+    lies at least g below theta, hence (the weight of x on the top eigenvector bounded through
+    |r|^2 >= (1 - c1^2) g^2) lambda_1 <= theta + r2 / (g - r2 / g); -1 where g <= |r|."""
+    gap = theta - second
+    if not (gap > 0.0 and gap * gap > r2):
+        return -1.0
+    return theta + r2 / (gap - r2 / gap)
 
 
 @njit(cache=True)
@@ -348,9 +409,10 @@ def _cholesky_shifted(P, sigma, L, inverse):
 def _cholesky_solve(L, inverse, b):
     """b <- (L L^T)^-1 b (``inverse``: 1 / L_jj): forward substitution by rows, then back
     substitution by rows of L too (x_i = b_i / L_ii, then b_k -= L_ik x_i for k < i), so that
-    both read L contiguously; the sums may be reassociated (vectorised): this is inverse
-    iteration, whose vector the certificate does not trust (theta is recomputed from P, and
-    only a factorisation certifies)."""
+    both read L contiguously; the sums may be reassociated (vectorised): inverse iteration's
+    vector is not trusted (theta is recomputed from P, and only a factorisation certifies), and
+    where ``_inverse_temple_bound`` uses a solve, what it allows for is the substitutions'
+    backward error, which does not depend on the order of the sums."""
     p = L.shape[0]
     for i in range(p):
         s = b[i]
@@ -420,10 +482,10 @@ def _lanczos_bound(P, ritz, second, tolerance, work):
     for i in range(p):
         r = w[i] - theta * x[i]
         r2 += r * r
-    gap = theta - second
-    if not (theta > 0.0 and gap > 0.0 and gap * gap > r2):
+    upper = _temple_upper(theta, r2, second)
+    if not (theta > 0.0 and upper > 0.0):
         return -1.0
-    bound = theta + r2 / (gap - r2 / gap) + 4.0 * p * EPSILON * theta
+    bound = upper + 4.0 * p * EPSILON * theta
     return bound if bound - theta <= tolerance * theta else -1.0
 
 
@@ -494,4 +556,6 @@ def _second_eigenvalue_bound(d, e2, top, x, pivot, below):
             elif x[k] < new_hi:
                 new_hi = x[k]
         lo, hi = new_lo, new_hi
+        if hi - lo <= EPSILON * top:  # down to the last bits
+            break
     return hi + 4.0 * p * EPSILON * top
