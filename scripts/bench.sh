@@ -7,8 +7,10 @@
 # this one's in the doc. The graph rows run both ways, one process per node and composed (the
 # loop nodes in one container process); --composed also runs the lockstep repeat and variants
 # composed. --soak [MINUTES] runs only the soak row instead (realtime composed at 1 kHz on the UR5
-# composite case, default 30 minutes: DIR/soak.json, and the doc when DIR/results.json exists);
-# --soak-wait timer|spin: the soak plant's realtime_wait (default timer, the plant's default).
+# composite case, intra-process, default 30 minutes: DIR/soak_WAIT.json, and the doc when
+# DIR/results.json exists); --soak-wait timer|spin: the soak plant's realtime_wait (default
+# timer, the plant's default); --soak-through-middleware: the container without intra-process
+# delivery (DIR/soak_WAIT_dds.json).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
