@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import math
 import time
 
 import numpy as np
@@ -93,6 +94,8 @@ def step_times(duration: float, repeats: int, robots=tuple(ROBOT_CASES)) -> list
 
 STEADY_WINDOW = (4.0, 6.0)
 """Sim seconds of the steady rows."""
+EXACT_NORM_PART = "the exact ||P|| kernel alone (for comparison)"
+"""The composite breakdown's part: ``largest_eigenvalue`` on the step's P, timed alone."""
 
 
 def steady_step_times(repeats: int, robots=("ur5", "panda")) -> list[dict]:
@@ -150,16 +153,22 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
     # a tree of 1-DOF joints: one compiled pass (issue 25), else 2n + 3 Pinocchio calls
     tree = getattr(standard, "_tree", None) is not None
     pinocchio_calls = 0 if tree else 2 * law.n + 3
-    parts: dict[str, list] = {k: [] for k in (
-        "errors and s (kernel)", "regressor Y, Yp, Yg (" + (
-            "one compiled pass, assembly kernel)" if tree else "Pinocchio + assembly kernel)"),
-        f"of which {pinocchio_calls} Pinocchio calls", "step kernel (filter, effort, e, a^, P, ||P||)",
-        "of which ||P|| (kernel)")}
+    # ||P|| as the step computes it (issue 25: tracked from the last step's state), timed again
+    # alone on a copy of that state; the exact kernel alone beside it
+    tracked = hasattr(law.gain_matrix, "norm_state")
+    names = ["errors and s (kernel)", "regressor Y, Yp, Yg (" + (
+        "one compiled pass, assembly kernel)" if tree else "Pinocchio + assembly kernel)"),
+        f"of which {pinocchio_calls} Pinocchio calls", "step kernel (filter, effort, e, a^, P, ||P||)"]
+    names += ["of which ||P|| (tracked, as the step runs it)"] if tracked else []
+    names += [EXACT_NORM_PART]
+    parts: dict[str, list] = {k: [] for k in names}
     p = law.regressor.p
     if hasattr(estimation, "eigen_work_size"):  # one work array
         eigen_work = (np.empty(estimation.eigen_work_size(p)),)
     else:  # a source tree of 2026-12-17: A, v, u
         eigen_work = (np.empty((p, p)), np.empty(p), np.empty(p))
+    if tracked:
+        norm_work = np.empty(estimation.norm_work_size(p))
     regressor, model, data, zero = pin.computeJointTorqueRegressor, standard._model, standard._data, standard._zero
     # the step kernel takes the regressor stack (Y, Yp, Yg) as one array; as three before
     takes_stack = "regressors" in inspect.signature(kernels.prediction_error_step.py_func).parameters
@@ -175,6 +184,8 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
             regressor(model, data, q, dq, zero)
         t.append(clock())
         gm, f = law.gain_matrix, law.filter
+        if tracked:
+            state, norm_before = gm.norm_state.copy(), gm.norm
         if hasattr(law, "advance"):
             law.advance(regressors, effort)
         else:  # a source tree of 2026-12-17: the kernel called by the bench
@@ -186,9 +197,14 @@ def composite_breakdown(robot: str = "arm3", duration: float = 2.0) -> dict:
                 law._bounded)
             f.started, gm.norm, gm.rate = True, norm, rate
         t.append(clock())
-        estimation.largest_eigenvalue(gm.P, *eigen_work)  # inside the step already: timed again alone
+        if tracked:  # inside the step already: timed again alone, from the state before it
+            mu = math.exp(-gm.rate * DT)
+            estimation.largest_eigenvalue_tracked(gm.P, state, mu, norm_before / mu,
+                                                  gm.norm_tolerance, norm_work)
+            t.append(clock())
+        estimation.largest_eigenvalue(gm.P, *eigen_work)
         t.append(clock())
-        for (name, samples), a, b in zip(parts.items(), t[:-1], t[1:]):
+        for samples, a, b in zip(parts.values(), t[:-1], t[1:]):
             samples.append(b - a)
     medians = {k: float(np.median(v[100:]) * 1e6) for k, v in parts.items()}
     total = stats_us(timed.times[100:])

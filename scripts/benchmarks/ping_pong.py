@@ -42,6 +42,7 @@ def _state(joints: int):
 def echo(index: int, kind: str) -> None:
     """Republish every message of ring_{index-1} on ring_{index} until SIGINT."""
     import rclpy
+    from rclpy.executors import ExternalShutdownException
     from sensor_msgs.msg import JointState
     from msgs_schema import qos
     rclpy.init()
@@ -53,7 +54,7 @@ def echo(index: int, kind: str) -> None:
     try:
         while rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):  # SIGINT: in the spin or in rclpy's handler
         pass
     finally:
         node.destroy_node()

@@ -647,6 +647,8 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
         parts = bd["parts_median_us"]
         pin_key = next(k for k in parts if k.endswith("Pinocchio calls"))
         reg_key = next(k for k in parts if k.startswith("regressor Y, Yp, Yg"))
+        # the exact kernel timed alone (named "of which ||P|| (kernel)" in results before it)
+        exact_key = next(k for k in parts if "exact ||P||" in k or k == "of which ||P|| (kernel)")
         regressor_text = (
             f"regressor {parts[reg_key]:.0f} us in one compiled pass over the tree (issue 25: "
             f"model/tree_regressor.py, in place of 2n + 3 = 9 Pinocchio regressor evaluations "
@@ -660,7 +662,7 @@ def analysis(r: dict, b: Optional[dict]) -> list[str]:
             f"and the whole update): errors {parts['errors and s (kernel)']:.1f} us, the "
             f"{regressor_text}, the step kernel "
             f"{parts['step kernel (filter, effort, e, a^, P, ||P||)']:.0f} us, the exact ||P|| "
-            f"kernel alone {parts['of which ||P|| (kernel)']:.0f} us (Householder tridiagonalisation and a "
+            f"kernel alone {parts[exact_key]:.0f} us (Householder tridiagonalisation and a "
             "Sturm multisection, equal to dsyev to a few 1e-16; numba's eigvalsh and Eigen's "
             "solver took 16-19 us on 16 x 16"
             + (f"; since issue 25 the step tracks ||P|| in O(p^2) and takes that exact solve on "
