@@ -71,7 +71,7 @@ reach)."""
 SECOND_BOUND_PASSES = 16
 """Multisection passes of the second eigenvalue's bound after an exact solve: to 9^-16 (5e-16)
 of ||P|| above lambda_2, so that the bound lies below lambda_1 wherever BGF's cluster has
-separated them (gaps of 1e-13 to 1e-4 of ||P|| in the Panda's first 2 s)."""
+separated them (gaps of 5e-16 to 1e-4 of ||P|| in the Panda's first 2 s)."""
 SECOND_BOUND_RENEWAL = 32
 """Steps in which the bound of the second eigenvalue served no certificate (no gap) after which
 the exact kernel runs to renew it, in place of the shifted Cholesky certificate."""
@@ -350,8 +350,9 @@ def _inverse_temple_bound(L, inverse, x, sigma, second, tolerance, y):
     not within ``tolerance`` of the lower bound. The eigenvalues of M^-1 are
     1 / (sigma - lambda_i): the largest 1 / delta_1 stands far above the second,
     beta2 = 1 / (sigma - second), wherever lambda_1 - lambda_2 is large against
-    delta_1 = sigma - lambda_1 (BGF's cluster: gaps of 1e-6 to 1e-3 of ||P|| against a delta_1
-    of about 1e-9), so that Temple's bound (``_temple_upper``) on M^-1 from y = M^-1 x,
+    delta_1 = sigma - lambda_1 (in BGF's cluster both grow from the start: gaps of 4e-11 and
+    1e-6 of ||P|| against delta_1 of 1e-13 and 7e-10 at 0.4 and 1 s of the Panda's path), so
+    that Temple's bound (``_temple_upper``) on M^-1 from y = M^-1 x,
     rho = x^T y and r = y - rho x is sharp: rho <= 1 / delta_1 <= t, hence
     sigma - 1 / rho <= lambda_1 <= sigma - 1 / t. Plus 4 p eps sigma for the rounding of the
     factorisation and the solve (their backward errors, of order p eps ||M|| <= p eps sigma,
