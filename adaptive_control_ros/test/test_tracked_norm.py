@@ -4,8 +4,8 @@ and the Panda's composite runs, where nearly every step avoids the exact O(p^3) 
 clustered top (BGF's start-up) is certified by the shifted Cholesky factorisation, with one
 factorisation where the bound of the second eigenvalue lies below ||P|| (Temple's bound on the
 inverse); a Ritz vector on the wrong eigenvector is refused by Temple's bound and by the
-factorisation; tolerance 0 is the exact kernel; and the laws' trajectories equal those with the exact ||P|| on every step (no
-ROS)."""
+factorisation; tolerance 0 is the exact kernel; and the laws' trajectories equal those with the
+exact ||P|| on every step (no ROS)."""
 from pathlib import Path
 
 import numpy as np
@@ -228,11 +228,11 @@ def _composite_run(robot: str, duration: float, tolerance=None):
 @pytest.mark.parametrize("robot", ["ur5", "panda"])
 def test_composite_trajectories_equal_the_exact_norms(robot):
     """6 s of the Fourier path: the BGF cluster at k0 of the start (about 2 s, the Cholesky
-    certificate, the exact solve every SECOND_BOUND_RENEWAL steps) and the steady part after
-    it, where most steps take Temple's bound; under 1 % of the steps take the exact solve
-    (measured 2026-12-25, later: 32 of 6000 on the UR5, 30 on the Panda; 65 and 93 before Temple's bound
-    on the shifted inverse); joints and efforts as with the exact ||P|| on every step (measured:
-    4.4e-16 and 8.9e-16 rad, 3.1e-12 and 3.7e-13 N m)."""
+    certificate, the exact solve after SECOND_BOUND_RENEWAL steps in which the bound of lambda_2
+    served none) and the steady part after it, where most steps take Temple's bound; under 1 %
+    of the steps take the exact solve (measured 2026-12-25: 32 of 6000 on the UR5, 30 on the
+    Panda; 65 and 93 before Temple's bound on the shifted inverse); joints and efforts as with
+    the exact ||P|| on every step (measured: 4.4e-16 and 8.9e-16 rad, 3.1e-12 and 3.7e-13 N m)."""
     tracked, norms, exact_solves = _composite_run(robot, 6.0)
     exact, _, all_solves = _composite_run(robot, 6.0, tolerance=0.0)
     assert all_solves == len(norms)

@@ -297,7 +297,8 @@ def largest_eigenvalue_tracked(P, state, mu, guess, tolerance, work):
                 return bound
         if gap or state[p + 1] < SECOND_BOUND_RENEWAL:
             A, _ = take_matrix(work, 0, p, p)  # the exact kernel's A, d and e2: free until it runs
-            bound, served = _shifted_cholesky_bound(P, state[:p], guess, second, tolerance, A, d, e2)
+            bound, served = _shifted_cholesky_bound(P, state[:p], guess, second, tolerance, A, d,
+                                                    e2)
             if served:  # b2 certified the bound: not stale
                 state[p + 1] = 0.0
             if bound > 0.0:
