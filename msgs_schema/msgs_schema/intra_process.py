@@ -2,9 +2,10 @@
 it with ``use_intra_process_comms``.
 
 Through the middleware, each message from one of the container's nodes to another is converted
-from Python to C, written, taken and converted back, on the container's one thread: 20-60 us
-of it per message on a 6-joint JointState (measured 2026-12-25, in one process with
-EventsExecutor), four times per cycle of the plant -> trajectory -> controller -> plant loop.
+from Python to C, written, taken and converted back, on the container's one thread: 27-41 us
+per message for a 6-joint JointState (publish, take and dispatch in one process with
+EventsExecutor; medians of two measurements on 2026-12-25), against 5.1 us for the copy that
+replaces it here, four times per cycle of the plant -> trajectory -> controller -> plant loop.
 With ``IntraProcess``:
 
 - a publication reaches each of the container's subscriptions of its topic (same type,
@@ -168,6 +169,12 @@ def _compatible(publisher_qos, subscription_qos) -> bool:
             and publisher_qos.durability <= subscription_qos.durability)
 
 
+def _matched(pub, sub) -> bool:
+    """Whether ``pub`` reaches ``sub``: the same topic and type, compatible QoS."""
+    return (pub.topic_name == sub.topic_name and pub.msg_type is sub.msg_type
+            and _compatible(pub.qos_profile, sub.qos_profile))
+
+
 class IntraProcess:
     """The intra-process deliveries among ``nodes`` (see the module's docstring). Publishers and
     subscriptions a node makes later (a /clock subscription once use_sim_time is set) are taken
@@ -181,10 +188,14 @@ class IntraProcess:
         # rclpy's Node keeps its endpoints in these lists (its properties are generators)
         self._lists = [(node._publishers, node._subscriptions) for node in self.nodes]
         self._sizes = (-1, -1)
-        self._subscriptions: dict = {}
+        self._receivers: dict = {}
+        self._senders: dict = {}
         self._update()
 
     def _update(self) -> None:
+        """Take in the endpoints the nodes made since the last call: each publisher's local
+        subscriptions (``_receivers``) and each subscription's count of local publishers
+        (``_senders``), and the wrappers of the new ones."""
         publishers = subscriptions = 0
         for pubs, subs in self._lists:
             publishers += len(pubs)
@@ -192,38 +203,29 @@ class IntraProcess:
         if (publishers, subscriptions) == self._sizes:
             return
         self._sizes = (publishers, subscriptions)
-        subscriptions = {}
-        for node in self.nodes:
-            for sub in node.subscriptions:
-                subscriptions.setdefault(sub.topic_name, []).append(sub)
-                if not hasattr(sub, "_middleware_publisher_count"):
-                    sub._middleware_publisher_count = sub.get_publisher_count
-                    sub.get_publisher_count = self._publisher_count(sub)
-        self._subscriptions = subscriptions
-        for node in self.nodes:
-            for pub in node.publishers:
-                if not hasattr(pub, "_middleware_publish"):
-                    pub._middleware_publish = pub.publish
-                    pub._middleware_subscription_count = pub.get_subscription_count
-                    pub.publish = self._publish(pub)
-                    pub.get_subscription_count = self._subscription_count(pub)
-
-    def _local(self, pub) -> list:
-        return [s for s in self._subscriptions.get(pub.topic_name, ())
-                if s.msg_type is pub.msg_type and _compatible(pub.qos_profile, s.qos_profile)]
+        pubs = [pub for node in self.nodes for pub in node.publishers]
+        subs = [sub for node in self.nodes for sub in node.subscriptions]
+        self._receivers = {pub: [sub for sub in subs if _matched(pub, sub)] for pub in pubs}
+        self._senders = {sub: sum(1 for pub in pubs if _matched(pub, sub)) for sub in subs}
+        for sub in subs:
+            if not hasattr(sub, "_middleware_publisher_count"):
+                sub._middleware_publisher_count = sub.get_publisher_count
+                sub.get_publisher_count = self._publisher_count(sub)
+        for pub in pubs:
+            if not hasattr(pub, "_middleware_publish"):
+                pub._middleware_publish = pub.publish
+                pub._middleware_subscription_count = pub.get_subscription_count
+                pub.publish = self._publish(pub)
+                pub.get_subscription_count = self._subscription_count(pub)
 
     def _publish(self, pub) -> Callable:
         keeps_history = pub.qos_profile.durability.name == "TRANSIENT_LOCAL"
-        local, seen = [], [None]
 
         def publish(msg) -> None:
             if not isinstance(msg, (pub.msg_type, bytes)):  # as rclpy's publish refuses it
                 raise TypeError(f"Expected {pub.msg_type}, got {type(msg)}")
             self._update()
-            if seen[0] is not self._subscriptions:  # the endpoints changed
-                seen[0] = self._subscriptions
-                local[:] = self._local(pub)
-            for sub in local:
+            for sub in self._receivers[pub]:
                 self.queue.append((sub, msg if isinstance(msg, bytes) else copy_message(msg)))
             if keeps_history or pub._middleware_subscription_count() > 0:
                 pub._middleware_publish(msg)
@@ -232,16 +234,13 @@ class IntraProcess:
     def _subscription_count(self, pub) -> Callable:
         def count() -> int:
             self._update()
-            return pub._middleware_subscription_count() + len(self._local(pub))
+            return pub._middleware_subscription_count() + len(self._receivers[pub])
         return count
 
     def _publisher_count(self, sub) -> Callable:
         def count() -> int:
             self._update()
-            local = sum(1 for node in self.nodes for pub in node.publishers
-                        if pub.topic_name == sub.topic_name and pub.msg_type is sub.msg_type
-                        and _compatible(pub.qos_profile, sub.qos_profile))
-            return sub._middleware_publisher_count() + local
+            return sub._middleware_publisher_count() + self._senders[sub]
         return count
 
     def deliver(self) -> None:
